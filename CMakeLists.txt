@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(granular_workbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GW_WERROR "Treat warnings as errors" OFF)
+option(GW_BUILD_TESTS "Build the test suite" ON)
+option(GW_BUILD_BENCH "Build the benchmark programs" ON)
+# Validation builds check invariants (e.g. no overlaps) after every event; slow, used by tests.
+option(GW_VALIDATE "Enable expensive internal consistency checks" OFF)
+
+add_library(gw_warnings INTERFACE)
+target_compile_options(gw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion $<$<BOOL:${GW_WERROR}>:-Werror>)
+
+include(cmake/Dependencies.cmake)
+include(cmake/Version.cmake)
+
+# Module libraries, in dependency order: compare -> (particles, coarsegrain, continuum) -> fields -> common.
+foreach(module IN ITEMS common fields config particles continuum coarsegrain compare apps)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+if(GW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,32 @@
+# All dependencies come from Debian 12 packages (see scripts/install-deps.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(GSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+# SUNDIALS 6.4's CMake package config pulls in MPI/PETSc/hypre targets from Debian's
+# full build; we only need the serial pieces, so we locate the libraries directly.
+find_path(SUNDIALS_INCLUDE_DIR sundials/sundials_context.h REQUIRED)
+set(GW_SUNDIALS_COMPONENTS kinsol ida cvode nvecserial sunmatrixdense sunmatrixband
+    sunlinsoldense sunlinsolband sunlinsolspgmr sunnonlinsolnewton)
+add_library(gw_sundials INTERFACE)
+target_include_directories(gw_sundials SYSTEM INTERFACE ${SUNDIALS_INCLUDE_DIR})
+foreach(comp IN LISTS GW_SUNDIALS_COMPONENTS)
+  find_library(SUNDIALS_${comp}_LIBRARY NAMES sundials_${comp} REQUIRED)
+  target_link_libraries(gw_sundials INTERFACE ${SUNDIALS_${comp}_LIBRARY})
+endforeach()
+
+add_library(gw_hdf5 INTERFACE)
+target_include_directories(gw_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(gw_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+target_compile_definitions(gw_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+
+add_library(gw_random123 INTERFACE)
+target_include_directories(gw_random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
