@@ -34,6 +34,8 @@ struct Grid {
   static Grid uniform_1d(double z0, double z1, std::size_t n);
   /// Uniform 2D grid.
   static Grid uniform_2d(double x0, double x1, std::size_t nx, double z0, double z1, std::size_t nz);
+
+  friend bool operator==(const Grid&, const Grid&) = default;
 };
 
 /// One scalar field on the grid. error and count are either empty or of grid size.
@@ -45,7 +47,14 @@ struct Field {
   std::vector<double> value;
   std::vector<double> error;           // standard error of the mean; empty when not known (continuum)
   std::vector<std::int64_t> count;     // independent samples per cell; empty when not applicable
+
+  /// Exact (bitwise for non-NaN) comparison; note NaN != NaN.
+  friend bool operator==(const Field&, const Field&) = default;
 };
+
+/// Field names: non-empty, letters, digits and _ - . + only, not starting with '.'
+/// (they become HDF5 group names and XDMF references).
+bool is_valid_field_name(const std::string& name);
 
 using Attribute = std::variant<std::int64_t, double, std::string, std::vector<double>>;
 
@@ -90,5 +99,19 @@ void write(const FieldSet& fs, const std::string& path);
 /// Reads a field file. Throws gw::Error with a clear message for: missing or unreadable file,
 /// not an HDF5 file, not this format, a newer format version, truncated data, inconsistent shapes.
 FieldSet read(const std::string& path);
+
+/// Path of the XDMF sidecar of a field file: same directory and stem, extension ".xmf".
+std::string xdmf_path_for(const std::string& path);
+
+/// XDMF 2 text describing `fs` as a rectilinear mesh whose cell attributes reference the
+/// datasets of the HDF5 file `h5_reference` (a path relative to the sidecar, usually the
+/// file name alone). 1D sets become a 2D mesh one cell wide (x from 0 to 1).
+std::string xdmf_text(const FieldSet& fs, const std::string& h5_reference);
+
+namespace detail {
+/// Writes the HDF5 file directly to `path` (not atomic, no sidecar). write() calls this on a
+/// temporary path; exposed so tests can interrupt a write half-way.
+void write_hdf5(const FieldSet& fs, const std::string& path);
+}  // namespace detail
 
 }  // namespace gw::fields

@@ -1,0 +1,438 @@
+#include "hdf5_util.hpp"
+
+#include <cstdlib>
+#include <limits>
+#include <memory>
+
+#include "gw/common/error.hpp"
+
+namespace gw::fields::h5 {
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = o.id_;
+    closer_ = o.closer_;
+    o.id_ = H5I_INVALID_HID;
+  }
+  return *this;
+}
+
+Handle::~Handle() {
+  if (id_ >= 0 && closer_) closer_(id_);
+}
+
+void Handle::close(const std::string& what) {
+  if (id_ < 0 || !closer_) return;
+  const herr_t status = closer_(id_);
+  id_ = H5I_INVALID_HID;
+  check(status, what);
+}
+
+SilenceErrors::SilenceErrors() {
+  H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+SilenceErrors::~SilenceErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+namespace {
+
+herr_t collect_innermost(unsigned n, const H5E_error2_t* err, void* out) {
+  // Walking upward, entry 0 is where the error was first detected: the most specific message.
+  if (n == 0 && err->desc) *static_cast<std::string*>(out) = err->desc;
+  return 0;
+}
+
+// Memory string type with the character set of `file_type` (HDF5 will not convert between
+// ASCII and UTF-8 strings, so the memory type must match the file's).
+Handle string_memory_type(hid_t file_type, size_t size) {
+  Handle t(check(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
+  check(H5Tset_size(t.get(), size), "string type");
+  check(H5Tset_cset(t.get(), H5Tget_cset(file_type)), "string type");
+  return t;
+}
+
+Handle utf8_vlen_type() {
+  Handle t(check(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
+  check(H5Tset_size(t.get(), H5T_VARIABLE), "string type");
+  check(H5Tset_cset(t.get(), H5T_CSET_UTF8), "string type");
+  return t;
+}
+
+void write_attribute_raw(hid_t obj, const std::string& name, hid_t file_type, hid_t mem_type,
+                         hid_t space, const void* data) {
+  const std::string what = "attribute '" + name + "'";
+  if (H5Aexists(obj, name.c_str()) > 0) check(H5Adelete(obj, name.c_str()), what);
+  Handle attr(check(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT), what),
+              H5Aclose);
+  check(H5Awrite(attr.get(), mem_type, data), what);
+}
+
+Handle scalar_space() { return Handle(check(H5Screate(H5S_SCALAR), "dataspace"), H5Sclose); }
+
+Handle simple_space(const std::vector<hsize_t>& dims) {
+  return Handle(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                      "dataspace"),
+                H5Sclose);
+}
+
+Handle open_attribute(hid_t obj, const std::string& name, const std::string& where) {
+  if (H5Aexists(obj, name.c_str()) <= 0) {
+    throw Error("missing attribute '" + name + "' on " + where);
+  }
+  return Handle(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT),
+                      "cannot open attribute '" + name + "' on " + where),
+                H5Aclose);
+}
+
+struct AttributeInfo {
+  Handle type;
+  H5T_class_t type_class;
+  H5S_class_t space_class;
+  std::vector<hsize_t> dims;
+};
+
+AttributeInfo describe(hid_t attr, const std::string& what) {
+  AttributeInfo info;
+  info.type = Handle(check(H5Aget_type(attr), what), H5Tclose);
+  info.type_class = H5Tget_class(info.type.get());
+  Handle space(check(H5Aget_space(attr), what), H5Sclose);
+  info.space_class = H5Sget_simple_extent_type(space.get());
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  check(rank, what);
+  info.dims.resize(static_cast<size_t>(rank));
+  if (rank > 0) check(H5Sget_simple_extent_dims(space.get(), info.dims.data(), nullptr), what);
+  return info;
+}
+
+bool is_scalar(const AttributeInfo& info) {
+  // A simple dataspace of shape [1] counts as scalar too (some writers produce that).
+  return info.space_class == H5S_SCALAR ||
+         (info.space_class == H5S_SIMPLE && info.dims.size() == 1 && info.dims[0] == 1);
+}
+
+std::string read_string(hid_t attr, const AttributeInfo& info, const std::string& what) {
+  if (info.type_class != H5T_STRING || !is_scalar(info)) {
+    throw Error(what + " is not a scalar string");
+  }
+  if (H5Tis_variable_str(info.type.get()) > 0) {
+    Handle mem = string_memory_type(info.type.get(), H5T_VARIABLE);
+    char* text = nullptr;
+    check(H5Aread(attr, mem.get(), &text), "cannot read " + what);
+    std::string out = text ? text : "";
+    H5free_memory(text);
+    return out;
+  }
+  const size_t size = H5Tget_size(info.type.get());
+  Handle mem = string_memory_type(info.type.get(), size);
+  std::string buffer(size, '\0');
+  check(H5Aread(attr, mem.get(), buffer.data()), "cannot read " + what);
+  // Fixed-length strings are padded with NULs or spaces depending on the writer's choice.
+  const auto end = buffer.find('\0');
+  if (end != std::string::npos) buffer.resize(end);
+  if (H5Tget_strpad(info.type.get()) == H5T_STR_SPACEPAD) {
+    while (!buffer.empty() && buffer.back() == ' ') buffer.pop_back();
+  }
+  return buffer;
+}
+
+std::int64_t read_int(hid_t attr, const AttributeInfo& info, const std::string& what) {
+  if (info.type_class != H5T_INTEGER || !is_scalar(info)) {
+    throw Error(what + " is not a scalar integer");
+  }
+  if (H5Tget_sign(info.type.get()) == H5T_SGN_NONE) {
+    std::uint64_t u = 0;
+    check(H5Aread(attr, H5T_NATIVE_UINT64, &u), "cannot read " + what);
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      throw Error(what + " = " + std::to_string(u) + " does not fit a signed 64-bit integer");
+    }
+    return static_cast<std::int64_t>(u);
+  }
+  std::int64_t v = 0;
+  check(H5Aread(attr, H5T_NATIVE_INT64, &v), "cannot read " + what);
+  return v;
+}
+
+}  // namespace
+
+std::string last_error() {
+  std::string desc;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_innermost, &desc);
+  return desc;
+}
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) {
+    const std::string detail = last_error();
+    throw Error(detail.empty() ? what : what + ": " + detail);
+  }
+  return id;
+}
+
+Handle create_file(const std::string& path) {
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
+  // HDF5 1.8 object headers: dense attribute storage lifts the 64 KiB limit on attributes
+  // (large metadata arrays) and every HDF5 >= 1.8 (and h5py) reads the result.
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), "file access list");
+  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                      "cannot create HDF5 file"),
+                H5Fclose);
+}
+
+Handle open_file_readonly(const std::string& path) {
+  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open HDF5 file"),
+                H5Fclose);
+}
+
+Handle create_group(hid_t parent, const std::string& name) {
+  Handle gcpl(check(H5Pcreate(H5P_GROUP_CREATE), "group property list"), H5Pclose);
+  check(H5Pset_link_creation_order(gcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+        "group property list");
+  check(H5Pset_attr_creation_order(gcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+        "group property list");
+  return Handle(check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                      "cannot create group '" + name + "'"),
+                H5Gclose);
+}
+
+bool has_link(hid_t parent, const std::string& name) {
+  return H5Lexists(parent, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+Handle open_group(hid_t parent, const std::string& name, const std::string& where) {
+  if (!has_link(parent, name)) throw Error("missing group " + where);
+  H5O_info_t info;
+  check(H5Oget_info_by_name(parent, name.c_str(), &info, H5P_DEFAULT), "cannot inspect " + where);
+  if (info.type != H5O_TYPE_GROUP) throw Error(where + " is not a group");
+  return Handle(check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open group " + where),
+                H5Gclose);
+}
+
+namespace {
+herr_t append_name(hid_t, const char* name, const H5L_info_t*, void* out) {
+  static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+  return 0;
+}
+herr_t append_attr_name(hid_t, const char* name, const H5A_info_t*, void* out) {
+  static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+  return 0;
+}
+}  // namespace
+
+std::vector<std::string> child_names(hid_t group) {
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  // Creation order is only available when the writer tracked it (we do; h5py does with
+  // track_order=True); otherwise fall back to HDF5's alphabetical order.
+  if (H5Literate(group, H5_INDEX_CRT_ORDER, H5_ITER_INC, &idx, append_name, &names) >= 0) {
+    return names;
+  }
+  names.clear();
+  idx = 0;
+  check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, append_name, &names),
+        "cannot list group");
+  return names;
+}
+
+void write_attribute(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type = utf8_vlen_type();
+  Handle space = scalar_space();
+  const char* ptr = value.c_str();
+  write_attribute_raw(obj, name, type.get(), type.get(), space.get(), &ptr);
+}
+
+void write_attribute(hid_t obj, const std::string& name, std::int64_t value) {
+  Handle space = scalar_space();
+  write_attribute_raw(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, space.get(), &value);
+}
+
+void write_attribute_int32(hid_t obj, const std::string& name, std::int32_t value) {
+  Handle space = scalar_space();
+  write_attribute_raw(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT32, space.get(), &value);
+}
+
+void write_attribute(hid_t obj, const std::string& name, std::uint64_t value) {
+  Handle space = scalar_space();
+  write_attribute_raw(obj, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, space.get(), &value);
+}
+
+void write_attribute(hid_t obj, const std::string& name, double value) {
+  Handle space = scalar_space();
+  write_attribute_raw(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(), &value);
+}
+
+void write_attribute(hid_t obj, const std::string& name, const std::vector<double>& value) {
+  Handle space = simple_space({value.size()});
+  write_attribute_raw(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(), value.data());
+}
+
+void write_attribute(hid_t obj, const std::string& name, const std::vector<std::int32_t>& value) {
+  Handle space = simple_space({value.size()});
+  write_attribute_raw(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT32, space.get(), value.data());
+}
+
+bool has_attribute(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
+
+std::string read_string_attribute(hid_t obj, const std::string& name, const std::string& where) {
+  Handle attr = open_attribute(obj, name, where);
+  const std::string what = "attribute '" + name + "' on " + where;
+  return read_string(attr.get(), describe(attr.get(), what), what);
+}
+
+std::int64_t read_int_attribute(hid_t obj, const std::string& name, const std::string& where) {
+  Handle attr = open_attribute(obj, name, where);
+  const std::string what = "attribute '" + name + "' on " + where;
+  return read_int(attr.get(), describe(attr.get(), what), what);
+}
+
+std::uint64_t read_uint64_attribute(hid_t obj, const std::string& name, const std::string& where) {
+  Handle attr = open_attribute(obj, name, where);
+  const std::string what = "attribute '" + name + "' on " + where;
+  AttributeInfo info = describe(attr.get(), what);
+  if (info.type_class != H5T_INTEGER || !is_scalar(info)) {
+    throw Error(what + " is not a scalar integer");
+  }
+  if (H5Tget_sign(info.type.get()) != H5T_SGN_NONE) {
+    const std::int64_t v = read_int(attr.get(), info, what);
+    if (v < 0) throw Error(what + " = " + std::to_string(v) + " is negative");
+    return static_cast<std::uint64_t>(v);
+  }
+  std::uint64_t u = 0;
+  check(H5Aread(attr.get(), H5T_NATIVE_UINT64, &u), "cannot read " + what);
+  return u;
+}
+
+Attribute read_metadata_attribute(hid_t obj, const std::string& name, const std::string& where) {
+  Handle attr = open_attribute(obj, name, where);
+  const std::string what = "attribute '" + name + "' on " + where;
+  AttributeInfo info = describe(attr.get(), what);
+  switch (info.type_class) {
+    case H5T_STRING:
+      return read_string(attr.get(), info, what);
+    case H5T_INTEGER:
+      return read_int(attr.get(), info, what);
+    case H5T_FLOAT: {
+      if (info.space_class == H5S_SCALAR) {
+        double v = 0;
+        check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v), "cannot read " + what);
+        return v;
+      }
+      if (info.space_class == H5S_NULL) return std::vector<double>{};  // h5py.Empty
+      if (info.dims.size() != 1) {
+        throw Error(what + " has shape " + shape_text(info.dims) + "; expected a 1-D array");
+      }
+      std::vector<double> v(info.dims[0]);
+      if (!v.empty()) check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, v.data()), "cannot read " + what);
+      return v;
+    }
+    default:
+      throw Error(what + " has an unsupported type (expected integer, float, float array or string)");
+  }
+}
+
+std::vector<std::string> attribute_names(hid_t obj) {
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  check(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, append_attr_name, &names),
+        "cannot list attributes");
+  return names;
+}
+
+namespace {
+
+void write_dataset_raw(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
+                       const void* data, const std::vector<hsize_t>& dims) {
+  const std::string what = "dataset '" + name + "'";
+  Handle space = simple_space(dims);
+  Handle dset(check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                               H5P_DEFAULT, H5P_DEFAULT),
+                    "cannot create " + what),
+              H5Dclose);
+  check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+        "cannot write " + what);
+}
+
+Handle open_dataset(hid_t parent, const std::string& name, const std::string& where) {
+  if (!has_link(parent, name)) throw Error("missing dataset " + where);
+  H5O_info_t info;
+  check(H5Oget_info_by_name(parent, name.c_str(), &info, H5P_DEFAULT), "cannot inspect " + where);
+  if (info.type != H5O_TYPE_DATASET) throw Error(where + " is not a dataset");
+  return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open " + where),
+                H5Dclose);
+}
+
+std::vector<hsize_t> shape_of(hid_t dset, const std::string& where) {
+  Handle space(check(H5Dget_space(dset), "cannot inspect " + where), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  check(rank, "cannot inspect " + where);
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0) check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), where);
+  return dims;
+}
+
+template <class T>
+std::vector<T> read_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                            const std::string& where, H5T_class_t expected_class, hid_t mem_type,
+                            const char* kind) {
+  Handle dset = open_dataset(parent, name, where);
+  Handle type(check(H5Dget_type(dset.get()), "cannot inspect " + where), H5Tclose);
+  if (H5Tget_class(type.get()) != expected_class) {
+    throw Error(where + " does not hold " + std::string(kind) + " numbers");
+  }
+  const std::vector<hsize_t> actual = shape_of(dset.get(), where);
+  if (actual != dims) {
+    throw Error(where + " has shape " + shape_text(actual) + ", expected " + shape_text(dims));
+  }
+  size_t n = 1;
+  for (hsize_t d : dims) n *= static_cast<size_t>(d);
+  std::vector<T> out(n);
+  if (n > 0) {
+    check(H5Dread(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+          "cannot read " + where + " (truncated or corrupt file?)");
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& data,
+                   const std::vector<hsize_t>& dims) {
+  write_dataset_raw(parent, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data.data(), dims);
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<std::int64_t>& data,
+                   const std::vector<hsize_t>& dims) {
+  write_dataset_raw(parent, name, H5T_STD_I64LE, H5T_NATIVE_INT64, data.data(), dims);
+}
+
+std::vector<double> read_double_dataset(hid_t parent, const std::string& name,
+                                        const std::vector<hsize_t>& dims,
+                                        const std::string& where) {
+  return read_dataset<double>(parent, name, dims, where, H5T_FLOAT, H5T_NATIVE_DOUBLE,
+                              "floating-point");
+}
+
+std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name,
+                                           const std::vector<hsize_t>& dims,
+                                           const std::string& where) {
+  return read_dataset<std::int64_t>(parent, name, dims, where, H5T_INTEGER, H5T_NATIVE_INT64,
+                                    "integer");
+}
+
+std::vector<hsize_t> dataset_shape(hid_t parent, const std::string& name,
+                                   const std::string& where) {
+  Handle dset = open_dataset(parent, name, where);
+  return shape_of(dset.get(), where);
+}
+
+std::string shape_text(const std::vector<hsize_t>& dims) {
+  std::string s = "[";
+  for (size_t i = 0; i < dims.size(); ++i) {
+    if (i) s += ", ";
+    s += std::to_string(dims[i]);
+  }
+  return s + "]";
+}
+
+}  // namespace gw::fields::h5
