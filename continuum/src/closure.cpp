@@ -1,0 +1,138 @@
+// Closure base-class services and the hard-core equation-of-state machinery shared by all sets.
+#include "gw/continuum/closure.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "closure_impl.hpp"
+#include "gw/common/error.hpp"
+
+namespace gw::continuum {
+
+Density Closure::density(double n) const {
+  const double nm = n_max();
+  if (!(n >= 0.0) || !(n < nm)) {
+    std::ostringstream os;
+    os << "closure " << name() << ": density n = " << n << " outside [0, n_max = " << nm << ")";
+    throw gw::Error(os.str());
+  }
+  return Density{n, std::isfinite(nm) ? 1.0 - n / nm : 1.0};
+}
+
+Deriv Closure::pressure(const Density& rho, double T) const {
+  const Deriv Z = compressibility(rho);
+  // p = n T Z(n): dp/dn = T (Z + n Z'), dp/dT = n Z.
+  return Deriv{rho.n * T * Z.value, T * (Z.value + rho.n * Z.d_n), rho.n * Z.value};
+}
+
+Deriv Closure::sound_speed_squared(const Density& rho, double T) const {
+  const Deriv Z = compressibility(rho);
+  // (dp/dn)_T = T h'(n) with h = n Z; d/dn needs h''.
+  const double m = params_.mass;
+  const double hp = Z.value + rho.n * Z.d_n;
+  const double hpp = nZ_second_derivative(rho);
+  return Deriv{T * hp / m, T * hpp / m, hp / m};
+}
+
+double Closure::packing_fraction(double n) const {
+  return n * internal::particle_volume(params_.dimension, params_.diameter);
+}
+
+namespace internal {
+
+double particle_volume(int dimension, double d) {
+  return dimension == 2 ? std::numbers::pi * d * d / 4.0 : std::numbers::pi * d * d * d / 6.0;
+}
+
+// ----- HardCoreClosure ----------------------------------------------------------------------------
+
+Deriv HardCoreClosure::compressibility(const Density& rho) const {
+  const Shape s = shape(fraction(rho), rho.gap);
+  return Deriv{s.Z, s.dZ_df / n_max_, 0.0};
+}
+
+double HardCoreClosure::nZ_second_derivative(const Density& rho) const {
+  const double f = fraction(rho);
+  const Shape s = shape(f, rho.gap);
+  // h = n Z = n_max f Z(f): h''(n) = (2 Z' + f Z'') / n_max with ' = d/df.
+  return (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_;
+}
+
+Deriv HardCoreClosure::chemical_potential(const Density& rho) const {
+  const double f = fraction(rho);
+  const Shape s = shape(f, rho.gap);
+  const double D = params_.dimension;
+  const double d = params_.diameter;
+  // G = ln(n d^D) + Z - 1 + int_0^f (Z - 1)/f' df'; dG/dn = (Z + n Z')/n.
+  const double G = std::log(rho.n * std::pow(d, D)) + s.Zm1 + s.J;
+  const double dG = (s.Z + f * s.dZ_df) / rho.n;
+  return Deriv{G, dG, 0.0};
+}
+
+Density HardCoreClosure::density_from_pressure(double p, double T) const {
+  if (!(p >= 0.0) || !(T > 0.0) || !std::isfinite(p) || !std::isfinite(T)) {
+    std::ostringstream os;
+    os << "closure " << name() << ": cannot invert the equation of state at p = " << p
+       << ", T = " << T;
+    throw gw::Error(os.str());
+  }
+  if (p == 0.0) return Density{0.0, 1.0};
+  // Solve F(x) = ln(f Z(f)) - ln(p / (n_max T)) = 0 in x = logit(f) = ln(f / gap): both f and gap
+  // are then computed without cancellation, and ln(f Z) ~ x (dilute) or ~ 2..3 x (dense), so F is
+  // increasing and nearly linear over the whole range.
+  const double target = std::log(p / T) - std::log(n_max_);
+  auto eval = [&](double x, double& F, double& dF, double& f, double& g) {
+    // f = 1 / (1 + e^-x), g = 1 / (1 + e^x), evaluated stably on both sides.
+    if (x >= 0.0) {
+      const double e = std::exp(-x);
+      f = 1.0 / (1.0 + e);
+      g = e / (1.0 + e);
+    } else {
+      const double e = std::exp(x);
+      f = e / (1.0 + e);
+      g = 1.0 / (1.0 + e);
+    }
+    const Shape s = shape(f, g);
+    F = std::log(f) + std::log(s.Z) - target;
+    // d ln(fZ)/dx = (1/f + Z'/Z) f g.
+    dF = (1.0 + f * s.dZ_df / s.Z) * g;
+  };
+  double x = target;  // ideal-gas guess, good for dilute states and the right sign otherwise
+  double F = 0, dF = 0, f = 0, g = 0;
+  eval(x, F, dF, f, g);
+  // Bracket the root: F is strictly increasing.
+  double lo = x, hi = x, Flo = F, Fhi = F;
+  double step = 1.0;
+  while (Flo > 0.0) {
+    lo -= step;
+    step *= 2.0;
+    double dd, ff, gg;
+    eval(lo, Flo, dd, ff, gg);
+  }
+  step = 1.0;
+  while (Fhi < 0.0) {
+    hi += step;
+    step *= 2.0;
+    double dd, ff, gg;
+    eval(hi, Fhi, dd, ff, gg);
+    if (hi > 1e4) throw gw::Error("closure " + name() + ": equation of state inversion failed");
+  }
+  for (int it = 0; it < 200; ++it) {
+    eval(x, F, dF, f, g);
+    if (F == 0.0) break;
+    if (F < 0.0) lo = x; else hi = x;
+    double xn = x - F / dF;
+    if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);  // bisection safeguard
+    const double dx = std::abs(xn - x);
+    x = xn;
+    if (dx <= 4e-16 * std::max(1.0, std::abs(x)) || hi - lo <= 4e-16 * std::max(1.0, std::abs(x))) {
+      eval(x, F, dF, f, g);
+      break;
+    }
+  }
+  return Density{f * n_max_, g};
+}
+
+}  // namespace internal
+}  // namespace gw::continuum

@@ -1,0 +1,262 @@
+// The closure sets and their registry (one row per model). Formulas and sources: docs/closures/.
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "closure_impl.hpp"
+#include "gw/common/error.hpp"
+
+namespace gw::continuum {
+namespace {
+
+using internal::HardCoreClosure;
+constexpr double kPi = std::numbers::pi;
+
+double log_gap(double f, double g) { return f < 0.5 ? std::log1p(-f) : std::log(g); }
+
+// ============================== rivas2015: thesis sec. 6.3, eqs. (6.2)-(6.5) =====================
+// p = n T (n_c + n)/(n_c - n), n_c = 2/(sqrt(3) d^2)                                  (6.2)
+// kappa = n (alpha l + d)^2 / l sqrt(T/m)                                               (6.3)
+// l = 1/(sqrt(8) n d) (n_c - n)/(n_c - a n)                                              (6.4)
+// I = eps/(gamma_c l) n T sqrt(T/m), eps = 1 - r^2                                       (6.5)
+// eta = Pr m kappa (the thesis fixes the viscosity through the Prandtl number).
+class Rivas2015 final : public HardCoreClosure {
+ public:
+  static constexpr double a = 0.39, alpha = 0.6, gamma_c = 2.26;
+  explicit Rivas2015(const ClosureParams& p)
+      : HardCoreClosure(p, 2.0 / (std::sqrt(3.0) * p.diameter * p.diameter)) {}
+  std::string name() const override { return "rivas2015"; }
+
+  Shape shape(double f, double g) const override {
+    // Z = (1 + f)/(1 - f), f = n/n_c.
+    return Shape{(1.0 + f) / g, 2.0 / (g * g), 4.0 / (g * g * g), 2.0 * f / g, -2.0 * log_gap(f, g)};
+  }
+
+  // n l = L0 R(g) with L0 = 1/(sqrt(8) d), R = g/((1-a) + a g): finite at n = 0.
+  struct Path {
+    double R, dR_dn;
+  };
+  Path path(const Density& rho) const {
+    const double g = rho.gap, b = 1.0 - a;
+    const double R = g / (b + a * g);
+    const double dR_dg = b / ((b + a * g) * (b + a * g));
+    return Path{R, -dR_dg / n_max_};
+  }
+
+  Deriv conductivity(const Density& rho, double T) const override {
+    const double d = params_.diameter, s = std::sqrt(T / params_.mass);
+    const double L0 = 1.0 / (std::sqrt(8.0) * d);
+    const Path P = path(rho);
+    const double n = rho.n;
+    // kappa/s = n (alpha l + d)^2 / l = alpha^2 (n l) + 2 alpha d n + d^2 n^2 / (n l).
+    const double nl = L0 * P.R, dnl = L0 * P.dR_dn;
+    const double k = alpha * alpha * nl + 2.0 * alpha * d * n + d * d * n * n / nl;
+    const double dk = alpha * alpha * dnl + 2.0 * alpha * d + d * d * (2.0 * n / nl - n * n * dnl / (nl * nl));
+    return Deriv{k * s, dk * s, 0.5 * k * s / T};
+  }
+  Deriv viscosity(const Density& rho, double T) const override {
+    const Deriv k = conductivity(rho, T);
+    const double c = params_.prandtl * params_.mass;
+    return Deriv{c * k.value, c * k.d_n, c * k.d_T};
+  }
+  Deriv dissipation(const Density& rho, double T) const override {
+    const double d = params_.diameter, r = params_.restitution, s = std::sqrt(T / params_.mass);
+    const double eps = 1.0 - r * r;
+    const double L0 = 1.0 / (std::sqrt(8.0) * d);
+    const Path P = path(rho);
+    const double n = rho.n;
+    // I = eps n T s / (gamma_c l) = eps T s n^2 / (gamma_c L0 R).
+    const double pre = eps * T * s / (gamma_c * L0);
+    const double v = pre * n * n / P.R;
+    const double dv = pre * (2.0 * n / P.R - n * n * P.dR_dn / (P.R * P.R));
+    return Deriv{v, dv, 1.5 * v / T};
+  }
+};
+
+// ============================== kinetic: Enskog (elastic coefficients) ============================
+// chi from the equation of state, Z = 1 + 2^(D-1) phi chi:
+//   2D Henderson:          Z = (1 + phi^2/8)/(1 - phi)^2,        chi = (1 - 7 phi/16)/(1 - phi)^2
+//   3D Carnahan-Starling:  Z = (1+phi+phi^2-phi^3)/(1-phi)^3,    chi = (1 - phi/2)/(1 - phi)^3
+// kappa = kappa0 [ (1 + a_k phi chi)^2 / chi + c_k phi^2 chi ],  a_k = 3 2^(D-1)/(D+2),
+//          c_k = 2^(2D+2) (D-1)/((D+2)^2 pi)
+// eta   = eta0   [ (1 + a_e phi chi)^2 / chi + c_e phi^2 chi ],  a_e = 2^D/(D+2),
+//          c_e = D 2^(2D+2)/((D+2)^2 pi)
+// kappa0 = (2/d) sqrt(T/(pi m)) (2D), (75/(64 d^2)) sqrt(T/(pi m)) (3D)
+// eta0   = (1/(2d)) sqrt(m T/pi) (2D), (5/(16 d^2)) sqrt(m T/pi) (3D)
+// I = (D/2) n T zeta, zeta = zeta_c chi (1 - r^2) n d^(D-1) sqrt(T/m), zeta_c = sqrt(pi) (2D),
+//     4 sqrt(pi)/3 (3D)  (Haff cooling rate, physics.md).
+class Kinetic final : public HardCoreClosure {
+ public:
+  explicit Kinetic(const ClosureParams& p)
+      : HardCoreClosure(p, 1.0 / internal::particle_volume(p.dimension, p.diameter)) {}
+  std::string name() const override { return "kinetic"; }
+  bool two_d() const { return params_.dimension == 2; }
+
+  Shape shape(double f, double g) const override {
+    if (two_d()) {
+      const double g2 = g * g, g3 = g2 * g, g4 = g3 * g;
+      const double N = 1.0 + f * f / 8.0;
+      return Shape{N / g2, f / (4.0 * g2) + 2.0 * N / g3, 1.0 / (4.0 * g2) + f / g3 + 6.0 * N / g4,
+                   f * (2.0 - 7.0 * f / 8.0) / g2, -7.0 / 8.0 * log_gap(f, g) + 9.0 / 8.0 * f / g};
+    }
+    const double g3 = g * g * g, g4 = g3 * g, g5 = g4 * g;
+    const double N = 1.0 + f + f * f - f * f * f, N1 = 1.0 + 2.0 * f - 3.0 * f * f, N2 = 2.0 - 6.0 * f;
+    return Shape{N / g3, N1 / g3 + 3.0 * N / g4, N2 / g3 + 6.0 * N1 / g4 + 12.0 * N / g5,
+                 2.0 * f * (2.0 - f) / g3, 2.0 * f / g + f * (1.0 + g) / (g * g)};
+  }
+
+  /// Contact value chi and d chi / d phi.
+  struct Chi {
+    double v, d;
+  };
+  Chi chi(double f, double g) const {
+    if (two_d()) {
+      const double num = 1.0 - 7.0 * f / 16.0;
+      return Chi{num / (g * g), -7.0 / (16.0 * g * g) + 2.0 * num / (g * g * g)};
+    }
+    const double num = 1.0 - 0.5 * f;
+    return Chi{num / (g * g * g), -0.5 / (g * g * g) + 3.0 * num / (g * g * g * g)};
+  }
+
+  /// (1 + A phi chi)^2/chi + C phi^2 chi and its phi-derivative.
+  static Deriv enskog_factor(double f, const Chi& c, double A, double C) {
+    const double y = f * c.v, dy = c.v + f * c.d;
+    const double q = 1.0 + A * y;
+    const double v = q * q / c.v + C * f * f * c.v;
+    const double dv = (2.0 * q * A * dy * c.v - q * q * c.d) / (c.v * c.v) + C * (2.0 * f * c.v + f * f * c.d);
+    return Deriv{v, dv, 0.0};
+  }
+
+  Deriv transport(const Density& rho, double base, double A, double C) const {
+    const double f = fraction(rho), g = rho.gap;
+    const Deriv F = enskog_factor(f, chi(f, g), A, C);
+    // d/dn = (1/n_max) d/dphi; base ~ sqrt(T).
+    return Deriv{base * F.value, base * F.d_n / n_max_, 0.0};
+  }
+
+  Deriv conductivity(const Density& rho, double T) const override {
+    const int D = params_.dimension;
+    const double d = params_.diameter, m = params_.mass;
+    const double k0 = (two_d() ? 2.0 / d : 75.0 / (64.0 * d * d)) * std::sqrt(T / (kPi * m));
+    const double A = 3.0 * std::pow(2.0, D - 1) / (D + 2.0);
+    const double C = std::pow(2.0, 2 * D + 2) * (D - 1.0) / ((D + 2.0) * (D + 2.0) * kPi);
+    Deriv k = transport(rho, k0, A, C);
+    k.d_T = 0.5 * k.value / T;
+    return k;
+  }
+  Deriv viscosity(const Density& rho, double T) const override {
+    const int D = params_.dimension;
+    const double d = params_.diameter, m = params_.mass;
+    const double e0 = (two_d() ? 1.0 / (2.0 * d) : 5.0 / (16.0 * d * d)) * std::sqrt(m * T / kPi);
+    const double A = std::pow(2.0, D) / (D + 2.0);
+    const double C = D * std::pow(2.0, 2 * D + 2) / ((D + 2.0) * (D + 2.0) * kPi);
+    Deriv e = transport(rho, e0, A, C);
+    e.d_T = 0.5 * e.value / T;
+    return e;
+  }
+  Deriv dissipation(const Density& rho, double T) const override {
+    const int D = params_.dimension;
+    const double d = params_.diameter, m = params_.mass, r = params_.restitution;
+    const double zc = two_d() ? std::sqrt(kPi) : 4.0 * std::sqrt(kPi) / 3.0;
+    const double pre = 0.5 * D * zc * (1.0 - r * r) * std::pow(d, D - 1) * T * std::sqrt(T / m);
+    const double f = fraction(rho), n = rho.n;
+    const Chi c = chi(f, rho.gap);
+    const double v = pre * n * n * c.v;
+    const double dv = pre * (2.0 * n * c.v + n * n * c.d / n_max_);
+    return Deriv{v, dv, 1.5 * v / T};
+  }
+};
+
+// ============================== dilute: ideal gas, Boltzmann coefficients =========================
+// p = n T, kappa = K sqrt(T), I = c n^2 T^(3/2), eta = eta0 (dilute Boltzmann values above, chi = 1).
+class Dilute final : public Closure {
+ public:
+  explicit Dilute(const ClosureParams& p) : Closure(p) {}
+  std::string name() const override { return "dilute"; }
+  bool two_d() const { return params_.dimension == 2; }
+  double n_max() const override { return std::numeric_limits<double>::infinity(); }
+  Deriv compressibility(const Density&) const override { return Deriv{1.0, 0.0, 0.0}; }
+  double nZ_second_derivative(const Density&) const override { return 0.0; }
+  Deriv chemical_potential(const Density& rho) const override {
+    return Deriv{std::log(rho.n * std::pow(params_.diameter, params_.dimension)), 1.0 / rho.n, 0.0};
+  }
+  Density density_from_pressure(double p, double T) const override {
+    if (!(p >= 0.0) || !(T > 0.0) || !std::isfinite(p) || !std::isfinite(T)) {
+      std::ostringstream os;
+      os << "closure dilute: cannot invert the equation of state at p = " << p << ", T = " << T;
+      throw gw::Error(os.str());
+    }
+    return Density{p / T, 1.0};
+  }
+  /// kappa = K sqrt(T).
+  double K() const {
+    const double d = params_.diameter, m = params_.mass;
+    return (two_d() ? 2.0 / d : 75.0 / (64.0 * d * d)) / std::sqrt(kPi * m);
+  }
+  /// I = c n^2 T^(3/2).
+  double c() const {
+    const double d = params_.diameter, m = params_.mass, r = params_.restitution;
+    const double zc = two_d() ? std::sqrt(kPi) : 4.0 * std::sqrt(kPi) / 3.0;
+    return 0.5 * params_.dimension * zc * (1.0 - r * r) * std::pow(d, params_.dimension - 1) / std::sqrt(m);
+  }
+  Deriv conductivity(const Density&, double T) const override {
+    const double v = K() * std::sqrt(T);
+    return Deriv{v, 0.0, 0.5 * v / T};
+  }
+  Deriv viscosity(const Density&, double T) const override {
+    const double d = params_.diameter, m = params_.mass;
+    const double v = (two_d() ? 1.0 / (2.0 * d) : 5.0 / (16.0 * d * d)) * std::sqrt(m * T / kPi);
+    return Deriv{v, 0.0, 0.5 * v / T};
+  }
+  Deriv dissipation(const Density& rho, double T) const override {
+    const double v = c() * rho.n * rho.n * T * std::sqrt(T);
+    return Deriv{v, 2.0 * c() * rho.n * T * std::sqrt(T), 1.5 * v / T};
+  }
+};
+
+template <class C>
+std::unique_ptr<Closure> make(const ClosureParams& p) {
+  return std::make_unique<C>(p);
+}
+
+}  // namespace
+
+const std::vector<ClosureInfo>& closure_registry() {
+  static const std::vector<ClosureInfo> rows = {
+      {"rivas2015", {2}, "Thesis sec. 6.3 as printed: EOS (6.2), conductivity (6.3)-(6.4), dissipation (6.5)",
+       "docs/closures/rivas2015.md", &make<Rivas2015>},
+      {"kinetic", {2, 3}, "Enskog kinetic theory, Henderson (2D) / Carnahan-Starling (3D), Haff dissipation",
+       "docs/closures/kinetic.md", &make<Kinetic>},
+      {"dilute", {2, 3}, "Ideal gas with dilute Boltzmann kappa = K sqrt(T), I = c n^2 T^(3/2)",
+       "docs/closures/dilute.md", &make<Dilute>},
+  };
+  return rows;
+}
+
+std::unique_ptr<Closure> make_closure(const std::string& name, const ClosureParams& p) {
+  const ClosureInfo* row = nullptr;
+  std::string known;
+  for (const auto& r : closure_registry()) {
+    if (r.name == name) row = &r;
+    known += (known.empty() ? "" : ", ") + r.name;
+  }
+  if (!row) throw gw::InputError("closure: unknown closure set '" + name + "' (known: " + known + ")");
+  bool dim_ok = false;
+  for (int D : row->dimensions) dim_ok = dim_ok || D == p.dimension;
+  std::ostringstream os;
+  if (!dim_ok) {
+    os << "closure " << name << ": dimension = " << p.dimension << " not supported";
+    throw gw::InputError(os.str());
+  }
+  auto bad = [&](const char* key, double v) {
+    os << "closure " << name << ": " << key << " = " << v << " out of range";
+    throw gw::InputError(os.str());
+  };
+  if (!(p.diameter > 0.0) || !std::isfinite(p.diameter)) bad("diameter", p.diameter);
+  if (!(p.mass > 0.0) || !std::isfinite(p.mass)) bad("mass", p.mass);
+  if (!(p.restitution >= 0.0 && p.restitution <= 1.0)) bad("restitution", p.restitution);
+  if (!(p.prandtl > 0.0) || !std::isfinite(p.prandtl)) bad("prandtl", p.prandtl);
+  return row->factory(p);
+}
+
+}  // namespace gw::continuum
