@@ -122,7 +122,10 @@ Field* FieldSet::find(const std::string& name) {
 const Field& FieldSet::at(const std::string& name) const {
   if (const Field* f = find(name)) return *f;
   std::string have;
-  for (const Field& f : fields) have += (have.empty() ? "" : ", ") + f.name;
+  for (const Field& f : fields) {
+    if (!have.empty()) have += ", ";
+    have += f.name;
+  }
   throw Error("no field '" + name + "' in the field set (have: " + (have.empty() ? "none" : have) +
               ")");
 }

@@ -66,6 +66,8 @@ void write_attribute_raw(hid_t obj, const std::string& name, hid_t file_type, hi
   if (H5Aexists(obj, name.c_str()) > 0) check(H5Adelete(obj, name.c_str()), what);
   Handle attr(check(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT), what),
               H5Aclose);
+  // An empty array has nothing to write (and HDF5 rejects the null buffer of an empty vector).
+  if (H5Sget_simple_extent_npoints(space) == 0) return;
   check(H5Awrite(attr.get(), mem_type, data), what);
 }
 
