@@ -17,13 +17,18 @@ option(GW_VALIDATE "Enable expensive internal consistency checks" OFF)
 
 add_library(gw_warnings INTERFACE)
 target_compile_options(gw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-  -Wno-sign-conversion $<$<BOOL:${GW_WERROR}>:-Werror>)
+  -Wno-sign-conversion $<$<BOOL:${GW_WERROR}>:-Werror>
+  # GCC 12 reports -Wrestrict false positives inside std::string (GCC PR 105329/105651).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 include(cmake/Dependencies.cmake)
 include(cmake/Version.cmake)
 
 # Module libraries, in dependency order: compare -> (particles, coarsegrain, continuum) -> fields -> common.
-foreach(module IN ITEMS common fields config particles continuum coarsegrain compare apps)
+# GW_MODULES restricts the build to some modules (development aid; the default builds everything).
+set(GW_MODULES common fields config particles continuum coarsegrain compare apps CACHE STRING
+    "Modules to build, in dependency order")
+foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,5 +1,5 @@
 # Benchmark programs print machine-readable results (JSON lines); figures go to docs/benchmarks.md.
-foreach(module IN ITEMS fields particles continuum coarsegrain compare)
+foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -20,7 +20,7 @@ function(gw_add_gtest target)
     DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(module IN ITEMS common fields config particles continuum coarsegrain compare apps)
+foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
