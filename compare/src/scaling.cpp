@@ -61,7 +61,7 @@ std::string trim(std::string_view s) {
   return std::string(s.substr(first, last - first + 1));
 }
 
-// A plain decimal number occupying all of `text`; nullopt-like flag via bool.
+// Parses `text` as one decimal number (all of it); false if it is not one.
 bool parse_number(std::string_view text, double& value) {
   if (text.empty()) return false;
   const char* begin = text.data();

@@ -53,7 +53,7 @@ struct System {
   double v_min = 0.0;      // collisions slower than this (relative normal speed) are elastic
                            // [sqrt(g d_1)]; 0 disables the cut-off
 
-  // Filled in by the generator (for a hand-made reference: N_exact = N, no notes).
+  // Filled in by the generator; ignored on input (a hand-made reference may leave them empty).
   double N_exact = 0.0;            // N as given by (5.33) before rounding to an integer
   std::vector<std::string> notes;  // warnings for the user (e.g. how N was rounded)
 };
