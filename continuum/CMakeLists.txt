@@ -1,6 +1,7 @@
 # gw_continuum: closure sets (registry) and SUNDIALS-based 1D granular hydrodynamics solvers.
 add_library(gw_continuum
   src/closure.cpp
-  src/closure_sets.cpp)
+  src/closure_sets.cpp
+  src/steady.cpp)
 target_include_directories(gw_continuum PUBLIC include)
 target_link_libraries(gw_continuum PUBLIC gw_common gw_fields PRIVATE gw_sundials gw_warnings)

@@ -1,0 +1,665 @@
+// Steady 1D Leidenfrost solver: finite volumes in the mass coordinate, KINSOL Newton (banded
+// difference-quotient Jacobian, line search), continuation in the restitution. See steady.hpp.
+#include "gw/continuum/steady.hpp"
+
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+
+namespace gw::continuum {
+namespace {
+
+std::string flag_name(int flag) {
+  char* name = KINGetReturnFlagName(flag);
+  std::string out = name ? name : "?";
+  std::free(name);
+  return out;
+}
+
+std::string describe(const SteadyParams& p) {
+  std::ostringstream os;
+  os << "closure=" << p.closure << " D=" << p.dimension << " d=" << p.diameter << " m=" << p.mass
+     << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution;
+  if (p.bottom == BottomWall::thermal)
+    os << " thermal wall T0=" << p.T0;
+  else
+    os << " vibrating wall u=" << p.wall_velocity;
+  os << " cells=" << p.cells;
+  return os.str();
+}
+
+void validate(const SteadyParams& p) {
+  auto bad = [&](const std::string& key, double v, const std::string& why) {
+    std::ostringstream os;
+    os << "steady solver: " << key << " = " << v << " " << why << " (" << describe(p) << ")";
+    throw gw::InputError(os.str());
+  };
+  if (p.dimension != 2 && p.dimension != 3) bad("dimension", p.dimension, "must be 2 or 3");
+  if (!(p.gravity > 0.0) || !std::isfinite(p.gravity)) bad("gravity", p.gravity, "must be > 0");
+  if (!(p.filling > 0.0) || !std::isfinite(p.filling)) bad("filling", p.filling, "must be > 0");
+  if (p.cells < 4 || p.cells > 10000000) bad("cells", p.cells, "must be in [4, 1e7]");
+  if (!(p.grid_stretch >= 0.0 && p.grid_stretch < 1.0)) bad("grid_stretch", p.grid_stretch, "must be in [0, 1)");
+  if (!(p.tolerance > 0.0 && p.tolerance < 1e-3)) bad("tolerance", p.tolerance, "must be in (0, 1e-3)");
+  if (p.bottom == BottomWall::thermal) {
+    if (!(p.T0 > 0.0) || !std::isfinite(p.T0)) bad("T0", p.T0, "must be > 0");
+  } else {
+    if (!(p.wall_velocity > 0.0) || !std::isfinite(p.wall_velocity))
+      bad("wall_velocity", p.wall_velocity, "must be > 0");
+    if (p.restitution >= 1.0)
+      bad("restitution", p.restitution, "must be < 1 with a vibrating wall (no steady state without dissipation)");
+  }
+}
+
+std::vector<double> make_faces(double N, int M, double beta) {
+  std::vector<double> f(M + 1);
+  for (int k = 0; k <= M; ++k) {
+    const double x = static_cast<double>(k) / M;
+    f[k] = N * ((1.0 - beta) * x + beta * x * x * (3.0 - 2.0 * x));
+  }
+  f[0] = 0.0;
+  f[M] = N;
+  return f;
+}
+
+/// The discrete problem at one restitution value.
+struct Problem {
+  std::shared_ptr<const Closure> closure;
+  SteadyParams prm;
+  double mg = 1.0, N = 1.0;
+  int M = 0;
+  bool vibrating = false;
+  std::vector<double> sf, sc;  // faces, centres
+  std::int64_t evaluations = 0;
+
+  int unknowns() const { return vibrating ? M + 1 : M; }
+  double wall_T(const double* u) const { return vibrating ? std::exp(u[M]) : prm.T0; }
+
+  /// n kappa at (sigma, T).
+  double conductance(double s, double T) const {
+    const Density rho = closure->density_from_pressure(mg * s, T);
+    return rho.n * closure->conductivity(rho, T).value;
+  }
+  /// Energy injected by the vibrating wall, (5.29): J = n u^2 sqrt(2 m T).
+  double injection(double Tw) const {
+    const Density rho = closure->density_from_pressure(mg * N, Tw);
+    const double u = prm.wall_velocity;
+    return rho.n * u * u * std::sqrt(2.0 * prm.mass * Tw);
+  }
+
+  /// Face fluxes q[0..M], conductances G[0..M] (n kappa / h), sources S[0..M-1].
+  void fluxes(const double* u, std::vector<double>& q, std::vector<double>& G, std::vector<double>& S) const {
+    q.assign(M + 1, 0.0);
+    G.assign(M + 1, 0.0);
+    S.assign(M, 0.0);
+    for (int k = 1; k <= M; ++k) {
+      const double Tl = std::exp(u[k - 1]);
+      const double Tr = (k == M) ? wall_T(u) : std::exp(u[k]);
+      const double s = sf[k];
+      const double Tf = (k == M) ? Tr : 0.5 * (Tl + Tr);
+      const double h = ((k == M) ? N : sc[k]) - sc[k - 1];
+      G[k] = conductance(s, Tf) / h;
+      q[k] = G[k] * (Tr - Tl);
+    }
+    for (int i = 0; i < M; ++i) {
+      const double T = std::exp(u[i]);
+      const Density rho = closure->density_from_pressure(mg * sc[i], T);
+      S[i] = closure->dissipation(rho, T).value / rho.n * (sf[i + 1] - sf[i]);
+    }
+  }
+
+  /// Scaled residuals: cell energy balance over (G_left + G_right) T, a relative temperature.
+  bool residual(const double* u, double* R) {
+    ++evaluations;
+    for (int i = 0; i < unknowns(); ++i)
+      if (!std::isfinite(u[i]) || u[i] > 700.0 || u[i] < -700.0) return false;
+    std::vector<double> q, G, S;
+    try {
+      fluxes(u, q, G, S);
+    } catch (const gw::Error&) {
+      return false;
+    }
+    for (int i = 0; i < M; ++i) {
+      const double T = std::exp(u[i]);
+      R[i] = (q[i + 1] - q[i] - S[i]) / ((G[i] + G[i + 1]) * T);
+    }
+    if (vibrating) {
+      const double Tw = wall_T(u);
+      const double J = injection(Tw);
+      R[M] = (q[M] - J) / (G[M] * Tw + J);
+    }
+    for (int i = 0; i < unknowns(); ++i)
+      if (!std::isfinite(R[i])) return false;
+    return true;
+  }
+};
+
+int kinsol_residual(N_Vector u, N_Vector f, void* data) {
+  auto* P = static_cast<Problem*>(data);
+  return P->residual(N_VGetArrayPointer(u), N_VGetArrayPointer(f)) ? 0 : 1;  // 1 = recoverable
+}
+
+void kinsol_error_handler(int code, const char* module, const char* function, char* msg, void* data) {
+  auto* out = static_cast<std::string*>(data);
+  std::ostringstream os;
+  os << module << "/" << function << " (" << code << "): " << msg;
+  *out = os.str();
+}
+
+/// Owns the SUNDIALS objects for one problem size.
+class Kinsol {
+ public:
+  Kinsol(Problem& P) : P_(P), n_(P.unknowns()) {
+    if (SUNContext_Create(nullptr, &ctx_) != 0) throw gw::Error("steady solver: SUNContext_Create failed");
+    u_ = N_VNew_Serial(n_, ctx_);
+    scale_ = N_VNew_Serial(n_, ctx_);
+    N_VConst(1.0, scale_);
+    mem_ = KINCreate(ctx_);
+    J_ = SUNBandMatrix(n_, 1, 1, ctx_);
+    LS_ = SUNLinSol_Band(u_, J_, ctx_);
+    if (!u_ || !scale_ || !mem_ || !J_ || !LS_) throw gw::Error("steady solver: SUNDIALS allocation failed");
+    check(KINInit(mem_, kinsol_residual, u_), "KINInit");
+    check(KINSetUserData(mem_, &P_), "KINSetUserData");
+    check(KINSetLinearSolver(mem_, LS_, J_), "KINSetLinearSolver");
+    check(KINSetErrHandlerFn(mem_, kinsol_error_handler, &last_error_), "KINSetErrHandlerFn");
+    check(KINSetFuncNormTol(mem_, P.prm.tolerance), "KINSetFuncNormTol");
+    check(KINSetScaledStepTol(mem_, 1e-15), "KINSetScaledStepTol");
+    check(KINSetNumMaxIters(mem_, 100), "KINSetNumMaxIters");
+    check(KINSetMaxSetupCalls(mem_, 1), "KINSetMaxSetupCalls");  // exact Newton: robust, quadratic
+    // A Newton step may change ln T by ~10 in every cell; larger steps are cut by the line search.
+    check(KINSetMaxNewtonStep(mem_, 10.0 * std::sqrt(static_cast<double>(n_))), "KINSetMaxNewtonStep");
+  }
+  ~Kinsol() {
+    KINFree(&mem_);
+    SUNLinSolFree(LS_);
+    SUNMatDestroy(J_);
+    N_VDestroy(u_);
+    N_VDestroy(scale_);
+    SUNContext_Free(&ctx_);
+  }
+  Kinsol(const Kinsol&) = delete;
+  Kinsol& operator=(const Kinsol&) = delete;
+
+  /// Runs Newton from u (updated in place on success). Returns the KINSOL flag.
+  int solve(std::vector<double>& u, long& iterations) {
+    std::copy(u.begin(), u.end(), N_VGetArrayPointer(u_));
+    last_error_.clear();
+    const int flag = KINSol(mem_, u_, KIN_LINESEARCH, scale_, scale_);
+    long nni = 0;
+    KINGetNumNonlinSolvIters(mem_, &nni);
+    iterations = nni;
+    if (flag >= 0) std::copy(N_VGetArrayPointer(u_), N_VGetArrayPointer(u_) + n_, u.begin());
+    return flag;
+  }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  void check(int flag, const char* what) {
+    if (flag != 0) throw gw::Error(std::string("steady solver: ") + what + " failed with flag " + std::to_string(flag));
+  }
+  Problem& P_;
+  sunindextype n_;
+  SUNContext ctx_ = nullptr;
+  N_Vector u_ = nullptr, scale_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix J_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+  std::string last_error_;
+};
+
+double max_abs_residual(Problem& P, const std::vector<double>& u) {
+  std::vector<double> R(u.size());
+  if (!P.residual(u.data(), R.data())) return std::numeric_limits<double>::infinity();
+  double m = 0.0;
+  for (double r : R) m = std::max(m, std::abs(r));
+  return m;
+}
+
+std::shared_ptr<const Closure> closure_for(const SteadyParams& p, double r) {
+  ClosureParams c;
+  c.dimension = p.dimension;
+  c.diameter = p.diameter;
+  c.mass = p.mass;
+  c.restitution = r;
+  c.prandtl = p.prandtl;
+  return make_closure(p.closure, c);
+}
+
+/// Gauss-Legendre nodes/weights on [-1, 1], 8 points.
+constexpr double kGLx[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                            0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+constexpr double kGLw[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                            0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+
+}  // namespace
+
+// ============================================ solve ==============================================
+
+SteadySolution solve_steady(const SteadyParams& prm) {
+  const auto t_start = std::chrono::steady_clock::now();
+  validate(prm);
+  auto closure = closure_for(prm, prm.restitution);  // validates closure name / dimension / r
+
+  Problem P;
+  P.prm = prm;
+  P.mg = prm.mass * prm.gravity;
+  P.N = prm.filling;
+  P.M = prm.cells;
+  P.vibrating = prm.bottom == BottomWall::vibrating;
+  P.sf = make_faces(P.N, P.M, prm.grid_stretch);
+  P.sc.resize(P.M);
+  for (int i = 0; i < P.M; ++i) P.sc[i] = 0.5 * (P.sf[i] + P.sf[i + 1]);
+
+  SteadyStats stats;
+  Kinsol kin(P);
+  const int nu = P.unknowns();
+
+  // Initial temperature scale: T0 (thermal); for the vibrating wall, the temperature at which the
+  // injected power of a dilute bed, n u^2 sqrt(2 m T) with n ~ m g N / T at the wall, equals the
+  // wall flux scale u^2 m g N sqrt(2 m / T) -> any T works for elastic guess; use m u^2 / 2.
+  const double T_guess = P.vibrating ? std::max(prm.mass * prm.wall_velocity * prm.wall_velocity, 1e-3 * P.mg * prm.diameter)
+                                     : prm.T0;
+  std::vector<double> u(nu, std::log(T_guess));
+
+  auto attempt = [&](double r, std::vector<double>& guess, int& flag) {
+    P.closure = closure_for(prm, r);
+    long its = 0;
+    flag = kin.solve(guess, its);
+    stats.newton_iterations += its;
+    if (flag < 0) {
+      ++stats.failed_attempts;
+      return false;
+    }
+    // Never trust a step-tolerance stop: check the residual ourselves.
+    return max_abs_residual(P, guess) <= prm.tolerance * 10.0;
+  };
+
+  int flag = 0;
+  std::vector<double> trial = u;
+  bool ok = !P.vibrating && attempt(prm.restitution, trial, flag);
+  if (P.vibrating) {
+    // The vibrating wall has no elastic state: start from a moderately inelastic bed.
+    ok = attempt(prm.restitution, trial, flag);
+  }
+  if (ok) {
+    u = trial;
+  } else {
+    // Continuation in eps = 1 - r^2 from the elastic solution (T = T0 exactly) or, for the
+    // vibrating wall, from eps_start (no elastic steady state exists there).
+    const double eps_target = 1.0 - prm.restitution * prm.restitution;
+    double eps_done = 0.0;
+    std::vector<double> u_done(nu, std::log(T_guess));
+    if (P.vibrating) {
+      // Find a solvable starting dissipation by increasing eps from a small value.
+      double e0 = std::min(eps_target, 1e-3);
+      bool started = false;
+      for (int k = 0; k < 40 && !started; ++k, e0 = std::min(eps_target, e0 * 2.0)) {
+        trial = u_done;
+        started = attempt(std::sqrt(1.0 - e0), trial, flag);
+        ++stats.continuation_steps;
+        if (started) {
+          eps_done = e0;
+          u_done = trial;
+        }
+        if (e0 >= eps_target) break;
+      }
+      if (!started) {
+        std::ostringstream os;
+        os << "steady solver: no converged starting state for the vibrating wall (" << describe(prm)
+           << "); KINSOL: " << flag_name(flag) << " " << kin.last_error();
+        throw gw::Error(os.str());
+      }
+    }
+    std::vector<double> u_prev;
+    double eps_prev = -1.0;
+    double delta = std::max(eps_target - eps_done, 0.0) / 8.0;
+    const double delta_min = 1e-7 * std::max(eps_target, 1e-12);
+    while (eps_done < eps_target) {
+      if (stats.continuation_steps >= prm.max_continuation_steps) {
+        std::ostringstream os;
+        os << "steady solver: continuation in restitution did not reach r = " << prm.restitution << " within "
+           << prm.max_continuation_steps << " steps (reached r = " << std::sqrt(1.0 - eps_done) << ") for "
+           << describe(prm) << "; last KINSOL flag " << flag_name(flag) << " " << kin.last_error();
+        throw gw::Error(os.str());
+      }
+      const double eps_try = std::min(eps_done + delta, eps_target);
+      trial = u_done;
+      if (eps_prev >= 0.0) {  // secant predictor
+        const double w = (eps_try - eps_done) / (eps_done - eps_prev);
+        for (int i = 0; i < nu; ++i) trial[i] += w * (u_done[i] - u_prev[i]);
+      }
+      ++stats.continuation_steps;
+      if (attempt(std::sqrt(1.0 - eps_try), trial, flag)) {
+        u_prev = u_done;
+        eps_prev = eps_done;
+        u_done = trial;
+        eps_done = eps_try;
+        delta *= 2.0;
+      } else {
+        delta *= 0.25;
+        if (delta < delta_min) {
+          std::ostringstream os;
+          os << "steady solver: Newton failed at r = " << std::sqrt(1.0 - eps_try) << " even with continuation step "
+             << delta * 4.0 << " in 1 - r^2 from r = " << std::sqrt(1.0 - eps_done) << " (" << describe(prm)
+             << "); KINSOL: " << flag_name(flag) << " " << kin.last_error();
+          throw gw::Error(os.str());
+        }
+      }
+    }
+    u = u_done;
+    P.closure = closure_for(prm, prm.restitution);
+  }
+  stats.residual_norm = max_abs_residual(P, u);
+  if (!(stats.residual_norm <= prm.tolerance * 10.0)) {
+    std::ostringstream os;
+    os << "steady solver: final residual " << stats.residual_norm << " above tolerance (" << describe(prm) << ")";
+    throw gw::Error(os.str());
+  }
+  stats.kinsol_flag = flag_name(flag);
+
+  // ------------------------------------------------ assemble --------------------------------------
+  SteadySolution sol;
+  sol.params = prm;
+  sol.closure_ = P.closure;
+  const Closure& c = *P.closure;
+  const int M = P.M;
+  std::vector<double> q, G, S;
+  P.fluxes(u.data(), q, G, S);
+  stats.residual_evaluations = P.evaluations;
+  sol.sigma_faces = P.sf;
+  sol.heat_flux_faces = q;
+  sol.wall_temperature = P.wall_T(u.data());
+  sol.wall_pressure = P.mg * P.N;
+  sol.wall_density = c.density_from_pressure(sol.wall_pressure, sol.wall_temperature).n;
+  sol.wall_heat_flux = q[M];
+  sol.total_dissipation = 0.0;
+  for (double s : S) sol.total_dissipation += s;
+
+  sol.node_sigma_ = P.sc;
+  sol.node_sigma_.push_back(P.N);
+  sol.node_T_.resize(M + 1);
+  for (int i = 0; i < M; ++i) sol.node_T_[i] = std::exp(u[i]);
+  sol.node_T_[M] = sol.wall_temperature;
+  // Heights of the nodes, integrated from the wall (z = 0) upward.
+  sol.node_z_.assign(M + 1, 0.0);
+  for (int k = M - 1; k >= 0; --k) {
+    sol.node_z_[k] = sol.node_z_[k + 1];  // placeholder so z_of_sigma can use node k + 1
+    sol.node_z_[k] = sol.z_of_sigma(sol.node_sigma_[k]);
+  }
+
+  sol.sigma = P.sc;
+  sol.z.assign(sol.node_z_.begin(), sol.node_z_.begin() + M);
+  const double v = c.packing_fraction(1.0);
+  for (int i = 0; i < M; ++i) {
+    const double T = sol.node_T_[i];
+    const Density rho = c.density_from_pressure(P.mg * P.sc[i], T);
+    sol.T.push_back(T);
+    sol.n.push_back(rho.n);
+    sol.phi.push_back(rho.n * v);
+    sol.p.push_back(P.mg * P.sc[i]);
+    sol.nT.push_back(rho.n * T);
+    sol.heat_flux.push_back(0.5 * (q[i] + q[i + 1]));
+    sol.dissipation.push_back(c.dissipation(rho, T).value);
+    sol.sound_speed.push_back(std::sqrt(c.sound_speed_squared(rho, T).value));
+    sol.mach.push_back(0.0);  // static steady state: u = 0
+  }
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  sol.stats = stats;
+  return sol;
+}
+
+// ======================================= solution queries ========================================
+
+double SteadySolution::temperature_of_sigma(double s) const {
+  const auto& ns = node_sigma_;
+  if (s <= ns.front()) return node_T_.front();
+  if (s >= ns.back()) return node_T_.back();
+  const auto it = std::upper_bound(ns.begin(), ns.end(), s);
+  const std::size_t k = static_cast<std::size_t>(it - ns.begin()) - 1;
+  const double w = (s - ns[k]) / (ns[k + 1] - ns[k]);
+  return (1.0 - w) * node_T_[k] + w * node_T_[k + 1];
+}
+
+double SteadySolution::z_of_sigma(double s) const {
+  const Closure& c = *closure_;
+  const double mg = params.mass * params.gravity;
+  const auto& ns = node_sigma_;
+  if (s <= 0.0) return std::numeric_limits<double>::infinity();
+  if (s >= ns.back()) return 0.0;
+  if (s < ns.front()) {
+    // Isothermal atmosphere at T_top: z = z_0 + (Tx/(m g)) [G(n_0) - G(n)], exact.
+    const double Tx = node_T_.front();
+    const double G0 = c.chemical_potential(c.density_from_pressure(mg * ns.front(), Tx)).value;
+    const double G = c.chemical_potential(c.density_from_pressure(mg * s, Tx)).value;
+    return node_z_.front() + Tx / mg * (G0 - G);
+  }
+  const auto it = std::upper_bound(ns.begin(), ns.end(), s);
+  const std::size_t k1 = static_cast<std::size_t>(it - ns.begin());  // s < ns[k1]
+  const double a = s, b = ns[k1];
+  // z(a) - z(b) = int_a^b dsigma/n.  With dp/n = Tx dG + Z dT and Tb a constant:
+  //   = (Tb/(m g)) [G(b) - G(a)] + int_a^b [(1/n)(1 - Tb/Tx) + Tb Z Tx'/(m g Tx)] dsigma,
+  // exact for isothermal pieces and smooth near the dilute top. Tx' is the piece slope.
+  const double Tb = temperature_of_sigma(b);
+  const double slope = (node_T_[k1] - node_T_[k1 - 1]) / (ns[k1] - ns[k1 - 1]);
+  const double Ga = c.chemical_potential(c.density_from_pressure(mg * a, temperature_of_sigma(a))).value;
+  const double Gb = c.chemical_potential(c.density_from_pressure(mg * b, Tb)).value;
+  double corr = 0.0;
+  if (slope != 0.0) {
+    for (int j = 0; j < 8; ++j) {
+      const double sj = 0.5 * (a + b) + 0.5 * (b - a) * kGLx[j];
+      const double Tx = temperature_of_sigma(sj);
+      const Density rho = c.density_from_pressure(mg * sj, Tx);
+      const double Z = c.compressibility(rho).value;
+      corr += kGLw[j] * ((1.0 / rho.n) * (1.0 - Tb / Tx) + Tb * Z * slope / (mg * Tx));
+    }
+    corr *= 0.5 * (b - a);
+  }
+  return node_z_[k1] + Tb / mg * (Gb - Ga) + corr;
+}
+
+double SteadySolution::sigma_of_z(double zz) const {
+  const Closure& c = *closure_;
+  const double mg = params.mass * params.gravity;
+  const auto& ns = node_sigma_;
+  if (zz <= 0.0) return ns.back();
+  auto dzds = [&](double s) { return -1.0 / c.density_from_pressure(mg * s, temperature_of_sigma(s)).n; };
+  double lo, hi;  // sigma bracket, z(lo) >= zz >= z(hi)
+  if (zz >= node_z_.front()) {
+    // Atmosphere: Newton in ln sigma, z nearly linear in ln sigma there.
+    hi = ns.front();
+    lo = hi;
+    double zlo = node_z_.front();
+    while (zlo < zz) {
+      lo *= 1e-3;
+      if (lo < 1e-300) return 0.0;
+      zlo = z_of_sigma(lo);
+    }
+    double x = std::log(lo), xlo = std::log(lo), xhi = std::log(hi);
+    for (int it = 0; it < 200; ++it) {
+      const double s = std::exp(x);
+      const double f = z_of_sigma(s) - zz;
+      if (f > 0.0) xlo = x; else xhi = x;
+      const double df = s * dzds(s);
+      double xn = x - f / df;
+      if (!(xn > xlo && xn < xhi)) xn = 0.5 * (xlo + xhi);
+      if (std::abs(xn - x) < 1e-15 * std::max(1.0, std::abs(x)) || xhi - xlo < 1e-15 * std::abs(x)) {
+        x = xn;
+        break;
+      }
+      x = xn;
+    }
+    return std::exp(x);
+  }
+  // Piece k: node_z_[k] >= zz >= node_z_[k+1] (node_z_ decreasing).
+  const auto it = std::lower_bound(node_z_.begin(), node_z_.end(), zz, std::greater<double>());
+  std::size_t k1 = static_cast<std::size_t>(it - node_z_.begin());  // node_z_[k1] <= zz
+  if (k1 == 0) k1 = 1;
+  lo = ns[k1 - 1];
+  hi = ns[k1];
+  double s = lo + (hi - lo) * (node_z_[k1 - 1] - zz) / (node_z_[k1 - 1] - node_z_[k1]);
+  for (int iter = 0; iter < 100; ++iter) {
+    const double f = z_of_sigma(s) - zz;
+    if (f > 0.0) lo = s; else hi = s;
+    double sn = s - f / dzds(s);
+    if (!(sn > lo && sn < hi)) sn = 0.5 * (lo + hi);
+    if (std::abs(sn - s) <= 1e-15 * s || hi - lo <= 1e-15 * s) {
+      s = sn;
+      break;
+    }
+    s = sn;
+  }
+  return s;
+}
+
+gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const {
+  namespace fn = gw::fields::names;
+  if (grid.dimension() != 1) throw gw::Error("steady solution: fields() needs a 1D z grid");
+  const Closure& c = *closure_;
+  const double mg = params.mass * params.gravity;
+  const std::size_t nz = grid.nz();
+  const double Ttop = node_T_.front();
+  const double h_atm = Ttop / mg;  // atmosphere scale height (dilute)
+  const double v = c.packing_fraction(1.0);
+
+  // Heat flux q(sigma): linear between faces.
+  auto q_of_sigma = [&](double s) {
+    const auto& f = sigma_faces;
+    if (s <= 0.0) return 0.0;
+    if (s >= f.back()) return heat_flux_faces.back();
+    const auto it = std::upper_bound(f.begin(), f.end(), s);
+    const std::size_t k = static_cast<std::size_t>(it - f.begin()) - 1;
+    const double w = (s - f[k]) / (f[k + 1] - f[k]);
+    return (1.0 - w) * heat_flux_faces[k] + w * heat_flux_faces[k + 1];
+  };
+  // int Tx dsigma on [sa, sb]: Tx is piecewise linear in sigma between the nodes -> exact trapezoids.
+  auto int_T_dsigma = [&](double sa, double sb) {
+    if (sb <= sa) return 0.0;
+    std::vector<double> pts{sa};
+    for (double s : node_sigma_)
+      if (s > sa && s < sb) pts.push_back(s);
+    pts.push_back(sb);
+    double acc = 0.0;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+      acc += 0.5 * (temperature_of_sigma(pts[i]) + temperature_of_sigma(pts[i + 1])) * (pts[i + 1] - pts[i]);
+    return acc;
+  };
+
+  std::vector<double> vn(nz), vphi(nz), vT(nz), vnT(nz), vp(nz), vq(nz), vI(nz), vc(nz), vM(nz, 0.0);
+  for (std::size_t j = 0; j < nz; ++j) {
+    const double za = grid.z_edges[j], zb = grid.z_edges[j + 1], dz = zb - za;
+    const double sa = sigma_of_z(za), sb = sigma_of_z(zb);  // sa >= sb
+    const double mass = sa - sb;
+    vn[j] = mass / dz;
+    vphi[j] = v * vn[j];
+    const double energy = int_T_dsigma(sb, sa);
+    vnT[j] = energy / dz;
+    vT[j] = mass > 0.0 ? energy / mass : temperature_of_sigma(sa);
+    // Volume averages of p, q, I, c: Gauss-Legendre in z over pieces split at node heights and,
+    // in the atmosphere, every half scale height (exponential decay) up to 100 scale heights.
+    std::vector<double> br{za};
+    for (double zn : node_z_)
+      if (zn > za && zn < zb) br.push_back(zn);
+    const double z0 = node_z_.front();
+    for (double zc = std::max(z0, za) + 0.5 * h_atm; zc < std::min(zb, z0 + 100.0 * h_atm); zc += 0.5 * h_atm)
+      if (zc > za) br.push_back(zc);
+    br.push_back(zb);
+    std::sort(br.begin(), br.end());
+    double ap = 0, aq = 0, aI = 0, ac = 0;
+    for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+      const double a = br[i], b = br[i + 1];
+      if (b <= a) continue;
+      for (int g = 0; g < 8; ++g) {
+        const double zg = 0.5 * (a + b) + 0.5 * (b - a) * kGLx[g];
+        const double w = 0.5 * (b - a) * kGLw[g];
+        const double s = sigma_of_z(zg);
+        const double Tx = temperature_of_sigma(s);
+        const Density rho = c.density_from_pressure(mg * s, Tx);
+        ap += w * mg * s;
+        aq += w * q_of_sigma(s);
+        aI += w * (rho.n > 0.0 ? c.dissipation(rho, Tx).value : 0.0);
+        ac += w * std::sqrt(c.sound_speed_squared(rho, Tx).value);
+      }
+    }
+    vp[j] = ap / dz;
+    vq[j] = aq / dz;
+    vI[j] = aI / dz;
+    vc[j] = ac / dz;
+  }
+
+  gw::fields::FieldSet fs;
+  fs.grid = grid;
+  fs.provenance.source = "continuum";
+  fs.provenance.program = "gw::continuum::solve_steady";
+  const std::string L = "d^" + std::to_string(-params.dimension);
+  auto add = [&](const char* name, const std::string& units, const std::string& desc, bool derived,
+                 std::vector<double> val) {
+    gw::fields::Field f;
+    f.name = name;
+    f.units = units;
+    f.description = desc;
+    f.derived = derived;
+    f.value = std::move(val);
+    fs.add(std::move(f));
+  };
+  add(fn::number_density, L, "cell average of n (exact: mass in the cell / cell height)", false, vn);
+  add(fn::packing_fraction, "1", "phi = n v_D, v_2 = pi d^2/4, v_3 = pi d^3/6", true, vphi);
+  add(fn::temperature, "m g d", "granular temperature per degree of freedom, density weighted", true, vT);
+  add(fn::nT, "m g d^(1-" + std::to_string(params.dimension) + ")", "cell average of n Tx", false, vnT);
+  add(fn::pressure, "m g d^(1-" + std::to_string(params.dimension) + ")", "cell average of p = m g sigma", false, vp);
+  add(fn::heat_flux_z, "m g d sqrt(g d) d^(1-" + std::to_string(params.dimension) + ")",
+      "upward heat flux -kappa dT/dz, cell average", false, vq);
+  add(fn::dissipation, "m g d sqrt(g/d) d^(1-" + std::to_string(params.dimension) + ")",
+      "collisional energy loss per volume and time, cell average", false, vI);
+  add(fn::sound_speed, "sqrt(g d)", "isothermal c = sqrt((dp/drho)_T), thesis (6.6)-(6.7), cell average", true, vc);
+  add(fn::mach_number, "1", "|u|/c; zero in the static steady state", true, vM);
+
+  auto& md = fs.metadata;
+  md["solver"] = std::string("steady (KINSOL Newton, banded DQ Jacobian, line search)");
+  md["closure"] = params.closure;
+  md["dimension"] = std::int64_t{params.dimension};
+  md["diameter"] = params.diameter;
+  md["mass"] = params.mass;
+  md["gravity"] = params.gravity;
+  md["filling"] = params.filling;
+  md["restitution"] = params.restitution;
+  md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal ? "thermal" : "vibrating");
+  if (params.bottom == BottomWall::thermal) md["T0"] = params.T0;
+  else md["wall_velocity"] = params.wall_velocity;
+  md["cells"] = std::int64_t{params.cells};
+  md["grid_stretch"] = params.grid_stretch;
+  md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
+  md["newton_iterations"] = stats.newton_iterations;
+  md["residual_evaluations"] = stats.residual_evaluations;
+  md["continuation_steps"] = stats.continuation_steps;
+  md["failed_attempts"] = stats.failed_attempts;
+  md["residual_norm"] = stats.residual_norm;
+  md["kinsol_flag"] = stats.kinsol_flag;
+  md["solve_seconds"] = stats.seconds;
+  md["wall_temperature"] = wall_temperature;
+  md["wall_density"] = wall_density;
+  md["wall_pressure"] = wall_pressure;
+  md["wall_heat_flux"] = wall_heat_flux;
+  md["total_dissipation"] = total_dissipation;
+  md["top_temperature"] = top_temperature();
+  return fs;
+}
+
+gw::fields::FieldSet SteadySolution::native_fields() const {
+  gw::fields::Grid g;
+  const std::size_t M = sigma_faces.size() - 1;
+  for (std::size_t k = M; k >= 1; --k) g.z_edges.push_back(z_of_sigma(sigma_faces[k]));
+  const double mg = params.mass * params.gravity;
+  g.z_edges.push_back(g.z_edges.back() + 30.0 * top_temperature() / mg);
+  return fields(g);
+}
+
+}  // namespace gw::continuum
