@@ -1,0 +1,162 @@
+#pragma once
+// Event-driven hard disks (D = 2) and hard spheres (D = 3) under gravity (docs/particles.md).
+//
+//   SystemParams<3> p = ...;                       // box, walls, gravity, collision law, seed
+//   Simulation<3> sim(p, perturbed_lattice(p, N, packing, T));
+//   sim.add_observer(&my_observer);                // sampling + collision callbacks
+//   sim.run_until(100.0);
+//   auto P = sim.pressure(); auto s = sim.stats();
+//
+// Particles carry their own time t_i (only the partners of an event are advanced); every particle
+// has one scheduled next event (pair collision, wall collision or cell crossing) in an indexed
+// heap, invalidated lazily by per-particle collision counters.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "gw/particles/collision_law.hpp"
+#include "gw/particles/event_queue.hpp"
+#include "gw/particles/observer.hpp"
+#include "gw/particles/params.hpp"
+
+namespace gw {
+class Progress;
+}
+
+namespace gw::particles {
+
+template <int D>
+class Simulation {
+ public:
+  Simulation(const SystemParams<D>& params, const InitialState<D>& initial);
+  /// Continues a run from a checkpoint written by save_checkpoint (observers are not saved).
+  explicit Simulation(const std::filesystem::path& checkpoint);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  void add_observer(Observer<D>* observer);
+  void set_progress(gw::Progress* progress) { progress_ = progress; }
+  /// Replace the pair collision law (default: SmoothPairLaw from the params).
+  void set_pair_law(std::unique_ptr<PairLaw<D>> law);
+
+  /// Executes all events up to time t (sampling events included), then sets time() = t.
+  /// Returns early (interrupted() == true) if gw::interrupted() becomes true.
+  void run_until(double t);
+  /// Executes the next n events (collisions, crossings and stale events all count).
+  void run_for_events(std::uint64_t n);
+  bool interrupted() const { return interrupted_; }
+
+  double time() const { return now_; }
+  std::size_t size() const { return parts_.size(); }
+  const SystemParams<D>& params() const { return params_; }
+  const Statistics& stats() const { return stats_; }
+  BoxView<D> box() const;
+
+  /// All particles predicted to time(), in the original particle order (ids 0..N-1). The spans
+  /// stay valid until the next call of snapshot() or the next sampling event.
+  Snapshot<D> snapshot();
+
+  /// Pressure tensor over [pressure start, time()]; NaN entries for an open top (no volume).
+  PressureTensor<D> pressure() const;
+  void reset_pressure();
+
+  /// Built-in time series, one row per sampling event.
+  const std::vector<TimeSeriesRow<D>>& time_series() const { return series_; }
+  TimeSeriesRow<D> measure();
+
+  /// Throws gw::Error if any pair overlaps by more than `tolerance` (relative to the contact
+  /// distance), a particle is outside its cell, or the queue is inconsistent.
+  void check_state(double tolerance = 1e-9) const;
+
+  /// Writes the full state (particles, local times, counters, cells, queue, stats) to HDF5.
+  void save_checkpoint(const std::filesystem::path& path) const;
+
+  /// Bytes of engine memory per particle (particle data, events, queue, cells; no snapshots).
+  double bytes_per_particle() const;
+
+ private:
+  // Hot per-particle data: one cache line in 3D.
+  struct Particle {
+    Vec<D> x;
+    Vec<D> v;
+    double t;             // local time of (x, v)
+    std::uint32_t count;  // collisions of this particle (event invalidation, RNG counter)
+    std::uint32_t cell;   // linear cell index
+  };
+  enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2, kCell = 3 };
+  struct Event {
+    std::uint32_t partner;        // pair: partner index; wall/cell: 2 * axis + side (1 = up)
+    std::uint32_t partner_count;  // partner's counter when scheduled
+    std::uint8_t type;
+  };
+
+  SystemParams<D> params_;
+  std::vector<Particle> parts_;
+  std::vector<Event> events_;
+  std::vector<double> t_last_;        // time of each particle's previous collision (TC model)
+  std::vector<std::uint32_t> ids_;    // original index of each stored particle
+  std::vector<double> diam_, mass_;   // only for polydisperse systems
+  double d0_ = 1, m0_ = 1, dmax_ = 1;
+  bool poly_d_ = false, poly_m_ = false;
+  EventQueue queue_;
+
+  // Cells: n_[k] cells per axis of side h_[k] from params_.lo; in z with an open top, the last
+  // row is unbounded above.
+  std::array<std::uint32_t, D> n_{};
+  std::array<double, D> h_{}, L_{};
+  std::array<bool, D> periodic_{};
+  bool open_top_ = false;
+  double g_ = 0;
+  std::vector<std::uint32_t> head_, next_, prev_;
+
+  std::unique_ptr<PairLaw<D>> pair_law_;
+  std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
+
+  double now_ = 0;
+  double next_sample_ = 0;
+  double pressure_t0_ = 0;
+  std::array<double, D * D> kin_{}, vir_{};
+  std::uint64_t next_reorder_ = 0;
+  Statistics stats_;
+  std::vector<TimeSeriesRow<D>> series_;
+  std::vector<Observer<D>*> observers_;
+  bool collision_observers_ = false;
+  gw::Progress* progress_ = nullptr;
+  bool interrupted_ = false;
+  double progress_target_ = 0;
+
+  // Snapshot buffers (original order), allocated at the first snapshot.
+  std::vector<Vec<D>> snap_x_, snap_v_;
+  std::vector<double> snap_d_, snap_m_;
+
+  double diam(std::uint32_t i) const { return poly_d_ ? diam_[i] : d0_; }
+  double mass(std::uint32_t i) const { return poly_m_ ? mass_[i] : m0_; }
+
+  void setup_laws();
+  void setup_cells(const InitialState<D>& init);
+  std::uint32_t cell_of(const Vec<D>& x) const;
+  std::array<std::uint32_t, D> coords(std::uint32_t cell) const;
+  void cell_insert(std::uint32_t i, std::uint32_t cell);
+  void cell_remove(std::uint32_t i);
+  void predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const;
+  void advance(std::uint32_t i);
+  void schedule(std::uint32_t i);
+  void execute(std::uint32_t i);
+  void execute_pair(std::uint32_t i, std::uint32_t j);
+  void execute_wall(std::uint32_t i, int axis, int side);
+  void execute_cell(std::uint32_t i, int axis, int up);
+  void sample(double t);
+  void reorder();
+  void check_particle(std::uint32_t i, double tolerance) const;
+  void validate_after_event(std::uint32_t i, std::uint32_t j);
+  template <class Stop>
+  void run_loop(double t_end, Stop stop);
+  void fill_snapshot(double t);
+};
+
+extern template class Simulation<2>;
+extern template class Simulation<3>;
+
+}  // namespace gw::particles

@@ -1,0 +1,198 @@
+// Checkpoints: the complete engine state in one HDF5 file, so that a continued run executes
+// exactly the same events as an uninterrupted one (bit for bit). Every internal array is stored
+// verbatim (queue order and cell-list order included: they decide ties), plus readable copies of
+// positions, velocities, local times and counters for inspection. Same binary/platform only.
+#include <hdf5.h>
+
+#include <cstring>
+#include <string>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
+#include "gw/particles/simulation.hpp"
+
+namespace gw::particles {
+
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+struct File {
+  hid_t id;
+  ~File() {
+    if (id >= 0) H5Fclose(id);
+  }
+};
+
+void write_bytes(hid_t file, const std::string& name, const void* data, std::size_t n) {
+  const hsize_t dims[1] = {static_cast<hsize_t>(n)};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t ds = H5Dcreate2(file, name.c_str(), H5T_NATIVE_UINT8, space, H5P_DEFAULT, H5P_DEFAULT,
+                              H5P_DEFAULT);
+  if (ds < 0) throw Error("particles: checkpoint: cannot create dataset " + name);
+  if (n > 0) H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+std::size_t bytes_of(hid_t file, const std::string& name) {
+  const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (ds < 0) throw Error("particles: checkpoint lacks dataset " + name);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  H5Sclose(space);
+  H5Dclose(ds);
+  return static_cast<std::size_t>(n);
+}
+
+void read_bytes(hid_t file, const std::string& name, void* data, std::size_t n) {
+  if (bytes_of(file, name) != n)
+    throw Error("particles: checkpoint dataset " + name + " has the wrong size");
+  const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (n > 0 && H5Dread(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    H5Dclose(ds);
+    throw Error("particles: cannot read checkpoint dataset " + name);
+  }
+  H5Dclose(ds);
+}
+
+template <class T>
+void put(hid_t f, const std::string& name, const std::vector<T>& v) {
+  write_bytes(f, name, v.data(), v.size() * sizeof(T));
+}
+template <class T>
+void get(hid_t f, const std::string& name, std::vector<T>& v) {
+  v.resize(bytes_of(f, name) / sizeof(T));
+  read_bytes(f, name, v.data(), v.size() * sizeof(T));
+}
+template <class T>
+void put_value(hid_t f, const std::string& name, const T& x) {
+  write_bytes(f, name, &x, sizeof(T));
+}
+template <class T>
+void get_value(hid_t f, const std::string& name, T& x) {
+  read_bytes(f, name, &x, sizeof(T));
+}
+
+void write_matrix(hid_t f, const std::string& name, const std::vector<double>& v, hsize_t cols) {
+  const hsize_t dims[2] = {v.size() / cols, cols};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  const hid_t ds = H5Dcreate2(f, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT,
+                              H5P_DEFAULT);
+  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void attr_double(hid_t f, const char* name, double x) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(f, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, H5T_NATIVE_DOUBLE, &x);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+}  // namespace
+
+template <int D>
+void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    File f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)};
+    if (f.id < 0) throw Error("particles: cannot create checkpoint " + tmp.string());
+    const int dim = D, version = kFormatVersion;
+    put_value(f.id, "format_version", version);
+    put_value(f.id, "dimension", dim);
+    put_value(f.id, "params", params_);
+    put(f.id, "particles", parts_);
+    put(f.id, "events", events_);
+    put(f.id, "t_last", t_last_);
+    put(f.id, "ids", ids_);
+    put(f.id, "diameter", diam_);
+    put(f.id, "mass", mass_);
+    put(f.id, "queue_heap", queue_.heap());
+    put(f.id, "queue_pos", const_cast<EventQueue&>(queue_).positions());
+    put(f.id, "cell_head", head_);
+    put(f.id, "cell_next", next_);
+    put(f.id, "cell_prev", prev_);
+    put(f.id, "time_series", series_);
+    struct Scalars {
+      double d0, m0, dmax;
+      bool poly_d, poly_m, open_top;
+      std::array<std::uint32_t, D> n;
+      std::array<double, D> h, L;
+      std::array<bool, D> periodic;
+      double g, now, next_sample, pressure_t0;
+      std::array<double, D * D> kin, vir;
+      std::uint64_t next_reorder;
+      Statistics stats;
+    } s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
+        next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
+    put_value(f.id, "scalars", s);
+    // Readable copies (internal order; "ids" maps to the original particle index).
+    std::vector<double> x, v, t, cnt;
+    for (const auto& p : parts_) {
+      x.insert(x.end(), p.x.begin(), p.x.end());
+      v.insert(v.end(), p.v.begin(), p.v.end());
+      t.push_back(p.t);
+      cnt.push_back(static_cast<double>(p.count));
+    }
+    write_matrix(f.id, "readable_position", x, D);
+    write_matrix(f.id, "readable_velocity", v, D);
+    write_matrix(f.id, "readable_local_time", t, 1);
+    write_matrix(f.id, "readable_collision_counter", cnt, 1);
+    attr_double(f.id, "time", now_);
+    attr_double(f.id, "seed", static_cast<double>(params_.seed));
+  });
+}
+
+template <int D>
+Simulation<D>::Simulation(const std::filesystem::path& path) {
+  File f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  if (f.id < 0) throw InputError("particles: cannot open checkpoint " + path.string());
+  int dim = 0, version = 0;
+  get_value(f.id, "format_version", version);
+  get_value(f.id, "dimension", dim);
+  if (version != kFormatVersion || dim != D)
+    throw InputError("particles: checkpoint " + path.string() + " has format " +
+                     std::to_string(version) + ", dimension " + std::to_string(dim));
+  get_value(f.id, "params", params_);
+  get(f.id, "particles", parts_);
+  get(f.id, "events", events_);
+  get(f.id, "t_last", t_last_);
+  get(f.id, "ids", ids_);
+  get(f.id, "diameter", diam_);
+  get(f.id, "mass", mass_);
+  get(f.id, "queue_heap", queue_.heap());
+  get(f.id, "queue_pos", queue_.positions());
+  get(f.id, "cell_head", head_);
+  get(f.id, "cell_next", next_);
+  get(f.id, "cell_prev", prev_);
+  get(f.id, "time_series", series_);
+  struct Scalars {
+    double d0, m0, dmax;
+    bool poly_d, poly_m, open_top;
+    std::array<std::uint32_t, D> n;
+    std::array<double, D> h, L;
+    std::array<bool, D> periodic;
+    double g, now, next_sample, pressure_t0;
+    std::array<double, D * D> kin, vir;
+    std::uint64_t next_reorder;
+    Statistics stats;
+  } s{};
+  get_value(f.id, "scalars", s);
+  d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
+  poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
+  n_ = s.n, h_ = s.h, L_ = s.L, periodic_ = s.periodic;
+  g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
+  kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
+  setup_laws();
+  check_state(1e-9);
+}
+
+template Simulation<2>::Simulation(const std::filesystem::path&);
+template Simulation<3>::Simulation(const std::filesystem::path&);
+template void Simulation<2>::save_checkpoint(const std::filesystem::path&) const;
+template void Simulation<3>::save_checkpoint(const std::filesystem::path&) const;
+
+}  // namespace gw::particles

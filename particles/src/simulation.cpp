@@ -1,0 +1,913 @@
+// Event-driven engine: scheduling, event execution, cells, sampling (docs/particles.md).
+#include "gw/particles/simulation.hpp"
+
+#include <Random123/philox.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "gw/common/error.hpp"
+#include "gw/common/progress.hpp"
+#include "gw/particles/free_flight.hpp"
+
+namespace gw::particles {
+
+namespace {
+
+constexpr std::uint32_t kNil = 0xffffffffu;
+// Tag in the philox counter that separates the thermal-wall stream from other streams.
+constexpr std::uint64_t kWallStream = 0x57414c4cull;
+// Relative overlap below which a contact counts as exact (round-off of the contact time).
+constexpr double kOverlapRepairTol = 1e-10;
+// Interrupt flag and progress line are checked every this many events.
+constexpr std::uint64_t kCheckEvery = 10000;
+
+std::string axis_name(int k) { return std::string(1, "xyz"[k]); }
+
+}  // namespace
+
+template <int D>
+Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& init)
+    : params_(params) {
+  const std::size_t N = init.size();
+  if (N == 0) throw InputError("particles: the initial state has no particles");
+  if (N >= kNil) throw InputError("particles: too many particles");
+  if (init.velocity.size() != N)
+    throw InputError("particles: initial velocity count " + std::to_string(init.velocity.size()) +
+                     " differs from position count " + std::to_string(N));
+  auto check_size = [&](const std::vector<double>& a, const char* name) {
+    if (!a.empty() && a.size() != 1 && a.size() != N)
+      throw InputError(std::string("particles: initial ") + name + " array must have size 0, 1 or N");
+    for (double x : a)
+      if (!(x > 0)) throw InputError(std::string("particles: non-positive ") + name);
+  };
+  check_size(init.diameter, "diameter");
+  check_size(init.mass, "mass");
+  d0_ = init.diameter.empty() ? 1.0 : init.diameter[0];
+  m0_ = init.mass.empty() ? 1.0 : init.mass[0];
+  poly_d_ = init.diameter.size() == N &&
+            std::any_of(init.diameter.begin(), init.diameter.end(), [&](double d) { return d != d0_; });
+  poly_m_ = init.mass.size() == N &&
+            std::any_of(init.mass.begin(), init.mass.end(), [&](double m) { return m != m0_; });
+  if (poly_d_) diam_ = init.diameter;
+  if (poly_m_) mass_ = init.mass;
+  dmax_ = poly_d_ ? *std::max_element(diam_.begin(), diam_.end()) : d0_;
+
+  g_ = params_.gravity;
+  for (int k = 0; k < D; ++k) {
+    const auto& w = params_.walls[k];
+    periodic_[k] = w[0].kind == WallKind::Periodic;
+    if ((w[0].kind == WallKind::Periodic) != (w[1].kind == WallKind::Periodic))
+      throw InputError("particles: axis " + axis_name(k) + " must be periodic at both ends or neither");
+    if (w[0].kind == WallKind::Open || (w[1].kind == WallKind::Open && k != D - 1))
+      throw InputError("particles: only the top (upper z) may be open");
+    for (int s = 0; s < 2; ++s) {
+      if (w[s].kind == WallKind::Dissipative && !(w[s].restitution >= 0 && w[s].restitution <= 1))
+        throw InputError("particles: wall restitution must lie in [0, 1]");
+      if (w[s].kind == WallKind::Thermal && !(w[s].temperature > 0))
+        throw InputError("particles: thermal wall temperature must be positive");
+    }
+  }
+  open_top_ = params_.walls[D - 1][1].kind == WallKind::Open;
+  if (g_ != 0 && periodic_[D - 1]) throw InputError("particles: gravity needs walls in z, not periodic");
+  if (g_ < 0) throw InputError("particles: gravity must be >= 0 (it acts along -z)");
+  if (!(params_.restitution > 0 && params_.restitution <= 1))
+    throw InputError("particles: restitution must lie in (0, 1]");
+
+  parts_.resize(N);
+  events_.assign(N, Event{0, 0, kNone});
+  t_last_.assign(N, -std::numeric_limits<double>::infinity());
+  ids_.resize(N);
+  for (std::uint32_t i = 0; i < N; ++i) {
+    parts_[i].x = init.position[i];
+    parts_[i].v = init.velocity[i];
+    parts_[i].t = 0;
+    parts_[i].count = 0;
+    ids_[i] = i;
+  }
+  setup_laws();
+  setup_cells(init);
+  check_state(1e-12);  // initial overlaps are user errors; check_state throws gw::Error
+  now_ = 0;
+  next_sample_ = params_.sample_interval > 0 ? params_.first_sample : flight::kNever;
+  next_reorder_ = params_.reorder_interval < 0 ? ~0ull
+                  : params_.reorder_interval == 0
+                      ? 4 * static_cast<std::uint64_t>(N)
+                      : static_cast<std::uint64_t>(params_.reorder_interval);
+  queue_.reset(N);
+  for (std::uint32_t i = 0; i < N; ++i) schedule(i);
+}
+
+template <int D>
+Simulation<D>::~Simulation() = default;
+
+template <int D>
+void Simulation<D>::setup_laws() {
+  pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
+  for (int k = 0; k < D; ++k)
+    for (int s = 0; s < 2; ++s) {
+      const WallSpec& w = params_.walls[k][s];
+      switch (w.kind) {
+        case WallKind::Elastic:
+          wall_law_[k][s] = std::make_unique<ReflectingWall<D>>(1.0, 0.0);
+          break;
+        case WallKind::Dissipative:
+          wall_law_[k][s] = std::make_unique<ReflectingWall<D>>(w.restitution, params_.wall_v_min);
+          break;
+        case WallKind::Thermal:
+          wall_law_[k][s] = std::make_unique<ThermalWall<D>>(w.temperature);
+          break;
+        default:
+          wall_law_[k][s].reset();
+      }
+    }
+}
+
+template <int D>
+void Simulation<D>::set_pair_law(std::unique_ptr<PairLaw<D>> law) {
+  if (!law) throw Error("particles: null pair law");
+  pair_law_ = std::move(law);
+}
+
+template <int D>
+void Simulation<D>::add_observer(Observer<D>* observer) {
+  observers_.push_back(observer);
+  collision_observers_ = collision_observers_ || observer->wants_collisions();
+}
+
+// ---------------------------------------------------------------- cells
+
+template <int D>
+void Simulation<D>::setup_cells(const InitialState<D>& init) {
+  const double side = dmax_ * (1.0 + 1e-9);  // strictly larger than any contact distance
+  double ztop = 0;
+  for (const auto& x : init.position) ztop = std::max(ztop, x[D - 1] - params_.lo[D - 1]);
+  for (int k = 0; k < D; ++k) {
+    if (k == D - 1 && open_top_) {
+      const double top = params_.grid_top > 0 ? params_.grid_top - params_.lo[k]
+                                              : 2 * ztop + 4 * dmax_;
+      const auto bounded = static_cast<std::uint32_t>(std::max(1.0, std::ceil(top / side)));
+      n_[k] = bounded + 1;  // + the unbounded top row
+      h_[k] = side;
+      L_[k] = flight::kNever;
+      continue;
+    }
+    L_[k] = params_.hi[k] - params_.lo[k];
+    if (!(L_[k] >= dmax_))
+      throw InputError("particles: box length along " + axis_name(k) + " = " + std::to_string(L_[k]) +
+                       " is smaller than the largest diameter");
+    n_[k] = static_cast<std::uint32_t>(std::max(1.0, std::floor(L_[k] / side)));
+    if (periodic_[k] && n_[k] < 3)
+      throw InputError("particles: periodic axis " + axis_name(k) + " needs at least 3 cells (length >= " +
+                       std::to_string(3 * side) + ")");
+    h_[k] = L_[k] / n_[k];
+  }
+  std::uint64_t ncell = 1;
+  for (int k = 0; k < D; ++k) ncell *= n_[k];
+  if (ncell >= kNil) throw InputError("particles: too many cells");
+  head_.assign(ncell, kNil);
+  next_.assign(parts_.size(), kNil);
+  prev_.assign(parts_.size(), kNil);
+  for (std::uint32_t i = 0; i < parts_.size(); ++i) {
+    auto& x = parts_[i].x;
+    const double r = diam(i) / 2;
+    for (int k = 0; k < D; ++k) {
+      if (periodic_[k]) {
+        x[k] = params_.lo[k] + std::fmod(x[k] - params_.lo[k], L_[k]);
+        if (x[k] < params_.lo[k]) x[k] += L_[k];
+        if (x[k] >= params_.hi[k]) x[k] = params_.lo[k];
+      } else {
+        const bool above = !(k == D - 1 && open_top_) && x[k] + r > params_.hi[k];
+        if (x[k] - r < params_.lo[k] || above)
+          throw InputError("particles: particle " + std::to_string(i) + " lies outside the box along " +
+                           axis_name(k));
+      }
+    }
+    parts_[i].cell = cell_of(x);
+    cell_insert(i, parts_[i].cell);
+  }
+}
+
+template <int D>
+std::uint32_t Simulation<D>::cell_of(const Vec<D>& x) const {
+  std::uint32_t c = 0, stride = 1;
+  for (int k = 0; k < D; ++k) {
+    double f = std::floor((x[k] - params_.lo[k]) / h_[k]);
+    f = std::clamp(f, 0.0, static_cast<double>(n_[k] - 1));
+    c += static_cast<std::uint32_t>(f) * stride;
+    stride *= n_[k];
+  }
+  return c;
+}
+
+template <int D>
+std::array<std::uint32_t, D> Simulation<D>::coords(std::uint32_t cell) const {
+  std::array<std::uint32_t, D> c{};
+  for (int k = 0; k < D; ++k) {
+    c[k] = cell % n_[k];
+    cell /= n_[k];
+  }
+  return c;
+}
+
+template <int D>
+void Simulation<D>::cell_insert(std::uint32_t i, std::uint32_t cell) {
+  const std::uint32_t h = head_[cell];
+  next_[i] = h;
+  prev_[i] = kNil;
+  if (h != kNil) prev_[h] = i;
+  head_[cell] = i;
+  parts_[i].cell = cell;
+}
+
+template <int D>
+void Simulation<D>::cell_remove(std::uint32_t i) {
+  const std::uint32_t p = prev_[i], n = next_[i];
+  if (p != kNil)
+    next_[p] = n;
+  else
+    head_[parts_[i].cell] = n;
+  if (n != kNil) prev_[n] = p;
+}
+
+// ---------------------------------------------------------------- free flight
+
+template <int D>
+inline void Simulation<D>::predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const {
+  const double dt = t - p.t;
+  for (int k = 0; k < D; ++k) {
+    x[k] = p.x[k] + p.v[k] * dt;
+    v[k] = p.v[k];
+  }
+  if (g_ != 0) {
+    x[D - 1] -= 0.5 * g_ * dt * dt;
+    v[D - 1] -= g_ * dt;
+  }
+}
+
+template <int D>
+void Simulation<D>::advance(std::uint32_t i) {
+  Particle& p = parts_[i];
+  const double dt = now_ - p.t;
+  if (dt == 0) return;
+  // Exact time integral of m v_a v_b over the flight (v_z linear in time under gravity).
+  const double m = mass(i);
+  const double vz = p.v[D - 1];
+  for (int a = 0; a < D; ++a)
+    for (int b = a; b < D; ++b) {
+      double I;
+      if (b < D - 1 || g_ == 0)
+        I = p.v[a] * p.v[b] * dt;
+      else if (a < D - 1)
+        I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
+      else
+        I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
+      kin_[a * D + b] += m * I;
+    }
+  Vec<D> x, v;
+  predict(p, now_, x, v);
+  p.x = x;
+  p.v = v;
+  p.t = now_;
+}
+
+// ---------------------------------------------------------------- scheduling
+
+template <int D>
+void Simulation<D>::schedule(std::uint32_t i) {
+  const Particle& p = parts_[i];
+  Vec<D> xi, vi;
+  predict(p, now_, xi, vi);
+  const auto c = coords(p.cell);
+  const double ri = diam(i) / 2;
+
+  double best = flight::kNever;
+  Event ev{0, 0, kNone};
+
+  // Cell crossings and walls.
+  for (int k = 0; k < D; ++k) {
+    const double a = (k == D - 1) ? g_ : 0.0;
+    const double lo = params_.lo[k] + c[k] * h_[k];
+    const bool top_row = c[k] == n_[k] - 1;
+    if (c[k] > 0 || periodic_[k]) {
+      const double t = flight::time_down(xi[k] - lo, vi[k], a);
+      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k), 0, kCell};
+    } else {
+      const double t = flight::time_down(xi[k] - ri - params_.lo[k], vi[k], a);
+      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k), 0, kWallEvent};
+    }
+    if (!top_row || periodic_[k]) {
+      const double t = flight::time_up(lo + h_[k] - xi[k], vi[k], a);
+      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k + 1), 0, kCell};
+    } else if (!(k == D - 1 && open_top_)) {
+      const double t = flight::time_up(params_.hi[k] - ri - xi[k], vi[k], a);
+      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k + 1), 0, kWallEvent};
+    }
+  }
+
+  // Neighbour cells with the periodic image shift of each.
+  std::array<int, D> cnt{};
+  std::array<std::array<std::uint32_t, 3>, D> nc{};
+  std::array<std::array<double, 3>, D> sh{};
+  std::array<std::uint32_t, D> stride{};
+  std::uint32_t s = 1;
+  for (int k = 0; k < D; ++k) {
+    stride[k] = s;
+    s *= n_[k];
+    for (int o = -1; o <= 1; ++o) {
+      long q = static_cast<long>(c[k]) + o;
+      double shift = 0;
+      if (q < 0 || q >= static_cast<long>(n_[k])) {
+        if (!periodic_[k]) continue;
+        shift = q < 0 ? -L_[k] : L_[k];
+        q = q < 0 ? q + n_[k] : q - n_[k];
+      }
+      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride[k];
+      sh[k][cnt[k]] = shift;
+      ++cnt[k];
+    }
+  }
+
+  auto scan = [&](std::uint32_t cell, const Vec<D>& shift) {
+    for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
+      if (j == i) continue;
+      const Particle& q = parts_[j];
+      const double dt = now_ - q.t;
+      double b = 0, r2 = 0, w2 = 0;
+      for (int k = 0; k < D; ++k) {
+        double xj = q.x[k] + q.v[k] * dt + shift[k];
+        double vj = q.v[k];
+        if (k == D - 1 && g_ != 0) {
+          xj -= 0.5 * g_ * dt * dt;
+          vj -= g_ * dt;
+        }
+        const double r = xi[k] - xj, w = vi[k] - vj;
+        b += r * w;
+        r2 += r * r;
+        w2 += w * w;
+      }
+      const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
+      const double t = flight::pair_time(b, r2, w2, sigma);
+      if (t < best) best = t, ev = Event{j, q.count, kPair};
+    }
+  };
+
+  Vec<D> shift{};
+  if constexpr (D == 2) {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b) {
+        shift = {sh[0][a], sh[1][b]};
+        scan(nc[0][a] + nc[1][b], shift);
+      }
+  } else {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int d = 0; d < cnt[2]; ++d) {
+          shift = {sh[0][a], sh[1][b], sh[2][d]};
+          scan(nc[0][a] + nc[1][b] + nc[2][d], shift);
+        }
+  }
+
+  events_[i] = ev;
+  queue_.update(i, now_ + best);
+}
+
+// ---------------------------------------------------------------- execution
+
+template <int D>
+void Simulation<D>::execute(std::uint32_t i) {
+  const Event ev = events_[i];
+  ++stats_.events;
+  switch (ev.type) {
+    case kPair:
+      if (parts_[ev.partner].count != ev.partner_count) {
+        ++stats_.stale_events;
+        schedule(i);
+      } else {
+        execute_pair(i, ev.partner);
+      }
+      break;
+    case kWallEvent:
+      execute_wall(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
+      break;
+    case kCell:
+      execute_cell(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
+      break;
+    default:
+      throw Error("particles: internal error, particle without event");
+  }
+}
+
+template <int D>
+void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
+  advance(i);
+  advance(j);
+  Particle& pi = parts_[i];
+  Particle& pj = parts_[j];
+  Vec<D> r{};
+  double r2 = 0, vn = 0;
+  for (int k = 0; k < D; ++k) {
+    double d = pi.x[k] - pj.x[k];
+    if (periodic_[k]) {
+      if (d > 0.5 * L_[k]) d -= L_[k];
+      if (d < -0.5 * L_[k]) d += L_[k];
+    }
+    r[k] = d;
+    r2 += d * d;
+  }
+  const double dist = std::sqrt(r2);
+  Vec<D> n{};
+  for (int k = 0; k < D; ++k) {
+    n[k] = r[k] / dist;
+    vn += (pi.v[k] - pj.v[k]) * n[k];
+  }
+  if (!(vn < 0)) {
+    // Recomputed from the current states the pair is not approaching (grazing round-off).
+    ++stats_.receding_pairs;
+    schedule(i);
+    schedule(j);
+    return;
+  }
+  const double sigma = poly_d_ ? (diam(i) + diam(j)) / 2 : d0_;
+  const double overlap = (sigma - dist) / sigma;
+  if (overlap > kOverlapRepairTol) {
+    ++stats_.overlapped_pairs;
+    stats_.max_overlap = std::max(stats_.max_overlap, overlap);
+  }
+  const Vec<D> vi0 = pi.v, vj0 = pj.v;
+  const double mi = mass(i), mj = mass(j);
+  PairContact<D> c;
+  c.n = n;
+  c.v_i = &pi.v;
+  c.v_j = &pj.v;
+  c.m_i = mi;
+  c.m_j = mj;
+  c.since_i = now_ - t_last_[i];
+  c.since_j = now_ - t_last_[j];
+  pair_law_->collide(c);
+  stats_.elastic_by_tc += c.elastic_by_tc;
+  stats_.elastic_by_vmin += c.elastic_by_vmin;
+  Vec<D> dp{};
+  for (int k = 0; k < D; ++k) dp[k] = mi * (pi.v[k] - vi0[k]);
+  for (int a = 0; a < D; ++a)
+    for (int b = 0; b < D; ++b) vir_[a * D + b] += r[a] * dp[b];
+  ++pi.count;
+  ++pj.count;
+  t_last_[i] = t_last_[j] = now_;
+  ++stats_.pair_collisions;
+  if (collision_observers_) {
+    CollisionRecord<D> rec;
+    rec.time = now_;
+    rec.i = ids_[i];
+    rec.j = ids_[j];
+    rec.position_i = pi.x;
+    rec.branch = r;
+    rec.impulse = dp;
+    double ei = 0, ej = 0;
+    for (int k = 0; k < D; ++k) {
+      ei += pi.v[k] * pi.v[k] - vi0[k] * vi0[k];
+      ej += pj.v[k] * pj.v[k] - vj0[k] * vj0[k];
+    }
+    rec.energy_change_i = 0.5 * mi * ei;
+    rec.energy_change_j = 0.5 * mj * ej;
+    for (auto* o : observers_)
+      if (o->wants_collisions()) o->on_collision(rec);
+  }
+  schedule(i);
+  schedule(j);
+  if (params_.validate != Validation::Off) validate_after_event(i, j);
+}
+
+template <int D>
+void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
+  advance(i);
+  Particle& p = parts_[i];
+  const int sign = side == 0 ? 1 : -1;  // inward normal
+  if (!(sign * p.v[axis] < 0)) {
+    ++stats_.receding_walls;
+    schedule(i);
+    return;
+  }
+  const WallLaw<D>& law = *wall_law_[axis][side];
+  WallRandom rnd;
+  WallContact<D> c;
+  c.axis = axis;
+  c.sign = sign;
+  c.v = &p.v;
+  c.m = mass(i);
+  if (law.needs_random()) {
+    // Philox keyed on (seed, particle id), counter (particle's collision count, stream).
+    r123::Philox4x64 gen;
+    const r123::Philox4x64::key_type key = {{params_.seed, ids_[i]}};
+    const r123::Philox4x64::ctr_type ctr = {{p.count, kWallStream, 0, 0}};
+    const auto out = gen(ctr, key);
+    for (int k = 0; k < 4; ++k)  // 53 random bits, midpoint rule: strictly inside (0, 1)
+      rnd.u[k] = (static_cast<double>(out.v[k] >> 11) + 0.5) * 0x1p-53;
+    c.random = &rnd;
+  }
+  const Vec<D> v0 = p.v;
+  law.collide(c);
+  if (!(sign * p.v[axis] > 0)) {
+    // A zero outgoing speed would make the particle hit the wall again at once, forever.
+    p.v[axis] = sign * 1e-12;
+    ++stats_.wall_speed_floor;
+  }
+  ++p.count;
+  t_last_[i] = now_;
+  ++stats_.wall_collisions;
+  if (collision_observers_) {
+    CollisionRecord<D> rec;
+    rec.time = now_;
+    rec.i = ids_[i];
+    rec.j = kWall;
+    rec.position_i = p.x;
+    rec.branch[axis] = sign * diam(i) / 2;
+    double e = 0;
+    for (int k = 0; k < D; ++k) {
+      rec.impulse[k] = c.m * (p.v[k] - v0[k]);
+      e += p.v[k] * p.v[k] - v0[k] * v0[k];
+    }
+    rec.energy_change_i = 0.5 * c.m * e;
+    for (auto* o : observers_)
+      if (o->wants_collisions()) o->on_collision(rec);
+  }
+  schedule(i);
+  if (params_.validate != Validation::Off) validate_after_event(i, kNil);
+}
+
+template <int D>
+void Simulation<D>::execute_cell(std::uint32_t i, int axis, int up) {
+  auto c = coords(parts_[i].cell);
+  Particle& p = parts_[i];
+  if (up) {
+    if (++c[axis] == n_[axis]) {
+      c[axis] = 0;
+      p.x[axis] -= L_[axis];  // periodic wrap: shifting the reference point shifts the path
+    }
+  } else {
+    if (c[axis] == 0) {
+      c[axis] = n_[axis] - 1;
+      p.x[axis] += L_[axis];
+    } else {
+      --c[axis];
+    }
+  }
+  std::uint32_t cell = 0, stride = 1;
+  for (int k = 0; k < D; ++k) {
+    cell += c[k] * stride;
+    stride *= n_[k];
+  }
+  cell_remove(i);
+  cell_insert(i, cell);
+  ++stats_.cell_crossings;
+  schedule(i);
+  if (params_.validate == Validation::Full) validate_after_event(i, kNil);
+}
+
+// ---------------------------------------------------------------- run control
+
+template <int D>
+template <class Stop>
+void Simulation<D>::run_loop(double t_end, Stop stop) {
+  interrupted_ = false;
+  while (true) {
+    const EventQueue::Entry top = queue_.top();
+    if (next_sample_ <= t_end && next_sample_ <= top.time) {
+      sample(next_sample_);
+      continue;
+    }
+    if (top.time > t_end || stop()) break;
+    now_ = top.time;
+    execute(top.id);
+    if (stats_.events >= next_reorder_) {
+      reorder();
+      next_reorder_ = stats_.events + (params_.reorder_interval == 0
+                                           ? 4 * static_cast<std::uint64_t>(parts_.size())
+                                           : static_cast<std::uint64_t>(params_.reorder_interval));
+    }
+    if (stats_.events % kCheckEvery == 0) {
+      if (gw::interrupted()) {
+        interrupted_ = true;
+        return;
+      }
+      if (progress_) progress_->update(now_, stats_.events);
+    }
+  }
+}
+
+template <int D>
+void Simulation<D>::run_until(double t) {
+  if (t < now_) throw Error("particles: run_until into the past");
+  run_loop(t, [] { return false; });
+  if (!interrupted_) now_ = t;
+}
+
+template <int D>
+void Simulation<D>::run_for_events(std::uint64_t n) {
+  const std::uint64_t target = stats_.events + n;
+  run_loop(flight::kNever, [&] { return stats_.events >= target; });
+}
+
+// ---------------------------------------------------------------- sampling and observables
+
+template <int D>
+BoxView<D> Simulation<D>::box() const {
+  BoxView<D> b;
+  b.lo = params_.lo;
+  b.hi = params_.hi;
+  if (open_top_) b.hi[D - 1] = std::numeric_limits<double>::infinity();
+  b.periodic = periodic_;
+  b.floor_z = params_.lo[D - 1];
+  b.gravity = g_;
+  return b;
+}
+
+template <int D>
+void Simulation<D>::fill_snapshot(double t) {
+  const std::size_t N = parts_.size();
+  if (snap_x_.size() != N) {
+    snap_x_.resize(N);
+    snap_v_.resize(N);
+    snap_d_.resize(N);
+    snap_m_.resize(N);
+  }
+  for (std::uint32_t i = 0; i < N; ++i) {
+    Vec<D> x, v;
+    predict(parts_[i], t, x, v);
+    for (int k = 0; k < D; ++k)  // report periodic coordinates inside the box
+      if (periodic_[k]) {
+        if (x[k] >= params_.hi[k]) x[k] -= L_[k];
+        if (x[k] < params_.lo[k]) x[k] += L_[k];
+      }
+    const std::uint32_t id = ids_[i];
+    snap_x_[id] = x;
+    snap_v_[id] = v;
+    snap_d_[id] = diam(i);
+    snap_m_[id] = mass(i);
+  }
+}
+
+template <int D>
+Snapshot<D> Simulation<D>::snapshot() {
+  fill_snapshot(now_);
+  Snapshot<D> s;
+  s.time = now_;
+  s.events = stats_.events;
+  s.box = box();
+  s.position = snap_x_;
+  s.velocity = snap_v_;
+  s.diameter = snap_d_;
+  s.mass = snap_m_;
+  return s;
+}
+
+template <int D>
+TimeSeriesRow<D> Simulation<D>::measure() {
+  fill_snapshot(now_);
+  TimeSeriesRow<D> row;
+  row.time = now_;
+  row.events = stats_.events;
+  row.pair_collisions = stats_.pair_collisions;
+  row.wall_collisions = stats_.wall_collisions;
+  double M = 0;
+  for (std::size_t i = 0; i < snap_x_.size(); ++i) {
+    const double m = snap_m_[i];
+    M += m;
+    for (int k = 0; k < D; ++k) {
+      row.centre_of_mass[k] += m * snap_x_[i][k];
+      row.momentum[k] += m * snap_v_[i][k];
+      row.kinetic_energy_dir[k] += 0.5 * m * snap_v_[i][k] * snap_v_[i][k];
+    }
+  }
+  for (int k = 0; k < D; ++k) {
+    row.centre_of_mass[k] /= M;
+    row.kinetic_energy += row.kinetic_energy_dir[k];
+  }
+  return row;
+}
+
+template <int D>
+void Simulation<D>::sample(double t) {
+  now_ = t;  // harmless: events are only computed while executing events
+  series_.push_back(measure());  // measure() fills the snapshot buffers at t
+  ++stats_.samples;
+  if (!observers_.empty()) {
+    Snapshot<D> s;
+    s.time = t;
+    s.events = stats_.events;
+    s.box = box();
+    s.position = snap_x_;
+    s.velocity = snap_v_;
+    s.diameter = snap_d_;
+    s.mass = snap_m_;
+    for (auto* o : observers_) o->on_sample(s);
+  }
+  next_sample_ = params_.first_sample + static_cast<double>(stats_.samples) * params_.sample_interval;
+}
+
+template <int D>
+PressureTensor<D> Simulation<D>::pressure() const {
+  PressureTensor<D> P;
+  std::array<double, D * D> kin = kin_;
+  for (std::uint32_t i = 0; i < parts_.size(); ++i) {  // pending flights up to now
+    const Particle& p = parts_[i];
+    const double dt = now_ - p.t, m = mass(i), vz = p.v[D - 1];
+    for (int a = 0; a < D; ++a)
+      for (int b = a; b < D; ++b) {
+        double I;
+        if (b < D - 1 || g_ == 0)
+          I = p.v[a] * p.v[b] * dt;
+        else if (a < D - 1)
+          I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
+        else
+          I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
+        kin[a * D + b] += m * I;
+      }
+  }
+  double V = 1;
+  for (int k = 0; k < D; ++k) V *= L_[k];
+  if (open_top_) V = std::numeric_limits<double>::quiet_NaN();
+  P.volume = V;
+  P.duration = now_ - pressure_t0_;
+  const double norm = 1.0 / (V * P.duration);
+  for (int a = 0; a < D; ++a)
+    for (int b = 0; b < D; ++b) {
+      P.kinetic[a * D + b] = kin[std::min(a, b) * D + std::max(a, b)] * norm;
+      P.collisional[a * D + b] = vir_[a * D + b] * norm;
+    }
+  return P;
+}
+
+template <int D>
+void Simulation<D>::reset_pressure() {
+  // Subtract the flights from each particle's local time up to now, so that the integrals
+  // accumulated by later advances start exactly at now.
+  kin_.fill(0);
+  vir_.fill(0);
+  for (std::uint32_t i = 0; i < parts_.size(); ++i) {
+    const Particle& p = parts_[i];
+    const double dt = now_ - p.t, m = mass(i), vz = p.v[D - 1];
+    for (int a = 0; a < D; ++a)
+      for (int b = a; b < D; ++b) {
+        double I;
+        if (b < D - 1 || g_ == 0)
+          I = p.v[a] * p.v[b] * dt;
+        else if (a < D - 1)
+          I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
+        else
+          I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
+        kin_[a * D + b] -= m * I;
+      }
+  }
+  pressure_t0_ = now_;
+}
+
+// ---------------------------------------------------------------- locality
+
+template <int D>
+void Simulation<D>::reorder() {
+  // Morton (Z-order) key of the cell coordinates: neighbouring cells get nearby indices.
+  const std::size_t N = parts_.size();
+  auto spread = [](std::uint64_t v) {
+    std::uint64_t r = 0;
+    for (int b = 0; b < 21; ++b) r |= ((v >> b) & 1ull) << (D * b);
+    return r;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(N);
+  for (std::uint32_t i = 0; i < N; ++i) {
+    const auto c = coords(parts_[i].cell);
+    std::uint64_t m = 0;
+    for (int k = 0; k < D; ++k) m |= spread(c[k]) << k;
+    key[i] = {m, i};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<std::uint32_t> inv(N);  // old index -> new index
+  for (std::uint32_t n = 0; n < N; ++n) inv[key[n].second] = n;
+  auto permute = [&](auto& arr) {
+    auto tmp = arr;
+    for (std::uint32_t n = 0; n < N; ++n) arr[n] = tmp[key[n].second];
+  };
+  permute(parts_);
+  permute(events_);
+  permute(t_last_);
+  permute(ids_);
+  if (poly_d_) permute(diam_);
+  if (poly_m_) permute(mass_);
+  for (auto& e : events_)
+    if (e.type == kPair) e.partner = inv[e.partner];
+  auto& heap = queue_.heap();
+  auto& pos = queue_.positions();
+  for (std::size_t k = 0; k < heap.size(); ++k) {
+    heap[k].id = inv[heap[k].id];
+    pos[heap[k].id] = static_cast<std::uint32_t>(k);
+  }
+  // Ties are broken by index, which just changed: restore the heap order (O(N)).
+  {
+    std::vector<double> times(N);
+    for (std::uint32_t n = 0; n < N; ++n) times[n] = queue_.time_of(n);
+    queue_.reset(N);
+    for (std::uint32_t n = 0; n < N; ++n) queue_.update(n, times[n]);
+  }
+  std::fill(head_.begin(), head_.end(), kNil);
+  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, parts_[n].cell);
+  ++stats_.reorders;
+}
+
+// ---------------------------------------------------------------- validation
+
+template <int D>
+void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
+  Vec<D> xi, vi;
+  predict(parts_[i], now_, xi, vi);
+  const auto c = coords(parts_[i].cell);
+  for (int k = 0; k < D; ++k) {
+    const double lo = params_.lo[k] + c[k] * h_[k];
+    const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
+    const double slack = 1e-9 * h_[k];
+    if (xi[k] < lo - slack || (!unbounded && xi[k] > lo + h_[k] + slack))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
+                  axis_name(k) + " at t = " + std::to_string(now_));
+  }
+  // Neighbour cells (all images).
+  std::array<int, D> o{};
+  for (int k = 0; k < D; ++k) o[k] = -1;
+  while (true) {
+    std::array<long, D> q{};
+    bool ok = true;
+    for (int k = 0; k < D; ++k) {
+      q[k] = static_cast<long>(c[k]) + o[k];
+      if (q[k] < 0 || q[k] >= static_cast<long>(n_[k])) {
+        if (!periodic_[k]) ok = false;
+        q[k] = (q[k] + n_[k]) % n_[k];
+      }
+    }
+    if (ok) {
+      std::uint32_t cell = 0, stride = 1;
+      for (int k = 0; k < D; ++k) {
+        cell += static_cast<std::uint32_t>(q[k]) * stride;
+        stride *= n_[k];
+      }
+      for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
+        if (j == i) continue;
+        Vec<D> xj, vj;
+        predict(parts_[j], now_, xj, vj);
+        double r2 = 0;
+        for (int k = 0; k < D; ++k) {
+          double d = xi[k] - xj[k];
+          if (periodic_[k]) d -= L_[k] * std::round(d / L_[k]);
+          r2 += d * d;
+        }
+        const double sigma = (diam(i) + diam(j)) / 2;
+        if (std::sqrt(r2) < sigma * (1 - tol))
+          throw Error("particles: overlap of particles " + std::to_string(ids_[i]) + " and " +
+                      std::to_string(ids_[j]) + " by " + std::to_string(1 - std::sqrt(r2) / sigma) +
+                      " at t = " + std::to_string(now_));
+      }
+    }
+    int k = 0;
+    while (k < D && ++o[k] > 1) o[k++] = -1;
+    if (k == D) break;
+  }
+}
+
+template <int D>
+void Simulation<D>::check_state(double tolerance) const {
+  std::vector<std::uint32_t> seen(parts_.size(), 0);
+  for (std::uint32_t cell = 0; cell < head_.size(); ++cell)
+    for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
+      if (parts_[j].cell != cell) throw Error("particles: cell list inconsistent");
+      ++seen[j];
+    }
+  for (auto s : seen)
+    if (s != 1) throw Error("particles: particle missing from the cell lists");
+  for (std::uint32_t i = 0; i < parts_.size(); ++i) check_particle(i, tolerance);
+  if (queue_.size() == parts_.size() && !queue_.check())
+    throw Error("particles: event queue inconsistent");
+}
+
+template <int D>
+void Simulation<D>::validate_after_event(std::uint32_t i, std::uint32_t j) {
+  if (params_.validate == Validation::Full) {
+    check_state();
+    return;
+  }
+  check_particle(i, 1e-9);
+  if (j != kNil) check_particle(j, 1e-9);
+}
+
+template <int D>
+double Simulation<D>::bytes_per_particle() const {
+  const double N = static_cast<double>(parts_.size());
+  double b = sizeof(Particle) + sizeof(Event) + sizeof(double) /*t_last*/ + 4 /*ids*/ +
+             8 /*next, prev*/ + sizeof(EventQueue::Entry) + 4 /*heap pos*/;
+  if (poly_d_) b += 8;
+  if (poly_m_) b += 8;
+  b += static_cast<double>(head_.size()) * 4.0 / N;
+  return b;
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+
+}  // namespace gw::particles

@@ -1,0 +1,220 @@
+// Exact and fast tests of the event-driven engine: root finding, conservation, no overlaps,
+// the bouncing ball, reproducibility and checkpoint restarts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "gw/particles/event_queue.hpp"
+#include "gw/particles/free_flight.hpp"
+#include "helpers.hpp"
+
+using namespace gw::particles;
+using namespace gw::particles::test;
+
+TEST(FreeFlight, StableRootsForGrazingAndNearContacts) {
+  // Head-on approach from distance 1 + 1e-12 at unit speed: t = 1e-12 to full relative precision
+  // (the naive (-b - sqrt(disc))/a form loses all digits here).
+  const double h = 1e-12;
+  const double t = flight::pair_time(-(1 + h), (1 + h) * (1 + h), 1.0, 1.0);
+  EXPECT_NEAR(t / h, 1.0, 1e-3);
+  // Grazing: impact parameter just below sigma hits, just above misses.
+  EXPECT_LT(flight::pair_time(-10.0, 100.0 + 1 - 1e-6, 1.0, 1.0), flight::kNever);
+  EXPECT_EQ(flight::pair_time(-10.0, 100.0 + 1 + 1e-6, 1.0, 1.0), flight::kNever);
+  EXPECT_EQ(flight::pair_time(1.0, 4.0, 1.0, 1.0), flight::kNever);  // receding
+  EXPECT_EQ(flight::pair_time(-1.0, 0.9, 1.0, 1.0), 0.0);           // approaching, overlapped
+  // Fall from height h under g: sqrt(2h/g); thrown up at v: lands after 2v/g.
+  EXPECT_DOUBLE_EQ(flight::time_down(2.0, 0.0, 1.0), 2.0);
+  EXPECT_DOUBLE_EQ(flight::time_down(0.0, 3.0, 1.0), 6.0);
+  EXPECT_DOUBLE_EQ(flight::time_down(-1e-17, 3.0, 1.0), 6.0);  // just bounced, below by round-off
+  EXPECT_EQ(flight::time_down(-1e-17, -1.0, 1.0), 0.0);        // below and falling: now
+  EXPECT_NEAR(flight::time_down(1e-14, -1.0, 1.0) / 1e-14, 1.0, 1e-6);
+  // Rising through a level H above: smaller root; turning below it: never.
+  EXPECT_NEAR(flight::time_up(1.5, 2.0, 1.0), 1.0, 1e-15);
+  EXPECT_EQ(flight::time_up(2.1, 2.0, 1.0), flight::kNever);
+  EXPECT_DOUBLE_EQ(flight::time_up(3.0, 1.5, 0.0), 2.0);
+}
+
+TEST(EventQueue, OrderAndUpdates) {
+  EventQueue q;
+  q.reset(100);
+  for (std::uint32_t i = 0; i < 100; ++i) q.update(i, std::fmod(i * 37.0, 101.0));
+  ASSERT_TRUE(q.check());
+  std::vector<double> out;
+  for (int k = 0; k < 100; ++k) {
+    out.push_back(q.top().time);
+    q.update(q.top().id, 1000.0 + k);
+    ASSERT_TRUE(q.check());
+  }
+  EXPECT_TRUE(std::is_sorted(out.begin(), out.end()));
+}
+
+// A single particle dropped from rest at height z0 on an elastic floor: period
+// 2 sqrt(2 (z0 - 1/2) / g), apex back at z0 after every bounce (exactly, up to round-off).
+TEST(BouncingBall, ExactApexAndPeriodAfterMillionBounces) {
+  SystemParams<3> p;
+  for (int k = 0; k < 2; ++k) {
+    p.lo[k] = 0;
+    p.hi[k] = 2;
+    p.walls[k] = {WallSpec{WallKind::Elastic}, WallSpec{WallKind::Elastic}};
+  }
+  p.walls[2] = {WallSpec{WallKind::Elastic}, WallSpec{WallKind::Open}};
+  p.gravity = 1.0;
+  p.grid_top = 3.0;  // few cells: the test measures bounces, not crossings
+  const double z0 = 2.5, h = z0 - 0.5;
+  InitialState<3> s;
+  s.position = {{1.0, 1.0, z0}};
+  s.velocity = {{0.0, 0.0, 0.0}};
+  Simulation<3> sim(p, s);
+  const double period = 2 * std::sqrt(2 * h);
+  const std::uint64_t bounces = 1000000;
+  // First contact at sqrt(2h), then one per period: run to the middle of the last flight.
+  const double t_end = std::sqrt(2 * h) + (bounces - 0.5) * period;
+  sim.run_until(t_end);
+  EXPECT_EQ(sim.stats().wall_collisions, bounces);
+  // At mid-flight the particle is at its apex.
+  const auto snap = sim.snapshot();
+  EXPECT_NEAR(snap.position[0][2], z0, 1e-8);
+  EXPECT_NEAR(snap.velocity[0][2], 0.0, 1e-8);
+  const double energy = snap.position[0][2] + 0.5 * snap.velocity[0][2] * snap.velocity[0][2];
+  EXPECT_NEAR(energy, z0, 1e-9);
+  EXPECT_EQ(sim.stats().overlapped_pairs + sim.stats().receding_walls, 0u);
+}
+
+template <int D>
+void elastic_conservation(std::size_t N, double packing, std::uint64_t events) {
+  auto p = periodic_box<D>(periodic_box_side<D>(N, packing));
+  p.seed = 7;
+  Simulation<D> sim(p, perturbed_lattice(p, N, packing, 1.0));
+  const auto r0 = sim.measure();
+  sim.run_for_events(events);
+  const auto r1 = sim.measure();
+  // Round-off per collision ~1e-16 relative, random walk over 10^6 events: ~1e-13.
+  EXPECT_NEAR(r1.kinetic_energy / r0.kinetic_energy, 1.0, 1e-11);
+  for (int k = 0; k < D; ++k) EXPECT_NEAR(r1.momentum[k], 0.0, 1e-10 * std::sqrt(double(N)));
+  EXPECT_GT(sim.stats().pair_collisions, events / 4);
+  EXPECT_EQ(sim.stats().overlapped_pairs, 0u);
+  sim.check_state(1e-10);
+}
+
+TEST(ElasticGas, EnergyAndMomentumOverMillionEvents3D) { elastic_conservation<3>(1000, 0.3, 1000000); }
+TEST(ElasticGas, EnergyAndMomentumOverMillionEvents2D) { elastic_conservation<2>(1000, 0.5, 1000000); }
+
+// Every event followed by a full check of all pairs and cell memberships.
+template <int D>
+void no_overlaps(SystemParams<D> p, const InitialState<D>& s, std::uint64_t events) {
+  p.validate = Validation::Full;
+  Simulation<D> sim(p, s);
+  EXPECT_NO_THROW(sim.run_for_events(events));
+  EXPECT_EQ(sim.stats().events, events);
+}
+
+TEST(NoOverlap, DensePeriodicGas3D) {
+  auto p = periodic_box<3>(periodic_box_side<3>(200, 0.45));
+  no_overlaps<3>(p, perturbed_lattice(p, 200, 0.45, 1.0), 30000);
+}
+
+TEST(NoOverlap, InelasticBedOnThermalFloor2D) {
+  auto p = bed<2>(6.0, WallSpec{WallKind::Thermal, 1.0, 5.0});
+  p.restitution = 0.8;
+  p.tc = 1e-4;
+  no_overlaps<2>(p, perturbed_lattice(p, 60, 0.6, 1.0), 50000);
+}
+
+TEST(NoOverlap, DissipativeBoxWithLid3D) {
+  SystemParams<3> p;
+  for (int k = 0; k < 3; ++k) {
+    p.lo[k] = 0;
+    p.hi[k] = 5;
+    p.walls[k] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Elastic}};
+  }
+  p.walls[2][0] = WallSpec{WallKind::Thermal, 1.0, 2.0};
+  p.gravity = 1.0;
+  p.restitution = 0.9;
+  p.v_min = 1e-3;
+  no_overlaps<3>(p, perturbed_lattice(p, 50, 0.3, 1.0), 30000);
+}
+
+template <int D>
+std::vector<Vec<D>> run_positions(const SystemParams<D>& p, std::size_t N, double t) {
+  Simulation<D> sim(p, perturbed_lattice(p, N, 0.5, 2.0));
+  sim.run_until(t);
+  auto s = sim.snapshot();
+  return {s.position.begin(), s.position.end()};
+}
+
+TEST(Reproducibility, SameSeedSameTrajectory) {
+  auto p = bed<2>(8.0, WallSpec{WallKind::Thermal, 1.0, 10.0});
+  p.restitution = 0.9;
+  p.seed = 42;
+  const auto a = run_positions<2>(p, 80, 30.0);
+  const auto b = run_positions<2>(p, 80, 30.0);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 2; ++k) ASSERT_EQ(a[i][k], b[i][k]) << "particle " << i;
+  p.seed = 43;  // and a different seed gives a different trajectory
+  const auto c = run_positions<2>(p, 80, 30.0);
+  bool differ = false;
+  for (std::size_t i = 0; i < a.size(); ++i) differ = differ || a[i][1] != c[i][1];
+  EXPECT_TRUE(differ);
+}
+
+TEST(Observers, CollisionRecordsCloseTheEnergyBudget) {
+  struct Budget : Observer<2> {
+    double delta = 0;
+    std::uint64_t pairs = 0, walls = 0;
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord<2>& c) override {
+      delta += c.energy_change_i + c.energy_change_j;
+      (c.j == kWall ? walls : pairs)++;
+    }
+  } budget;
+  auto p = bed<2>(6.0, WallSpec{WallKind::Thermal, 1.0, 10.0});
+  p.restitution = 0.9;
+  Simulation<2> sim(p, perturbed_lattice(p, 40, 0.5, 1.0));
+  sim.add_observer(&budget);
+  const auto r0 = sim.measure();
+  sim.run_until(20.0);
+  const auto r1 = sim.measure();
+  // Kinetic + potential energy changes only at collisions.
+  const double E0 = r0.kinetic_energy + 40 * r0.centre_of_mass[1];
+  const double E1 = r1.kinetic_energy + 40 * r1.centre_of_mass[1];
+  EXPECT_NEAR(E1 - E0, budget.delta, 1e-9 * std::abs(E0));
+  EXPECT_EQ(budget.pairs, sim.stats().pair_collisions);
+  EXPECT_EQ(budget.walls, sim.stats().wall_collisions);
+}
+
+TEST(Checkpoint, RestartIsBitExact) {
+  auto p = bed<3>(6.0, WallSpec{WallKind::Thermal, 1.0, 20.0});
+  p.restitution = 0.9;
+  p.tc = 1e-4;
+  p.sample_interval = 1.0;
+  p.reorder_interval = 5000;
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(20.0);
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_test.h5";
+  {
+    Simulation<3> b(p, init);
+    b.run_until(8.0);
+    b.save_checkpoint(path);
+  }
+  Simulation<3> c(path);
+  c.run_until(20.0);
+  std::filesystem::remove(path);
+  EXPECT_EQ(a.stats().events, c.stats().events);
+  EXPECT_EQ(a.stats().pair_collisions, c.stats().pair_collisions);
+  EXPECT_GT(a.stats().reorders, 0u);
+  const auto sa = a.snapshot();
+  const auto sc = c.snapshot();
+  for (std::size_t i = 0; i < sa.position.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(sa.position[i][k], sc.position[i][k]) << i;
+      ASSERT_EQ(sa.velocity[i][k], sc.velocity[i][k]) << i;
+    }
+  ASSERT_EQ(a.time_series().size(), c.time_series().size());
+  EXPECT_EQ(a.time_series().back().kinetic_energy, c.time_series().back().kinetic_energy);
+  EXPECT_EQ(a.stats().wall_collisions, c.stats().wall_collisions);
+  EXPECT_EQ(a.stats().reorders, c.stats().reorders);
+}
