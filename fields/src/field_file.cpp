@@ -199,23 +199,28 @@ void check_readable_hdf5(const std::string& path) {
   if (is_hdf5 < 0) h5::check(is_hdf5, "cannot inspect file");
 }
 
+// Writes the layout to `path`; errors name the HDF5 object, callers add the file name.
+void write_layout(const FieldSet& fs, const std::string& path) {
+  h5::SilenceErrors quiet;
+  Handle file = h5::create_file(path);
+  h5::write_attribute(file.get(), "format", std::string(kFormatName));
+  h5::write_attribute_int32(file.get(), "format_version", kFormatVersion);
+  write_h5md(file.get(), fs.provenance);
+  write_provenance(file.get(), fs.provenance);
+  write_grid(file.get(), fs.grid);
+  write_fields(file.get(), fs);
+  write_metadata(file.get(), fs);
+  file.close("cannot close (flush) HDF5 file");
+}
+
 }  // namespace
 
 namespace detail {
 void write_hdf5(const FieldSet& fs, const std::string& path) {
-  h5::SilenceErrors quiet;
   try {
-    Handle file = h5::create_file(path);
-    h5::write_attribute(file.get(), "format", std::string(kFormatName));
-    h5::write_attribute_int32(file.get(), "format_version", kFormatVersion);
-    write_h5md(file.get(), fs.provenance);
-    write_provenance(file.get(), fs.provenance);
-    write_grid(file.get(), fs.grid);
-    write_fields(file.get(), fs);
-    write_metadata(file.get(), fs);
-    file.close("cannot close (flush) HDF5 file");
+    write_layout(fs, path);
   } catch (const Error& e) {
-    throw Error("writing field file '" + path + "': " + e.what());
+    throw Error("cannot write field file '" + path + "': " + e.what());
   }
 }
 }  // namespace detail
@@ -235,9 +240,13 @@ void write(const FieldSet& fs, const std::string& path) {
     throw Error("field file '" + path + "' must not have the extension .xmf (used by its sidecar)");
   }
   const std::string xdmf = xdmf_text(fs, fsys::path(path).filename().string());
-  // HDF5 first: a sidecar must never point at datasets that do not exist yet.
-  write_atomically(path, [&](const fsys::path& tmp) { detail::write_hdf5(fs, tmp.string()); });
-  write_text_atomically(sidecar, xdmf);
+  try {
+    // HDF5 first: a sidecar must never point at datasets that do not exist yet.
+    write_atomically(path, [&](const fsys::path& tmp) { write_layout(fs, tmp.string()); });
+    write_text_atomically(sidecar, xdmf);
+  } catch (const Error& e) {
+    throw Error("cannot write field file '" + path + "': " + e.what());
+  }
 }
 
 FieldSet read(const std::string& path) {

@@ -568,7 +568,14 @@ TEST_F(FieldFile, InterruptedWriteNeverReplacesAGoodFile) {
 }
 
 TEST_F(FieldFile, WriteFailureLeavesNoFile) {
-  EXPECT_THROW(write(sample_set(false), path("missing_dir/f.h5")), gw::Error);
+  try {
+    write(sample_set(false), path("missing_dir/f.h5"));
+    ADD_FAILURE() << "writing into a missing directory must throw";
+  } catch (const gw::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write field file '" + path("missing_dir/f.h5")),
+              std::string::npos)
+        << e.what();
+  }
   EXPECT_THROW(write(sample_set(false), path("f.xmf")), gw::Error);  // would clash with sidecar
   EXPECT_TRUE(files_in(dir_).empty());
 }

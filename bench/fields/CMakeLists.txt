@@ -1,0 +1,2 @@
+add_executable(bench_fields bench_fields.cpp)
+target_link_libraries(bench_fields PRIVATE gw_fields gw_warnings)
