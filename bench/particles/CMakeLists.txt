@@ -1,0 +1,2 @@
+add_executable(bench_particles bench_particles.cpp)
+target_link_libraries(bench_particles PRIVATE gw_particles gw_warnings)

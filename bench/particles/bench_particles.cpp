@@ -1,0 +1,105 @@
+// Speed of the event-driven engine (one thread). Prints one JSON line per case:
+//   bench_particles gas <N> <packing> [events]       3D elastic periodic gas
+//   bench_particles leidenfrost2d [time]             2D thermal-wall column, l_x = 5, 12 layers
+//   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
+//   bench_particles all                              the N x packing series and both beds
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "gw/particles/initial_state.hpp"
+#include "gw/particles/simulation.hpp"
+
+using namespace gw::particles;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <int D>
+void report(const char* name, Simulation<D>& sim, const Statistics& s0, double wall, std::size_t N,
+            double packing) {
+  const Statistics& s = sim.stats();
+  const double coll = double(s.pair_collisions - s0.pair_collisions + s.wall_collisions - s0.wall_collisions);
+  const double ev = double(s.events - s0.events);
+  std::printf(
+      "{\"case\":\"%s\",\"dim\":%d,\"N\":%zu,\"packing\":%.3f,\"events\":%.0f,\"collisions\":%.0f,"
+      "\"wall_s\":%.3f,\"collisions_per_s\":%.4g,\"events_per_s\":%.4g,\"ns_per_event\":%.1f,"
+      "\"bytes_per_particle\":%.1f,\"stale_fraction\":%.3f,\"repairs\":%llu}\n",
+      name, D, N, packing, ev, coll, wall, coll / wall, ev / wall, 1e9 * wall / ev,
+      sim.bytes_per_particle(), double(s.stale_events - s0.stale_events) / ev,
+      static_cast<unsigned long long>(s.overlapped_pairs + s.receding_pairs + s.receding_walls +
+                                      s.wall_speed_floor));
+  std::fflush(stdout);
+}
+
+void gas(std::size_t N, double packing, double events) {
+  SystemParams<3> p;
+  const double L = periodic_box_side<3>(N, packing);
+  for (int k = 0; k < 3; ++k) {
+    p.hi[k] = L;
+    p.walls[k] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  }
+  Simulation<3> sim(p, perturbed_lattice(p, N, packing, 1.0));
+  sim.run_for_events(static_cast<std::uint64_t>(2.0 * double(N)));  // melt the lattice
+  const Statistics s0 = sim.stats();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_for_events(static_cast<std::uint64_t>(events));
+  report("gas3d", sim, s0, seconds_since(t0), N, packing);
+}
+
+void leidenfrost2d(double T) {
+  SystemParams<2> p;
+  p.hi[0] = 5;
+  p.walls[0] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  p.walls[1] = {WallSpec{WallKind::Thermal, 1.0, 30.0}, WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.95;
+  p.v_min = 1e-4;
+  Simulation<2> sim(p, perturbed_lattice(p, 60, 0.6, 30.0));
+  sim.run_until(100.0);  // reach the Leidenfrost state
+  const Statistics s0 = sim.stats();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_until(100.0 + T);
+  report("leidenfrost2d", sim, s0, seconds_since(t0), 60, 0.6);
+}
+
+void bed3d(double T) {
+  SystemParams<3> p;
+  for (int k = 0; k < 2; ++k) {
+    p.hi[k] = 32;
+    p.walls[k] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  }
+  p.walls[2] = {WallSpec{WallKind::Thermal, 1.0, 50.0}, WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.9;
+  p.tc = 1e-4;
+  Simulation<3> sim(p, perturbed_lattice(p, 10800, 0.5, 50.0));
+  sim.run_until(20.0);  // reach the Leidenfrost state
+  const Statistics s0 = sim.stats();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_until(20.0 + T);
+  report("bed3d", sim, s0, seconds_since(t0), 10800, 0.5);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "all";
+  if (what == "gas") {
+    gas(std::strtoull(argv[2], nullptr, 10), std::atof(argv[3]), argc > 4 ? std::atof(argv[4]) : 2e7);
+  } else if (what == "leidenfrost2d") {
+    leidenfrost2d(argc > 2 ? std::atof(argv[2]) : 200.0);
+  } else if (what == "bed3d") {
+    bed3d(argc > 2 ? std::atof(argv[2]) : 5.0);
+  } else {
+    for (std::size_t N : {10000ul, 100000ul, 1000000ul})
+      for (double phi : {0.1, 0.3, 0.5}) gas(N, phi, 2e7);
+    leidenfrost2d(200.0);
+    bed3d(5.0);
+  }
+  return 0;
+}

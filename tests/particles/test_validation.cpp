@@ -1,0 +1,139 @@
+// Physics of the event-driven engine against known results (CI-sized; longer runs in test_long).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "eos_runs.hpp"
+#include "helpers.hpp"
+
+using namespace gw::particles;
+using namespace gw::particles::test;
+
+// Virial pressure vs Henderson (2D) / Carnahan-Starling (3D). The statistical error is
+// estimated from 20 block averages; the run is sized so that it is below 0.3%.
+TEST(EquationOfState, CarnahanStarling3DAtPacking03) { check_eos<3>(0.3, 1000, 400000); }
+TEST(EquationOfState, Henderson2DAtPacking03) { check_eos<2>(0.3, 1000, 400000); }
+
+// A velocity distribution with unit kurtosis (every component +-1) relaxes to the Maxwellian
+// value <v^4>/<v^2>^2 = 3 within a few collisions per particle.
+TEST(Relaxation, KurtosisReachesMaxwellBoltzmann) {
+  const std::size_t N = 2000;
+  auto p = periodic_box<3>(periodic_box_side<3>(N, 0.2));
+  auto s = perturbed_lattice(p, N, 0.2, 1.0);
+  for (std::size_t i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) s.velocity[i][k] = ((i >> k) & 1u) ? 1.0 : -1.0;
+  Simulation<3> sim(p, s);
+  auto kurtosis = [&] {
+    const auto snap = sim.snapshot();
+    double m2 = 0, m4 = 0;
+    for (const auto& v : snap.velocity)
+      for (int k = 0; k < 3; ++k) {
+        m2 += v[k] * v[k];
+        m4 += v[k] * v[k] * v[k] * v[k];
+      }
+    const double n = 3.0 * N;
+    return (m4 / n) / ((m2 / n) * (m2 / n));
+  };
+  EXPECT_NEAR(kurtosis(), 1.0, 1e-12);
+  sim.run_until(5.0);  // about 25 collisions per particle
+  // Average over 40 snapshots one mean free time apart. Sample kurtosis of a Gaussian from
+  // n = 6000 values has standard error sqrt(24/n) = 0.063; 40 weakly correlated samples:
+  // about 0.012. Tolerance 0.06 is 5 standard errors.
+  double k = 0;
+  for (int s_ = 0; s_ < 40; ++s_) {
+    sim.run_until(sim.time() + 0.25);
+    k += kurtosis() / 40;
+  }
+  EXPECT_NEAR(k, 3.0, 0.06);
+}
+
+// Homogeneous cooling: T(t) = T0 / (1 + t/tau)^2, tau = 2/zeta(T0), zeta from Enskog with the
+// contact value chi of the equation of state (physics.md), over the first e-folding of T.
+template <int D>
+void check_haff(std::size_t N, double phi, double r) {
+  auto p = periodic_box<D>(periodic_box_side<D>(N, phi));
+  p.restitution = r;
+  p.seed = 11;
+  const double T0 = 1.0;
+  p.restitution = 1.0;
+  {  // melt the lattice elastically first so cooling starts from an equilibrium fluid
+    Simulation<D> melt(p, perturbed_lattice(p, N, phi, T0));
+    melt.run_for_events(20 * N);
+    auto snap = melt.snapshot();
+    InitialState<D> s;
+    s.position.assign(snap.position.begin(), snap.position.end());
+    s.velocity.assign(snap.velocity.begin(), snap.velocity.end());
+    p.restitution = r;
+    Simulation<D> cool(p, s);
+    const double n = double(N) / std::pow(periodic_box_side<D>(N, phi), D);
+    const double zeta = D == 2 ? std::sqrt(M_PI) * chi_2d(phi) * (1 - r * r) * n * std::sqrt(T0)
+                               : 4 * std::sqrt(M_PI) / 3 * chi_3d(phi) * (1 - r * r) * n * std::sqrt(T0);
+    const double tau = 2 / zeta;
+    const double Tstart = 2 * kinetic_energy(cool.snapshot()) / (D * double(N));
+    ASSERT_NEAR(Tstart, T0, 1e-9);
+    const double t_e = tau * (std::exp(0.5) - 1);  // T_Haff(t_e) = T0 / e
+    for (int k = 1; k <= 5; ++k) {
+      cool.run_until(t_e * k / 5);
+      const double T = 2 * kinetic_energy(cool.snapshot()) / (D * double(N));
+      const double haff = T0 / std::pow(1 + cool.time() / tau, 2);
+      EXPECT_NEAR(T / haff, 1.0, 0.03) << "t/tau = " << cool.time() / tau;
+    }
+  }
+}
+
+TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(2000, 0.15, 0.9); }
+TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(1000, 0.2, 0.9); }
+
+// Dilute elastic disks on a thermal floor under gravity, open top: isothermal at T0, barometric
+// <z - 1/2> = T0/(m g), and the wall contact theorem T0 n(contact) = m g N / l_x measured through
+// the floor collision rate J = n(contact) sqrt(T0 / (2 pi m)) (Maxwellian flux at contact).
+TEST(ThermalWall, IsothermalBarometricAndContactTheorem) {
+  const double lx = 100, T0 = 20;
+  const std::size_t N = 20;
+  auto p = bed<2>(lx, WallSpec{WallKind::Thermal, 1.0, T0});
+  p.grid_top = 100;
+  p.seed = 5;
+  Simulation<2> sim(p, perturbed_lattice(p, N, 0.05, T0));
+  sim.run_until(200.0);
+  const auto w0 = sim.stats().wall_collisions;
+  const double t0 = sim.time(), t1 = t0 + 40000.0;
+  double sz = 0, sT[2] = {0, 0};
+  int samples = 0;
+  for (double t = t0 + 5; t <= t1; t += 5, ++samples) {
+    sim.run_until(t);
+    const auto s = sim.snapshot();
+    for (std::size_t i = 0; i < N; ++i) {
+      sz += s.position[i][1] - 0.5;
+      sT[0] += s.velocity[i][0] * s.velocity[i][0];
+      sT[1] += s.velocity[i][1] * s.velocity[i][1];
+    }
+  }
+  const double n_samp = double(samples) * double(N);
+  // Flight time between floor hits ~ 2 sqrt(2 T0)/g = 12.6, so the ~8000 samples of 20
+  // particles give ~6e4 nearly independent heights: standard error of <z>/(T0/g) ~ 0.5%.
+  // Excluded volume at the floor packing (0.008) shifts <z> by about +1%.
+  EXPECT_NEAR(sz / n_samp / (T0 / 1.0), 1.0, 0.03);
+  EXPECT_NEAR(sT[0] / n_samp / T0, 1.0, 0.02);
+  EXPECT_NEAR(sT[1] / n_samp / T0, 1.0, 0.02);
+  // Floor hits: ~6e4, Poisson error 0.4%.
+  const double J = double(sim.stats().wall_collisions - w0) / (lx * (t1 - t0));
+  const double n_contact = J * std::sqrt(2 * M_PI / T0);
+  EXPECT_NEAR(T0 * n_contact / (1.0 * double(N) / lx), 1.0, 0.02);
+}
+
+// Elastic periodic gas: the virial pressure tensor is isotropic with zero off-diagonal parts.
+TEST(EquationOfState, PressureTensorIsotropic) {
+  const std::size_t N = 1000;
+  auto p = periodic_box<3>(periodic_box_side<3>(N, 0.3));
+  Simulation<3> sim(p, perturbed_lattice(p, N, 0.3, 1.0));
+  sim.run_for_events(20 * N);
+  sim.reset_pressure();
+  sim.run_for_events(400000);
+  const auto P = sim.pressure();
+  const double ps = P.scalar();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      EXPECT_NEAR(P.total(a, b) / ps, a == b ? 1.0 : 0.0, 0.02) << a << b;
+}
