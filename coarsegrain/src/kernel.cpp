@@ -1,0 +1,184 @@
+#include "gw/coarsegrain/kernel.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "gw/common/error.hpp"
+#include "quadrature.hpp"
+
+namespace gw::coarsegrain {
+
+std::string to_string(KernelType k) {
+  switch (k) {
+    case KernelType::Heaviside: return "heaviside";
+    case KernelType::Lucy: return "lucy";
+    case KernelType::Gauss: return "gauss";
+  }
+  return "?";
+}
+
+KernelType kernel_from_string(const std::string& s) {
+  if (s == "heaviside") return KernelType::Heaviside;
+  if (s == "lucy") return KernelType::Lucy;
+  if (s == "gauss") return KernelType::Gauss;
+  throw InputError("coarse-graining kernel '" + s + "': expected heaviside, lucy or gauss");
+}
+
+Kernel1D::Kernel1D(KernelType type, double width, double cutoff) : type_(type), width_(width) {
+  switch (type) {
+    case KernelType::Heaviside: support_ = 0.0; break;
+    case KernelType::Lucy:
+      if (!(width > 0.0)) throw InputError("Lucy kernel width (support radius) must be > 0");
+      support_ = width;
+      break;
+    case KernelType::Gauss:
+      if (!(width > 0.0) || !(cutoff > 0.0))
+        throw InputError("Gauss kernel: width and cutoff must be > 0");
+      support_ = cutoff * width;
+      gauss_norm_ = std::erf(cutoff / std::numbers::sqrt2);
+      break;
+  }
+}
+
+double Kernel1D::cdf(double s) const {
+  switch (type_) {
+    case KernelType::Heaviside: return s >= 0.0 ? 1.0 : 0.0;
+    case KernelType::Lucy: {
+      const double u = s / support_;
+      if (u <= -1.0) return 0.0;
+      if (u >= 1.0) return 1.0;
+      // integral_0^|u| (5/4)(1 + 3t)(1 - t)^3 dt = (5/4)(u - 2u^3 + 2u^4 - 3u^5/5)
+      const double a = std::abs(u);
+      const double g = 1.25 * a * (1.0 + a * a * (-2.0 + a * (2.0 - 0.6 * a)));
+      return u >= 0.0 ? 0.5 + g : 0.5 - g;
+    }
+    case KernelType::Gauss: {
+      if (s <= -support_) return 0.0;
+      if (s >= support_) return 1.0;
+      return 0.5 + 0.5 * std::erf(s / (std::numbers::sqrt2 * width_)) / gauss_norm_;
+    }
+  }
+  return 0.0;
+}
+
+double Axis::wrap(double x) const {
+  if (!periodic) return x;
+  const double L = h * static_cast<double>(n);
+  double y = std::fmod(x - lo, L);
+  if (y < 0.0) y += L;
+  if (y >= L) y = 0.0;  // fmod round-off at exactly L
+  return lo + y;
+}
+
+std::size_t Axis::cell_of(double x) const {
+  const double y = wrap(x);
+  if (!(y >= lo) || !(y < hi())) return n;
+  const auto k = static_cast<std::size_t>((y - lo) / h);
+  return std::min(k, n - 1);
+}
+
+void point_weights(const Axis& axis, const Kernel1D& k, double x, std::vector<CellWeight>& out) {
+  out.clear();
+  if (k.type() == KernelType::Heaviside) {
+    const std::size_t c = axis.cell_of(x);
+    if (c < axis.n) out.push_back({c, 1.0});
+    return;
+  }
+  const double xw = axis.wrap(x);
+  if (!axis.periodic && (!(xw >= axis.lo) || !(xw < axis.hi()))) return;
+  const double S = k.support();
+  const auto k0 = static_cast<long>(std::floor((xw - S - axis.lo) / axis.h));
+  const auto k1 = static_cast<long>(std::floor((xw + S - axis.lo) / axis.h));
+  const auto n = static_cast<long>(axis.n);
+  double sum = 0.0;
+  for (long c = k0; c <= k1; ++c) {
+    if (!axis.periodic && (c < 0 || c >= n)) continue;
+    const double e0 = axis.lo + axis.h * static_cast<double>(c);
+    const double w = k.cdf(e0 + axis.h - xw) - k.cdf(e0 - xw);
+    if (w <= 0.0) continue;
+    const long idx = axis.periodic ? ((c % n) + n) % n : c;
+    out.push_back({static_cast<std::size_t>(idx), w});
+    sum += w;
+  }
+  // Renormalise: exact 1 inside the grid; the part of the kernel beyond a non-periodic grid
+  // boundary is folded back onto the cells inside (mass-conserving boundary treatment).
+  if (sum > 0.0)
+    for (auto& cw : out) cw.w /= sum;
+}
+
+double ball_measure(int D, double R) {
+  return D == 2 ? std::numbers::pi * R * R : 4.0 / 3.0 * std::numbers::pi * R * R * R;
+}
+
+double ball_slab_measure(int D, double R, double a, double b) {
+  a = std::clamp(a, -R, R);
+  b = std::clamp(b, -R, R);
+  if (b <= a) return 0.0;
+  if (D == 2) {
+    // area below height h: h sqrt(R^2 - h^2) + R^2 asin(h/R) (+ const)
+    auto G = [R](double h) {
+      return h * std::sqrt(std::max(0.0, R * R - h * h)) + R * R * std::asin(std::clamp(h / R, -1.0, 1.0));
+    };
+    return G(b) - G(a);
+  }
+  auto V = [R](double h) { return std::numbers::pi * (R * R * h - h * h * h / 3.0); };
+  return V(b) - V(a);
+}
+
+void slab_measures(int D, const Axis& axis, double R, double z, std::vector<CellWeight>& out) {
+  out.clear();
+  const auto n = static_cast<long>(axis.n);
+  const long k0 = std::max(0L, static_cast<long>(std::floor((z - R - axis.lo) / axis.h)));
+  const long k1 = std::min(n - 1, static_cast<long>(std::floor((z + R - axis.lo) / axis.h)));
+  for (long c = k0; c <= k1; ++c) {
+    const double e0 = axis.lo + axis.h * static_cast<double>(c);
+    const double m = ball_slab_measure(D, R, e0 - z, e0 + axis.h - z);
+    if (m > 0.0) out.push_back({static_cast<std::size_t>(c), m});
+  }
+}
+
+double ball_column_measure(int D, double R, double xc, double zc, double x0, double x1, double z0,
+                           double z1) {
+  const double xa = std::max(x0, xc - R), xb = std::min(x1, xc + R);
+  if (xb <= xa) return 0.0;
+  // Cross-section of the ball at abscissa x inside z in [z0, z1].
+  auto section = [&](double x) {
+    const double rho = std::sqrt(std::max(0.0, R * R - (x - xc) * (x - xc)));
+    if (D == 2) return std::max(0.0, std::min(zc + rho, z1) - std::max(zc - rho, z0));
+    return ball_slab_measure(2, rho, z0 - zc, z1 - zc);
+  };
+  // Substitute x - xc = R sin(theta) (removes the square-root end points) and split where the
+  // section's radius crosses a slab face (kinks), then Gauss-Legendre on each smooth piece.
+  std::array<double, 6> br{};
+  std::size_t nb = 0;
+  br[nb++] = std::asin(std::clamp((xa - xc) / R, -1.0, 1.0));
+  br[nb++] = std::asin(std::clamp((xb - xc) / R, -1.0, 1.0));
+  for (double zf : {z0, z1}) {
+    const double dz = zf - zc;
+    if (std::abs(dz) < R) {
+      const double xs = std::sqrt(R * R - dz * dz);
+      for (double s : {-xs, xs}) {
+        const double th = std::asin(std::clamp(s / R, -1.0, 1.0));
+        if (th > br[0] && th < br[1]) br[nb++] = th;
+      }
+    }
+  }
+  for (std::size_t a = 1; a < nb; ++a)  // insertion sort of at most 6 breakpoints
+    for (std::size_t b = a; b > 0 && br[b - 1] > br[b]; --b) std::swap(br[b - 1], br[b]);
+  const auto& gl = detail::gauss_legendre();
+  double total = 0.0;
+  for (std::size_t p = 0; p + 1 < nb; ++p) {
+    const double t0 = br[p], t1 = br[p + 1];
+    if (t1 <= t0) continue;
+    const double half = 0.5 * (t1 - t0), mid = 0.5 * (t1 + t0);
+    for (std::size_t q = 0; q < gl.x.size(); ++q) {
+      const double th = mid + half * gl.x[q];
+      total += gl.w[q] * half * section(xc + R * std::sin(th)) * R * std::cos(th);
+    }
+  }
+  return total;
+}
+
+}  // namespace gw::coarsegrain

@@ -1,0 +1,40 @@
+#include "quadrature.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace gw::coarsegrain::detail {
+
+namespace {
+GaussLegendre make_rule(int n) {
+  GaussLegendre r;
+  r.x.resize(static_cast<std::size_t>(n));
+  r.w.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
+    double dp = 0.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (x * p1 - p0) / (x * x - 1.0);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    r.x[static_cast<std::size_t>(i)] = x;
+    r.w[static_cast<std::size_t>(i)] = 2.0 / ((1.0 - x * x) * dp * dp);
+  }
+  return r;
+}
+}  // namespace
+
+const GaussLegendre& gauss_legendre() {
+  static const GaussLegendre rule = make_rule(12);
+  return rule;
+}
+
+}  // namespace gw::coarsegrain::detail
