@@ -1,0 +1,188 @@
+#pragma once
+// The case: everything a run needs, read from data/cases/<name>.toml, validated and resolved.
+//
+// A Case is plain data. Every field holds its resolved value (defaults applied, derived values
+// computed: both n_particles and filling_layers, all three of amplitude/frequency/strength), so
+// consumers never re-derive anything. Units: d = m = g = 1 (see docs/case-files.md for every key,
+// its unit, default and range).
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gw::config {
+
+enum class Boundary { periodic, elastic, dissipative };
+enum class Top { open, wall };
+enum class CollisionModel { constant, velocity_dependent, rough };
+enum class DriveType { thermal, vibration, none };
+enum class VibrationShape { sine, biparabolic };
+enum class InitialType { lattice, file };
+enum class Kernel { heaviside, lucy, gauss };
+
+/// The spelling used in case files ("velocity-dependent", "biparabolic", ...).
+std::string_view to_string(Boundary v);
+std::string_view to_string(Top v);
+std::string_view to_string(CollisionModel v);
+std::string_view to_string(DriveType v);
+std::string_view to_string(VibrationShape v);
+std::string_view to_string(InitialType v);
+std::string_view to_string(Kernel v);
+
+/// Random close packing is not the limit here: these are the crystalline close-packing fractions
+/// (hexagonal disks, fcc spheres), the absolute upper bound for any packing fraction.
+inline constexpr double close_packing_2d = 0.9069;
+inline constexpr double close_packing_3d = 0.7405;
+double close_packing(int dimension);
+
+struct CaseInfo {
+  std::string name;         // default: file stem
+  std::string description;
+  bool check = false;       // part of `compare --all --check`
+  bool operator==(const CaseInfo&) const = default;
+};
+
+struct System {
+  int dimension = 2;                      // 2 (disks) or 3 (spheres)
+  std::vector<double> lateral_size;       // D-1 entries: [l_x] or [l_x, l_y]
+  std::vector<Boundary> lateral_boundary; // D-1 entries
+  double wall_restitution = 1.0;          // dissipative side walls and a dissipative floor
+  Top top = Top::open;
+  double height = 0.0;                    // box height; only for Top::wall (0 when open)
+  std::int64_t n_particles = 0;           // N = round(filling_layers * base_area())
+  double filling_layers = 0.0;            // F = N / base_area(), consistent with n_particles
+  double diameter = 1.0;
+  double mass = 1.0;
+  double gravity = 1.0;
+
+  /// l_x in 2D, l_x l_y in 3D.
+  double base_area() const;
+  /// Disk area pi d^2/4 in 2D, sphere volume pi d^3/6 in 3D.
+  double particle_volume() const;
+  bool operator==(const System&) const = default;
+};
+
+struct Collision {
+  CollisionModel model = CollisionModel::constant;
+  double restitution = 1.0;             // normal restitution r
+  double r0 = 1.0;                      // velocity-dependent only: r(v >= v0) = r0 (v/v0)^(-1/4)
+  double v0 = 1.0;                      // velocity-dependent only
+  double tangential_restitution = -1.0; // rough only, in [-1, 1] (-1 = smooth)
+  double friction = 0.0;                // rough only, Coulomb coefficient
+  double tc = 0.0;                      // TC model time, 0 = off
+  double v_min = 0.0;                   // velocity cut-off (r = 1 below it), 0 = off
+  double wall_restitution_floor = 1.0;  // elastic/dissipative floors
+  bool operator==(const Collision&) const = default;
+};
+
+struct Drive {
+  DriveType type = DriveType::thermal;
+  double temperature = 0.0;  // thermal only: T0 (per degree of freedom, units m g d)
+  VibrationShape shape = VibrationShape::sine;  // vibration only
+  double amplitude = 0.0;    // vibration only: A
+  double frequency = 0.0;    // vibration only: angular w
+  double strength = 0.0;     // vibration only: S = A^2 w^2 / (g d)
+  bool operator==(const Drive&) const = default;
+};
+
+struct Initial {
+  InitialType type = InitialType::lattice;
+  double packing = 0.3;      // packing fraction of the initial lattice bed
+  double temperature = 1.0;  // initial granular temperature
+  std::string file;          // type = file: H5MD file, absolute path (resolved against the case dir)
+  bool operator==(const Initial&) const = default;
+};
+
+struct Run {
+  double equilibration = 1000.0;   // sim time before averaging
+  double duration = 0.0;           // sim time averaged (required)
+  double long_duration = 1e5;      // what `--long` uses instead of duration
+  double sample_interval = 1.0;    // sim time between samples
+  std::uint64_t seed = 1;
+  double checkpoint_interval = 300.0;  // wall-clock seconds, 0 = off
+  double trajectory_interval = 0.0;    // sim time, 0 = off
+  bool operator==(const Run&) const = default;
+};
+
+struct Coarsegrain {
+  Kernel kernel = Kernel::heaviside;
+  double width = 1.0;      // kernel width in d
+  double bin_width = 1.0;  // grid spacing in d
+  double z_max = 0.0;      // 0 = automatic from the data
+  int blocks = 0;          // 0 = automatic block length
+  bool operator==(const Coarsegrain&) const = default;
+};
+
+struct Continuum {
+  std::vector<std::string> closures{"rivas2015"};
+  int cells = 1000;
+  double prandtl = 1.0;
+  bool operator==(const Continuum&) const = default;
+};
+
+/// Maximum allowed relative L2 deviation of one field in the dense and the dilute region
+/// (absent = not checked).
+struct Tolerance {
+  std::optional<double> dense;
+  std::optional<double> dilute;
+  bool operator==(const Tolerance&) const = default;
+};
+
+struct Check {
+  double wall_layer = 1.0;       // z below this is excluded from deviations
+  double dense_threshold = 0.3;  // packing fraction separating dense from dilute
+  std::map<std::string, Tolerance> fields;  // keys from check_fields()
+  bool operator==(const Check&) const = default;
+};
+
+struct Case {
+  CaseInfo info;  // [case]
+  System system;
+  Collision collision;
+  Drive drive;
+  Initial initial;
+  Run run;
+  Coarsegrain coarsegrain;
+  Continuum continuum;
+  Check check;
+  bool operator==(const Case&) const = default;
+};
+
+/// Closure names accepted in [continuum] closures, and whether each exists in 3D.
+struct ClosureInfo {
+  std::string_view name;
+  bool has_2d;
+  bool has_3d;
+};
+const std::vector<ClosureInfo>& known_closures();
+/// Field names accepted as [check.<field>].
+const std::vector<std::string_view>& check_fields();
+
+/// Parse, override, validate and resolve TOML text. `file` names the source in messages and is
+/// the base for relative paths and the default case name. Throws gw::InputError.
+Case parse_case(std::string_view toml_text, const std::filesystem::path& file,
+                const std::vector<std::string>& sets = {});
+
+/// Load a case file by path. Throws gw::InputError (unreadable file, syntax, validation).
+Case load_case_file(const std::filesystem::path& file, const std::vector<std::string>& sets = {});
+
+/// An existing file path, else the name of a shipped case (<data_dir>/cases/<name>.toml).
+/// An unknown name is an error that lists the available cases.
+Case load_case(const std::string& name_or_path, const std::vector<std::string>& sets = {});
+
+/// Where a case name is looked up; the path need not exist.
+std::filesystem::path resolve_case_path(const std::string& name_or_path);
+
+/// $GW_DATA_DIR if set, else the source tree's data/ (compile-time).
+std::filesystem::path data_dir();
+
+/// Names of the shipped cases (stems of <data_dir>/cases/*.toml), sorted.
+std::vector<std::string> list_cases();
+
+/// The fully resolved case as TOML; loading it gives an identical Case.
+std::string to_toml(const Case& c);
+
+}  // namespace gw::config

@@ -1,0 +1,53 @@
+// Finding cases: by path, or by name in <data_dir>/cases/.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "gw/common/error.hpp"
+#include "gw/config/case.hpp"
+
+#ifndef GW_DEFAULT_DATA_DIR
+#error "GW_DEFAULT_DATA_DIR must be defined by the build (the source tree's data/ directory)"
+#endif
+
+namespace gw::config {
+
+std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("GW_DATA_DIR"); env && *env) return env;
+  return GW_DEFAULT_DATA_DIR;
+}
+
+std::vector<std::string> list_cases() {
+  std::vector<std::string> names;
+  const auto dir = data_dir() / "cases";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".toml") {
+      names.push_back(entry.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::filesystem::path resolve_case_path(const std::string& name_or_path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(name_or_path, ec)) return name_or_path;
+  return data_dir() / "cases" / (name_or_path + ".toml");
+}
+
+Case load_case(const std::string& name_or_path, const std::vector<std::string>& sets) {
+  if (name_or_path.empty()) throw InputError("no case given (use --case NAME or --case FILE.toml)");
+  const auto path = resolve_case_path(name_or_path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    std::string names;
+    for (const auto& n : list_cases()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError(fmt::format("unknown case '{}': no such file, and no {} (available cases: {})", name_or_path,
+                                 path.string(), names.empty() ? "none" : names));
+  }
+  return load_case_file(path, sets);
+}
+
+}  // namespace gw::config

@@ -1,0 +1,343 @@
+#include "gw/config/reader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+
+namespace gw::config {
+
+namespace {
+
+std::vector<std::string> split_key(const std::string& key) {
+  std::vector<std::string> parts;
+  std::string::size_type start = 0;
+  while (true) {
+    auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
+std::string join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04X}", static_cast<unsigned>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::vector<std::string> sorted_keys(const toml::table& t) {
+  std::vector<std::string> keys;
+  keys.reserve(t.size());
+  for (const auto& [k, v] : t) keys.push_back(k);
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+bool valid_key_part(const std::string& part) {
+  return !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+}
+
+/// VALUE of --set as TOML ("7", "[5.0]", "\"rough\""), else the raw text as a string.
+toml::value parse_override_value(const std::string& text) {
+  try {
+    std::istringstream in("v = " + text + "\n");
+    const auto doc = toml::parse(in, "--set");
+    if (doc.is_table() && doc.as_table().size() == 1 && doc.as_table().count("v") == 1) {
+      return doc.as_table().at("v");
+    }
+  } catch (const std::exception&) {
+    // Not a TOML value: fall through to a plain string (bare words like `rough`).
+  }
+  return toml::value(text);
+}
+
+}  // namespace
+
+std::string show_value(const toml::value& v) {
+  switch (v.type()) {
+    case toml::value_t::boolean: return v.as_boolean() ? "true" : "false";
+    case toml::value_t::integer: return fmt::format("{}", v.as_integer());
+    case toml::value_t::floating: {
+      // Shortest text that reads back to the same double, kept recognisable as a float.
+      std::string s = fmt::format("{}", v.as_floating());
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+      return s;
+    }
+    case toml::value_t::string: return quote(v.as_string().str);
+    case toml::value_t::array: {
+      std::string out = "[";
+      bool first = true;
+      for (const auto& e : v.as_array()) {
+        out += (first ? "" : ", ") + show_value(e);
+        first = false;
+      }
+      return out + "]";
+    }
+    case toml::value_t::table: {
+      std::string out = "{";
+      bool first = true;
+      const auto& t = v.as_table();
+      for (const auto& k : sorted_keys(t)) {
+        out += (first ? "" : ", ") + k + " = " + show_value(t.at(k));
+        first = false;
+      }
+      return out + "}";
+    }
+    default: {
+      std::ostringstream os;
+      os << v;
+      return os.str();
+    }
+  }
+}
+
+void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& file,
+                     std::map<std::string, std::string>& origins) {
+  for (const auto& set : sets) {
+    const auto eq = set.find('=');
+    const std::string key = eq == std::string::npos ? set : set.substr(0, eq);
+    const auto parts = split_key(key);
+    if (eq == std::string::npos || !std::all_of(parts.begin(), parts.end(), valid_key_part)) {
+      throw InputError(fmt::format("{}: --set '{}': expected KEY=VALUE with a dotted KEY such as "
+                                   "collision.restitution=0.9",
+                                   file, set));
+    }
+    const std::string origin = "--set " + set;
+    toml::value* table = &root;
+    std::string path;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      path = join(path, parts[i]);
+      auto& t = table->as_table();
+      auto it = t.find(parts[i]);
+      if (it == t.end()) {
+        it = t.emplace(parts[i], toml::table{}).first;
+      } else if (!it->second.is_table()) {
+        throw InputError(fmt::format("{}: key '{}' = {} (from {}): expected a table", file, path,
+                                     show_value(it->second), origin));
+      }
+      table = &it->second;
+    }
+    table->as_table()[parts.back()] = parse_override_value(set.substr(eq + 1));
+    origins[key] = origin;
+  }
+}
+
+Reader::Reader(toml::value root, std::string file, std::map<std::string, std::string> origins)
+    : root_(std::move(root)), file_(std::move(file)), origins_(std::move(origins)) {}
+
+const toml::value* Reader::find(const std::string& key) const {
+  const toml::value* v = &root_;
+  std::string path;
+  for (const auto& part : split_key(key)) {
+    if (!v->is_table()) fail(path, "expected a table");
+    const auto& t = v->as_table();
+    auto it = t.find(part);
+    if (it == t.end()) return nullptr;
+    path = join(path, part);
+    v = &it->second;
+  }
+  return v;
+}
+
+void Reader::mark(const std::string& key) {
+  known_.insert(key);
+  std::string path;
+  for (const auto& part : split_key(key)) {
+    path = join(path, part);
+    used_.insert(path);
+  }
+}
+
+bool Reader::has(const std::string& key) const { return find(key) != nullptr; }
+
+std::string Reader::origin(const std::string& key) const {
+  // An override of a whole table (--set check.temperature={dense=0.1}) covers its keys.
+  std::string path;
+  std::string found;
+  for (const auto& part : split_key(key)) {
+    path = join(path, part);
+    if (auto it = origins_.find(path); it != origins_.end()) found = it->second;
+  }
+  return found;
+}
+
+void Reader::fail(const std::string& key, const std::string& what, const std::string& default_text) const {
+  const toml::value* v = key.empty() ? &root_ : find(key);
+  const std::string from = origin(key);
+  const std::string shown = v                       ? " = " + show_value(*v)
+                            : default_text.empty() ? std::string()
+                                                   : " = " + default_text + " (default)";
+  throw InputError(fmt::format("{}: key '{}'{}{}: {}", file_, key, shown,
+                               from.empty() ? "" : " (from " + from + ")", what));
+}
+
+void Reader::fail_missing(const std::string& key, const std::string& what) const {
+  throw InputError(
+      fmt::format("{}: missing required key '{}'{}", file_, key, what.empty() ? "" : ": " + what));
+}
+
+std::optional<double> Reader::number(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (v->is_integer()) return static_cast<double>(v->as_integer());
+  if (v->is_floating()) return v->as_floating();
+  fail(key, "expected a number");
+}
+
+std::optional<std::int64_t> Reader::integer(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (v->is_integer()) return v->as_integer();
+  fail(key, "expected an integer");
+}
+
+std::optional<bool> Reader::boolean(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (v->is_boolean()) return v->as_boolean();
+  fail(key, "expected true or false");
+}
+
+std::optional<std::string> Reader::string(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (v->is_string()) return v->as_string().str;
+  fail(key, "expected a string");
+}
+
+std::optional<std::vector<double>> Reader::numbers(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (!v->is_array()) fail(key, "expected an array of numbers");
+  std::vector<double> out;
+  for (const auto& e : v->as_array()) {
+    if (e.is_integer()) {
+      out.push_back(static_cast<double>(e.as_integer()));
+    } else if (e.is_floating()) {
+      out.push_back(e.as_floating());
+    } else {
+      fail(key, "expected an array of numbers");
+    }
+  }
+  return out;
+}
+
+std::optional<std::vector<std::string>> Reader::strings(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (!v->is_array()) fail(key, "expected an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : v->as_array()) {
+    if (!e.is_string()) fail(key, "expected an array of strings");
+    out.push_back(e.as_string().str);
+  }
+  return out;
+}
+
+std::vector<std::string> Reader::table_keys(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return {};
+  if (!v->is_table()) fail(key, "expected a table");
+  return sorted_keys(v->as_table());
+}
+
+void Reader::forbid(const std::string& key, const std::string& selector, const std::string& why) {
+  mark(key);
+  if (!has(key)) return;
+  if (!origin(selector).empty() && origin(key).empty()) {
+    log::info("{}: ignoring key '{}' = {}: {} ({})", file_, key, show_value(*find(key)), why,
+              origin(selector));
+    return;
+  }
+  fail(key, why);
+}
+
+void Reader::check_all_used() const {
+  std::vector<std::string> unknown;
+  // Depth-first over the document; an unread table is reported as one key, not per entry.
+  auto walk = [&](auto&& self, const toml::value& v, const std::string& prefix) -> void {
+    const auto& t = v.as_table();
+    for (const auto& k : sorted_keys(t)) {
+      const std::string full = join(prefix, k);
+      if (used_.count(full) == 0) {
+        unknown.push_back(full);
+      } else if (t.at(k).is_table()) {
+        self(self, t.at(k), full);
+      }
+    }
+  };
+  walk(walk, root_, "");
+  if (unknown.empty()) return;
+
+  std::string msg;
+  for (const auto& key : unknown) {
+    std::string hint;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 4) + 1;
+    for (const auto& candidate : known_) {
+      const auto d = edit_distance(key, candidate);
+      if (d < best) {
+        best = d;
+        hint = "did you mean '" + candidate + "'?";
+      }
+    }
+    std::string from = origin(key);
+    for (const auto& [k, o] : origins_) {  // --set nonsense.key=1 created the unknown table
+      if (from.empty() && k.rfind(key + ".", 0) == 0) from = o;
+    }
+    std::string notes = from.empty() ? "" : "from " + from;
+    if (!hint.empty()) notes += (notes.empty() ? "" : "; ") + hint;
+    msg += fmt::format("{}{}: unknown key '{}' = {}{}", msg.empty() ? "" : "\n", file_, key,
+                       show_value(*find(key)), notes.empty() ? "" : " (" + notes + ")");
+  }
+  throw InputError(msg);
+}
+
+}  // namespace gw::config

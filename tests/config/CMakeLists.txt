@@ -1,0 +1,3 @@
+gw_add_gtest(test_config LABEL unit
+  SOURCES test_validation.cpp test_overrides.cpp test_round_trip.cpp test_cases.cpp test_cli.cpp
+  LIBS gw_config)

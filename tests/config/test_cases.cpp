@@ -1,0 +1,96 @@
+// The shipped cases in data/cases and finding cases by name or path.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "test_helpers.hpp"
+
+namespace gw::config::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ShippedCases, ListIncludesTheDocumentedCases) {
+  const auto names = list_cases();
+  for (const char* n : {"leidenfrost", "elastic-atmosphere", "column-3d"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  }
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+}
+
+TEST(ShippedCases, EveryCaseLoadsAndRoundTrips) {
+  const auto names = list_cases();
+  ASSERT_FALSE(names.empty());
+  for (const auto& name : names) {
+    SCOPED_TRACE(name);
+    Case c;
+    ASSERT_NO_THROW(c = load_case(name));
+    EXPECT_EQ(c.info.name, name);
+    EXPECT_EQ(parse_case(to_toml(c), "resolved.toml"), c);
+  }
+}
+
+TEST(ShippedCases, LeidenfrostIsThesisChapter6) {
+  const Case c = load_case("leidenfrost");
+  EXPECT_EQ(c.system.dimension, 2);
+  EXPECT_EQ(c.system.lateral_size, std::vector<double>{5.0});
+  EXPECT_EQ(c.system.n_particles, 60);
+  EXPECT_EQ(c.collision.restitution, 0.95);
+  EXPECT_EQ(c.drive.type, DriveType::thermal);
+  EXPECT_EQ(c.drive.temperature, 30.0);
+  EXPECT_EQ(c.run.equilibration, 2000.0);
+  EXPECT_EQ(c.run.duration, 40000.0);
+  EXPECT_EQ(c.run.sample_interval, 0.5);
+  EXPECT_EQ(c.continuum.closures, std::vector<std::string>{"rivas2015"});
+  EXPECT_TRUE(c.info.check);
+  const Case elastic = load_case("elastic-atmosphere");
+  EXPECT_EQ(elastic.collision.restitution, 1.0);
+  EXPECT_TRUE(elastic.info.check);
+  const Case c3 = load_case("column-3d");
+  EXPECT_EQ(c3.system.n_particles, 100);
+  EXPECT_EQ(c3.continuum.closures, std::vector<std::string>{"kinetic"});
+}
+
+TEST(ShippedCases, LoadByPathWithOverrides) {
+  const auto path = data_dir() / "cases" / "leidenfrost.toml";
+  const Case c = load_case(path.string(), {"run.seed=42"});
+  EXPECT_EQ(c.run.seed, 42u);
+  EXPECT_EQ(c.info.name, "leidenfrost");
+}
+
+TEST(ShippedCases, UnknownCaseListsTheAvailableOnes) {
+  try {
+    load_case("leidenfrots");
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), "unknown case 'leidenfrots'");
+    EXPECT_CONTAINS(e.what(), "available cases:");
+    EXPECT_CONTAINS(e.what(), "leidenfrost");
+    EXPECT_CONTAINS(e.what(), "column-3d");
+  }
+  EXPECT_THROW(load_case(""), InputError);
+}
+
+TEST(ShippedCases, DataDirFromEnvironment) {
+  const fs::path dir = fs::temp_directory_path() / ("gw-config-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "cases");
+  std::ofstream(dir / "cases" / "only.toml") << minimal;
+  std::ofstream(dir / "cases" / "notes.txt") << "not a case";
+  ::setenv("GW_DATA_DIR", dir.c_str(), 1);
+  EXPECT_EQ(list_cases(), std::vector<std::string>{"only"});
+  EXPECT_EQ(load_case("only").system.n_particles, 60);
+  EXPECT_THROW(load_case("leidenfrost"), InputError);
+  ::unsetenv("GW_DATA_DIR");
+  fs::remove_all(dir);
+  EXPECT_EQ(load_case("leidenfrost").info.name, "leidenfrost");
+}
+
+TEST(ShippedCases, UnreadableFile) {
+  EXPECT_THROW(load_case_file("/nonexistent/x.toml"), InputError);
+}
+
+}  // namespace
+}  // namespace gw::config::test

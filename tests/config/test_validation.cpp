@@ -1,0 +1,279 @@
+// Every validation rule of the case schema, and the form of its error messages.
+#include "test_helpers.hpp"
+
+namespace gw::config::test {
+namespace {
+
+TEST(CaseValidation, MinimalCaseTakesDefaults) {
+  const Case c = parse(minimal);
+  EXPECT_EQ(c.info.name, "test");  // file stem
+  EXPECT_FALSE(c.info.check);
+  EXPECT_EQ(c.system.dimension, 2);
+  EXPECT_EQ(c.system.lateral_boundary, std::vector<Boundary>{Boundary::periodic});
+  EXPECT_EQ(c.system.top, Top::open);
+  EXPECT_EQ(c.system.n_particles, 60);
+  EXPECT_DOUBLE_EQ(c.system.filling_layers, 12.0);
+  EXPECT_EQ(c.system.diameter, 1.0);
+  EXPECT_EQ(c.collision.model, CollisionModel::constant);
+  EXPECT_EQ(c.collision.restitution, 0.9);
+  EXPECT_EQ(c.collision.wall_restitution_floor, 1.0);
+  EXPECT_EQ(c.drive.type, DriveType::thermal);
+  EXPECT_EQ(c.drive.temperature, 30.0);  // integer accepted where a float is expected
+  EXPECT_EQ(c.initial.type, InitialType::lattice);
+  EXPECT_EQ(c.initial.packing, 0.3);
+  EXPECT_EQ(c.run.equilibration, 1000.0);
+  EXPECT_EQ(c.run.duration, 100.0);
+  EXPECT_EQ(c.run.long_duration, 1e5);
+  EXPECT_EQ(c.run.seed, 1u);
+  EXPECT_EQ(c.run.checkpoint_interval, 300.0);
+  EXPECT_EQ(c.coarsegrain.kernel, Kernel::heaviside);
+  EXPECT_EQ(c.continuum.closures, std::vector<std::string>{"rivas2015"});
+  EXPECT_EQ(c.continuum.cells, 1000);
+  EXPECT_EQ(c.check.wall_layer, 1.0);
+  EXPECT_EQ(c.check.dense_threshold, 0.3);
+  EXPECT_TRUE(c.check.fields.empty());
+}
+
+TEST(CaseValidation, OutOfRangeNamesFileKeyAndValue) {
+  EXPECT_EQ(error_of(replace(minimal, "restitution = 0.9", "restitution = 1.5")),
+            "cases/test.toml: key 'collision.restitution' = 1.5: must be in [0, 1]");
+  EXPECT_EQ(error_of(replace(minimal, "restitution = 0.9", "restitution = -0.1")),
+            "cases/test.toml: key 'collision.restitution' = -0.1: must be in [0, 1]");
+  EXPECT_EQ(error_of(replace(minimal, "temperature = 30", "temperature = 0")),
+            "cases/test.toml: key 'drive.temperature' = 0: must be > 0");
+  EXPECT_EQ(error_of(replace(minimal, "temperature = 30", "temperature = nan")),
+            "cases/test.toml: key 'drive.temperature' = nan: must be > 0");
+  EXPECT_EQ(error_of(replace(minimal, "n_particles = 60", "n_particles = 0")),
+            "cases/test.toml: key 'system.n_particles' = 0: must be >= 1");
+  EXPECT_EQ(error_of(replace(minimal, "dimension = 2", "dimension = 4")),
+            "cases/test.toml: key 'system.dimension' = 4: must be 2 or 3");
+  EXPECT_EQ(error_of(with("system", "diameter = -1")),
+            "cases/test.toml: key 'system.diameter' = -1: must be > 0");
+  EXPECT_EQ(error_of(with("run", "seed = -3")), "cases/test.toml: key 'run.seed' = -3: must be >= 0");
+  EXPECT_EQ(error_of(with("continuum", "cells = 9")), "cases/test.toml: key 'continuum.cells' = 9: must be >= 10");
+  EXPECT_EQ(error_of(with("system", "wall_restitution = 2")),
+            "cases/test.toml: key 'system.wall_restitution' = 2: must be in [0, 1]");
+  EXPECT_EQ(error_of(with("initial", "packing = 0.95")),
+            "cases/test.toml: key 'initial.packing' = 0.95: must be in (0, 0.9069)");
+  EXPECT_EQ(error_of(with("check.temperature", "dense = -0.1")),
+            "cases/test.toml: key 'check.temperature.dense' = -0.1: must be >= 0");
+  EXPECT_CONTAINS(error_of(with("run", "sample_interval = 200")), "key 'run.sample_interval' = 200");
+  EXPECT_CONTAINS(error_of(with("collision", "tc = -1")), "key 'collision.tc' = -1: must be >= 0");
+  EXPECT_CONTAINS(error_of(with("coarsegrain", "width = 0")), "key 'coarsegrain.width' = 0: must be > 0");
+  EXPECT_CONTAINS(error_of(with("coarsegrain", "blocks = -1")), "key 'coarsegrain.blocks' = -1: must be >= 0");
+}
+
+TEST(CaseValidation, WrongTypes) {
+  EXPECT_EQ(error_of(replace(minimal, "restitution = 0.9", "restitution = \"abc\"")),
+            "cases/test.toml: key 'collision.restitution' = \"abc\": expected a number");
+  EXPECT_EQ(error_of(replace(minimal, "n_particles = 60", "n_particles = 60.5")),
+            "cases/test.toml: key 'system.n_particles' = 60.5: expected an integer");
+  EXPECT_EQ(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = 5.0")),
+            "cases/test.toml: key 'system.lateral_size' = 5.0: expected an array of numbers");
+  EXPECT_EQ(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [\"wide\"]")),
+            "cases/test.toml: key 'system.lateral_size' = [\"wide\"]: expected an array of numbers");
+  EXPECT_EQ(error_of(with("case", "check = 1")), "cases/test.toml: key 'case.check' = 1: expected true or false");
+  EXPECT_EQ(error_of(with("case", "name = 3")), "cases/test.toml: key 'case.name' = 3: expected a string");
+  EXPECT_EQ(error_of(with("continuum", "closures = \"kinetic\"")),
+            "cases/test.toml: key 'continuum.closures' = \"kinetic\": expected an array of strings");
+  EXPECT_EQ(error_of("system = 5\n"), "cases/test.toml: key 'system' = 5: expected a table");
+}
+
+TEST(CaseValidation, BadChoices) {
+  EXPECT_EQ(error_of(with("collision", "model = \"smooth\"")),
+            "cases/test.toml: key 'collision.model' = \"smooth\": expected one of \"constant\", "
+            "\"velocity-dependent\", \"rough\"");
+  EXPECT_CONTAINS(error_of(replace(minimal, "type = \"thermal\"", "type = \"shaker\"")),
+                  "key 'drive.type' = \"shaker\": expected one of");
+  EXPECT_CONTAINS(error_of(with("system", "lateral_boundary = [\"hard\"]")),
+                  "key 'system.lateral_boundary' = [\"hard\"]: \"hard\" is not one of");
+  EXPECT_CONTAINS(error_of(with("coarsegrain", "kernel = \"box\"")), "key 'coarsegrain.kernel' = \"box\"");
+  EXPECT_CONTAINS(error_of(with("system", "top = \"lid\"")), "key 'system.top' = \"lid\"");
+}
+
+TEST(CaseValidation, UnknownKeysAreErrors) {
+  const auto typo = error_of(with("collision", "restitutio = 0.8"));
+  EXPECT_EQ(typo,
+            "cases/test.toml: unknown key 'collision.restitutio' = 0.8 (did you mean 'collision.restitution'?)");
+  const auto table = error_of(minimal + "\n[sytem]\nheight = 3\n");
+  EXPECT_CONTAINS(table, "cases/test.toml: unknown key 'sytem' = {height = 3}");
+  EXPECT_CONTAINS(error_of(minimal + "\nextra = 1\n"), "unknown key 'run.extra'");  // after [run]
+  EXPECT_CONTAINS(error_of(with("check.pressure", "dense = 0.1")), "unknown key 'check.pressure'");
+  EXPECT_CONTAINS(error_of(with("check.temperature", "dense = 0.1\nmiddle = 0.2")),
+                  "unknown key 'check.temperature.middle'");
+  // Every unknown key is listed, one per line.
+  const auto two = error_of(with("run", "durration = 5\nsed = 3"));
+  EXPECT_CONTAINS(two, "unknown key 'run.durration'");
+  EXPECT_CONTAINS(two, "\ncases/test.toml: unknown key 'run.sed'");
+}
+
+TEST(CaseValidation, MissingRequiredKeys) {
+  EXPECT_EQ(error_of(replace(minimal, "dimension = 2\n", "")),
+            "cases/test.toml: missing required key 'system.dimension'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "restitution = 0.9\n", "")),
+                  "cases/test.toml: missing required key 'collision.restitution'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "temperature = 30\n", "")),
+                  "cases/test.toml: missing required key 'drive.temperature'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "type = \"thermal\"\n", "")), "missing required key 'drive.type'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "duration = 100\n", "")), "missing required key 'run.duration'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "lateral_size = [5.0]\n", "")),
+                  "missing required key 'system.lateral_size'");
+  EXPECT_CONTAINS(error_of(replace(minimal, "n_particles = 60\n", "")),
+                  "give exactly one of system.n_particles and system.filling_layers");
+  EXPECT_CONTAINS(error_of(with("system", "top = \"wall\"")), "missing required key 'system.height'");
+  EXPECT_CONTAINS(error_of(with("initial", "type = \"file\"")), "missing required key 'initial.file'");
+}
+
+TEST(CaseValidation, LateralShapeFollowsDimension) {
+  EXPECT_CONTAINS(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [5.0, 5.0]")),
+                  "key 'system.lateral_size' = [5.0, 5.0]: expected 1 entries [l_x] for dimension 2");
+  EXPECT_CONTAINS(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [-5.0]")),
+                  "key 'system.lateral_size' = [-5.0]: entries must be > 0");
+  EXPECT_CONTAINS(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [0.5]")),
+                  "at least system.diameter");
+  EXPECT_CONTAINS(error_of(with("system", "lateral_boundary = [\"periodic\", \"elastic\"]")),
+                  "key 'system.lateral_boundary' = [\"periodic\", \"elastic\"]: expected 1 entries");
+  const Case c = parse(with("system", "lateral_boundary = [\"dissipative\"]\nwall_restitution = 0.5"));
+  EXPECT_EQ(c.system.lateral_boundary, std::vector<Boundary>{Boundary::dissipative});
+  EXPECT_EQ(c.system.wall_restitution, 0.5);
+}
+
+TEST(CaseValidation, ParticleCountAndFillingLayersAreConsistent) {
+  const std::string by_f = replace(minimal, "n_particles = 60", "filling_layers = 12.25");
+  const Case c = parse(by_f);
+  EXPECT_EQ(c.system.n_particles, 61);  // round(12.25 * 5) = round(61.25)
+  EXPECT_DOUBLE_EQ(c.system.filling_layers, 61.0 / 5.0);
+  // Both keys are accepted when they agree (a resolved case holds both) ...
+  EXPECT_EQ(parse(with("system", "filling_layers = 12")).system.n_particles, 60);
+  // ... and rejected when they do not.
+  EXPECT_CONTAINS(error_of(with("system", "filling_layers = 13")),
+                  "key 'system.filling_layers' = 13: inconsistent with system.n_particles = 60");
+  EXPECT_CONTAINS(error_of(replace(minimal, "n_particles = 60", "filling_layers = 0.05")),
+                  "key 'system.filling_layers' = 0.05: gives N = round(F * base area 5) = 0 particles");
+  EXPECT_CONTAINS(error_of(replace(minimal, "n_particles = 60", "filling_layers = -1")), "must be > 0");
+  EXPECT_CONTAINS(error_of(replace(minimal, "n_particles = 60", "n_particles = 200000000")), "1e8");
+  // 3D: F = N / (l_x l_y).
+  const Case c3 = parse(replace(replace(replace(minimal, "dimension = 2", "dimension = 3"), "[5.0]", "[5.0, 4.0]"),
+                                "n_particles = 60", "filling_layers = 4") +
+                        "\n[continuum]\nclosures = [\"kinetic\"]\n");
+  EXPECT_EQ(c3.system.n_particles, 80);
+  EXPECT_DOUBLE_EQ(c3.system.base_area(), 20.0);
+}
+
+TEST(CaseValidation, ClosedBoxMustHoldTheParticles) {
+  // 60 disks of area pi/4 = 47.12 in a 5 x 10 box: packing 0.94 > 0.9069.
+  EXPECT_CONTAINS(error_of(with("system", "top = \"wall\"\nheight = 10")),
+                  "key 'system.n_particles' = 60: N = 60 particles fill 0.9425 of the closed box");
+  // 5 x 20: packing 0.47 fits, but a lattice bed at packing 0.3 would be 31.4 high.
+  EXPECT_CONTAINS(error_of(with("system", "top = \"wall\"\nheight = 20")),
+                  "key 'initial.packing' = 0.3 (default): a lattice bed of 60 particles at this packing is 31.42 high");
+  const Case c = parse(with("system", "top = \"wall\"\nheight = 20") + "\n[initial]\npacking = 0.6\n");
+  EXPECT_EQ(c.system.top, Top::wall);
+  EXPECT_EQ(c.system.height, 20.0);
+  EXPECT_CONTAINS(error_of(with("system", "height = 20")),
+                  "key 'system.height' = 20: only allowed with system.top = \"wall\"");
+}
+
+TEST(CaseValidation, CollisionModelKeys) {
+  const Case vd = parse(with("collision", "model = \"velocity-dependent\"\nr0 = 0.7\nv0 = 0.5"));
+  EXPECT_EQ(vd.collision.model, CollisionModel::velocity_dependent);
+  EXPECT_EQ(vd.collision.r0, 0.7);
+  EXPECT_EQ(vd.collision.v0, 0.5);
+  EXPECT_CONTAINS(error_of(with("collision", "model = \"velocity-dependent\"\nr0 = 0.7")),
+                  "missing required key 'collision.v0'");
+  const Case rough = parse(with("collision", "model = \"rough\"\ntangential_restitution = -0.5\nfriction = 0.2"));
+  EXPECT_EQ(rough.collision.tangential_restitution, -0.5);
+  EXPECT_EQ(rough.collision.friction, 0.2);
+  EXPECT_CONTAINS(error_of(with("collision", "model = \"rough\"\ntangential_restitution = -1.5\nfriction = 0.2")),
+                  "key 'collision.tangential_restitution' = -1.5: must be in [-1, 1]");
+  EXPECT_CONTAINS(error_of(with("collision", "model = \"rough\"\ntangential_restitution = 0\nfriction = -1")),
+                  "key 'collision.friction' = -1: must be >= 0");
+  // Keys of another model are errors.
+  EXPECT_EQ(error_of(with("collision", "r0 = 0.5")),
+            "cases/test.toml: key 'collision.r0' = 0.5: only allowed with collision.model = "
+            "\"velocity-dependent\", not collision.model = \"constant\"");
+  EXPECT_CONTAINS(error_of(with("collision", "model = \"rough\"\ntangential_restitution = 0\nfriction = 0\nv0 = 1")),
+                  "key 'collision.v0' = 1: only allowed with collision.model = \"velocity-dependent\"");
+  EXPECT_CONTAINS(error_of(with("collision", "friction = 0.3")),
+                  "key 'collision.friction' = 0.3: only allowed with collision.model = \"rough\"");
+}
+
+std::string vibrated(const std::string& drive_keys) {
+  return replace(minimal, "type = \"thermal\"\ntemperature = 30", "type = \"vibration\"\nshape = \"sine\"\n" + drive_keys);
+}
+
+TEST(CaseValidation, VibrationNeedsExactlyTwoOfThree) {
+  const Case aw = parse(vibrated("amplitude = 0.5\nfrequency = 4"));
+  EXPECT_DOUBLE_EQ(aw.drive.strength, 0.25 * 16.0);  // S = A^2 w^2 / (g d)
+  const Case as = parse(vibrated("amplitude = 0.5\nstrength = 4"));
+  EXPECT_DOUBLE_EQ(as.drive.frequency, 4.0);
+  const Case ws = parse(vibrated("frequency = 4\nstrength = 4"));
+  EXPECT_DOUBLE_EQ(ws.drive.amplitude, 0.5);
+  EXPECT_EQ(ws.drive.shape, VibrationShape::sine);
+  // g and d enter S.
+  const Case sd = parse(replace(vibrated("amplitude = 0.5\nfrequency = 4"), "n_particles = 60",
+                                "n_particles = 60\ngravity = 2\ndiameter = 0.5"));
+  EXPECT_DOUBLE_EQ(sd.drive.strength, 4.0);
+  EXPECT_CONTAINS(error_of(vibrated("amplitude = 0.5")), "give exactly two of drive.amplitude");
+  EXPECT_CONTAINS(error_of(vibrated("amplitude = 0.5\nfrequency = 4\nstrength = 5")),
+                  "key 'drive.strength' = 5: inconsistent with drive.amplitude and drive.frequency");
+  EXPECT_EQ(parse(vibrated("amplitude = 0.5\nfrequency = 4\nstrength = 4")).drive.strength, 4.0);
+  EXPECT_CONTAINS(error_of(vibrated("amplitude = -0.5\nfrequency = 4")), "key 'drive.amplitude' = -0.5: must be > 0");
+  EXPECT_CONTAINS(error_of(replace(vibrated("amplitude = 0.5\nfrequency = 4"), "shape = \"sine\"\n", "")),
+                  "missing required key 'drive.shape'");
+  EXPECT_CONTAINS(error_of(vibrated("amplitude = 0.5\nfrequency = 4\ntemperature = 3")),
+                  "key 'drive.temperature' = 3: only allowed with drive.type = \"thermal\"");
+  EXPECT_CONTAINS(error_of(with("drive", "amplitude = 0.5")),
+                  "key 'drive.amplitude' = 0.5: only allowed with drive.type = \"vibration\"");
+  const Case none = parse(replace(minimal, "type = \"thermal\"\ntemperature = 30", "type = \"none\""));
+  EXPECT_EQ(none.drive.type, DriveType::none);
+}
+
+TEST(CaseValidation, ClosureMustExistInTheDimension) {
+  const std::string three_d =
+      replace(replace(minimal, "dimension = 2", "dimension = 3"), "lateral_size = [5.0]", "lateral_size = [5.0, 5.0]");
+  const auto msg = error_of(three_d);  // default closures = ["rivas2015"]
+  EXPECT_CONTAINS(msg, "cases/test.toml: key 'continuum.closures'");
+  EXPECT_CONTAINS(msg, "\"rivas2015\" is 2D only, but system.dimension = 3");
+  EXPECT_EQ(parse(three_d + "\n[continuum]\nclosures = [\"kinetic\", \"dilute\"]\n").continuum.closures.size(), 2u);
+  EXPECT_CONTAINS(error_of(with("continuum", "closures = [\"magic\"]")), "unknown closure \"magic\"");
+  EXPECT_CONTAINS(error_of(with("continuum", "closures = []")), "at least one closure");
+  EXPECT_CONTAINS(error_of(with("continuum", "closures = [\"kinetic\", \"kinetic\"]")), "listed twice");
+}
+
+TEST(CaseValidation, CheckTolerances) {
+  const Case c = parse(minimal + "\n[check]\nwall_layer = 2\n[check.temperature]\ndense = 0.1\n"
+                                 "[check.mach_number]\ndilute = 0.3\n");
+  EXPECT_EQ(c.check.wall_layer, 2.0);
+  ASSERT_EQ(c.check.fields.size(), 2u);
+  EXPECT_EQ(c.check.fields.at("temperature").dense, 0.1);
+  EXPECT_FALSE(c.check.fields.at("temperature").dilute.has_value());
+  EXPECT_EQ(c.check.fields.at("mach_number").dilute, 0.3);
+  EXPECT_CONTAINS(error_of(with("check", "dense_threshold = 0")), "key 'check.dense_threshold' = 0: must be in (0,");
+}
+
+TEST(CaseValidation, InitialFileIsResolvedAgainstTheCaseDirectory) {
+  const std::string text = with("initial", "type = \"file\"\nfile = \"../states/bed.h5\"");
+  const Case c = parse_case(text, "/data/cases/test.toml");
+  EXPECT_EQ(c.initial.file, "/data/states/bed.h5");
+  EXPECT_EQ(parse_case(with("initial", "type = \"file\"\nfile = \"/abs/bed.h5\""), "/x/y.toml").initial.file,
+            "/abs/bed.h5");
+  EXPECT_CONTAINS(error_of(with("initial", "file = \"bed.h5\"")),
+                  "key 'initial.file' = \"bed.h5\": only allowed with initial.type = \"file\"");
+}
+
+TEST(CaseValidation, SyntaxErrorsNameTheFile) {
+  const auto msg = error_of("[system\ndimension = 2\n");
+  EXPECT_CONTAINS(msg, "cases/test.toml: invalid TOML");
+}
+
+TEST(CaseValidation, CaseNameAndDescription) {
+  const Case c = parse(minimal + "\n[case]\nname = \"bed\"\ndescription = \"a bed\"\ncheck = true\n");
+  EXPECT_EQ(c.info.name, "bed");
+  EXPECT_EQ(c.info.description, "a bed");
+  EXPECT_TRUE(c.info.check);
+  EXPECT_CONTAINS(error_of(minimal + "\n[case]\nname = \"\"\n"), "key 'case.name' = \"\": must not be empty");
+}
+
+}  // namespace
+}  // namespace gw::config::test
