@@ -182,6 +182,12 @@ void CoarseGrainer<D>::initialise(const Snapshot<D>& s) {
                        std::to_string(opt_.bin));
     g->z.h = opt_.bin;
   }
+  // A periodic z (bulk gas without gravity) wraps when the grid covers the whole box.
+  g->z.periodic = s.box.periodic[D - 1] && !opt_.com_shift &&
+                  std::abs(opt_.z_min - s.box.lo[D - 1]) < 1e-12 * (1 + std::abs(opt_.z_min)) &&
+                  std::abs(opt_.z_max - s.box.hi[D - 1]) < 1e-12 * (1 + std::abs(opt_.z_max));
+  if (g->z.periodic && !global && 2.0 * g->kernel.support() >= span)
+    throw InputError("coarsegrain: kernel support wider than the periodic box");
   g->nz = g->z.n;
   double resolved = g->z.h;
   double averaged = 1.0;
@@ -301,12 +307,15 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
           // of the column measures (the row sum stays exact).
           std::array<double, 64> col{};
           const long nk = std::min<long>(k1 - k0 + 1, 64);
+          const double zw = g.z.wrap(z), Lz = g.z.hi() - g.z.lo;
           for (const auto& c : wv_) {
             const double z0 = g.z.edge(c.cell), z1 = g.z.edge(c.cell + 1);
+            // periodic z: the image of the particle next to this (wrapped) slab
+            const double zimg = !g.z.periodic ? z : z0 >= zw + R ? zw + Lz : z1 <= zw - R ? zw - Lz : zw;
             double tot = 0.0;
             for (long k = 0; k < nk; ++k) {
               const double e0 = g.x.lo + g.x.h * static_cast<double>(k0 + k);
-              col[static_cast<std::size_t>(k)] = ball_column_measure(D, R, xw, z, e0, e0 + g.x.h, z0, z1);
+              col[static_cast<std::size_t>(k)] = ball_column_measure(D, R, xw, zimg, e0, e0 + g.x.h, z0, z1);
               tot += col[static_cast<std::size_t>(k)];
             }
             if (!(tot > 0.0)) continue;

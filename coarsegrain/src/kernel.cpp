@@ -130,12 +130,18 @@ double ball_slab_measure(int D, double R, double a, double b) {
 void slab_measures(int D, const Axis& axis, double R, double z, std::vector<CellWeight>& out) {
   out.clear();
   const auto n = static_cast<long>(axis.n);
-  const long k0 = std::max(0L, static_cast<long>(std::floor((z - R - axis.lo) / axis.h)));
-  const long k1 = std::min(n - 1, static_cast<long>(std::floor((z + R - axis.lo) / axis.h)));
+  const double zw = axis.wrap(z);
+  long k0 = static_cast<long>(std::floor((zw - R - axis.lo) / axis.h));
+  long k1 = static_cast<long>(std::floor((zw + R - axis.lo) / axis.h));
+  if (!axis.periodic) {
+    k0 = std::max(0L, k0);
+    k1 = std::min(n - 1, k1);
+  }
   for (long c = k0; c <= k1; ++c) {
     const double e0 = axis.lo + axis.h * static_cast<double>(c);
-    const double m = ball_slab_measure(D, R, e0 - z, e0 + axis.h - z);
-    if (m > 0.0) out.push_back({static_cast<std::size_t>(c), m});
+    const double m = ball_slab_measure(D, R, e0 - zw, e0 + axis.h - zw);
+    // periodic axes: cells beyond the ends are the images (the axis spans the period)
+    if (m > 0.0) out.push_back({static_cast<std::size_t>(((c % n) + n) % n), m});
   }
 }
 

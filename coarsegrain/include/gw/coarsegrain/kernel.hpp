@@ -71,7 +71,7 @@ double ball_slab_measure(int D, double R, double a, double b);
 double ball_measure(int D, double R);
 
 /// Exact measure of a ball of radius R centred at height z inside each cell of a z axis
-/// (Heaviside packing fraction). Appends (cell, measure) pairs; periodic axes not supported.
+/// (Heaviside packing fraction). Appends (cell, measure) pairs (periodic axes wrap around).
 void slab_measures(int D, const Axis& axis, double R, double z, std::vector<CellWeight>& out);
 
 /// Measure of the ball centred at (xc, zc) inside the column x in [x0, x1], z in [z0, z1]
