@@ -498,8 +498,9 @@ Case parse_case(std::string_view toml_text, const std::filesystem::path& file, c
 }
 
 Case load_case_file(const std::filesystem::path& file, const std::vector<std::string>& sets) {
+  std::error_code ec;
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read case file", file.string()));
+  if (!std::filesystem::is_regular_file(file, ec) || !in) throw InputError(fmt::format("{}: cannot read case file", file.string()));
   std::ostringstream text;
   text << in.rdbuf();
   return parse_case(text.str(), file, sets);

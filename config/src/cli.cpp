@@ -34,7 +34,9 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
       ->take_all()
       ->allow_extra_args(false);
   app.add_option("--output", options.output, "output directory")->type_name("DIR")->capture_default_str();
-  app.add_option("--seed", options.seed, "random seed (overrides run.seed)")->type_name("N");
+  app.add_option("--seed", options.seed, "random seed (overrides run.seed)")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap "-1" into an unsigned value
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))

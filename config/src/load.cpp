@@ -44,8 +44,15 @@ Case load_case(const std::string& name_or_path, const std::vector<std::string>& 
   if (!std::filesystem::is_regular_file(path, ec)) {
     std::string names;
     for (const auto& n : list_cases()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError(fmt::format("unknown case '{}': no such file, and no {} (available cases: {})", name_or_path,
-                                 path.string(), names.empty() ? "none" : names));
+    if (names.empty()) names = "none";
+    const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
+                                 std::filesystem::path(name_or_path).extension() == ".toml";
+    if (looks_like_path) {
+      throw InputError(fmt::format("{}: no such case file (available cases in {}: {})", name_or_path,
+                                   (data_dir() / "cases").string(), names));
+    }
+    throw InputError(fmt::format("unknown case '{}': no file of that name and no {} (available cases: {})",
+                                 name_or_path, path.string(), names));
   }
   return load_case_file(path, sets);
 }

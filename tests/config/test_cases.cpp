@@ -72,6 +72,13 @@ TEST(ShippedCases, UnknownCaseListsTheAvailableOnes) {
     EXPECT_CONTAINS(e.what(), "column-3d");
   }
   EXPECT_THROW(load_case(""), InputError);
+  try {
+    load_case("no/such/case.toml");
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), "no/such/case.toml: no such case file");
+    EXPECT_CONTAINS(e.what(), "leidenfrost");
+  }
 }
 
 TEST(ShippedCases, DataDirFromEnvironment) {
@@ -90,6 +97,7 @@ TEST(ShippedCases, DataDirFromEnvironment) {
 
 TEST(ShippedCases, UnreadableFile) {
   EXPECT_THROW(load_case_file("/nonexistent/x.toml"), InputError);
+  EXPECT_THROW(load_case_file(data_dir()), InputError);  // a directory
 }
 
 }  // namespace

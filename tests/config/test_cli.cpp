@@ -63,7 +63,11 @@ TEST(Cli, BadOptionExitsTwoWithMessageOnStderr) {
   EXPECT_CONTAINS(r.err, "--bogus");
   EXPECT_TRUE(r.out.empty());
   EXPECT_EQ(run({"--seed", "minus-one"}).code, 2);
+  EXPECT_EQ(run({"--seed", "-1"}).code, 2);
+  EXPECT_EQ(run({"--seed", "1.5"}).code, 2);
   EXPECT_EQ(run({"--log-level", "loud"}).code, 2);
+  EXPECT_EQ(run({"--set"}).code, 2);                     // missing value
+  EXPECT_EQ(run({"--set", "a=1", "b=2"}).code, 2);       // one value per --set
   EXPECT_EQ(run({"--case"}).code, 2);  // missing value
 }
 
