@@ -46,7 +46,7 @@ std::string data_table(const fields::FieldSet& p, const std::vector<NamedFieldSe
 std::string script(const std::string& terminal, const std::string& out, const std::string& title,
                    const std::vector<NamedFieldSet>& cont, bool deviations) {
   std::ostringstream s;
-  s << "set terminal " << terminal << "\nset output '" << out << "'\n";
+  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
   s << "set multiplot layout 2,2 title '" << title << (deviations ? " — deviation / standard error" : "")
     << "'\nset key top right\nset xlabel 'z / d'\n";
   for (const auto& field : compared_fields()) {

@@ -1,0 +1,3 @@
+# Thin executables; all logic lives in the module libraries.
+add_executable(compare compare.cpp)
+target_link_libraries(compare PRIVATE gw_compare gw_config gw_common fmt::fmt gw_warnings)

@@ -1,0 +1,113 @@
+// compare: particles vs continuum for a case; the workbench's main job.
+//
+//   compare                          # the leidenfrost case with its defaults
+//   compare --case elastic-atmosphere --check
+//   compare --all --check            # every case marked check = true, one summary table
+//   compare --T0 15,30,50,60         # the thesis' base-temperature series
+//   compare --closure rivas2015,kinetic --long
+#include <cstdio>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+#include "gw/common/provenance.hpp"
+#include "gw/compare/pipeline.hpp"
+#include "gw/config/cli.hpp"
+
+namespace {
+
+constexpr int exit_check_failed = 3;
+
+struct Run {
+  std::string label;  // output subdirectory
+  std::vector<std::string> sets;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run the particle simulation and the continuum model of a case and report where and by how "
+               "much they disagree.",
+               "compare"};
+  gw::config::CommonOptions common;
+  common.case_name = "leidenfrost";
+  gw::config::add_common_options(app, common);
+  bool long_run = false, check = false, all = false;
+  std::vector<std::string> closures, t0_list;
+  app.add_flag("--long", long_run, "average over run.long_duration (the thesis uses 1e5 sqrt(d/g))");
+  app.add_flag("--check", check, "evaluate the case's tolerances; exit 3 if any deviation exceeds them");
+  app.add_flag("--all", all, "run every shipped case marked check = true (ignores --case)");
+  app.add_option("--closure", closures, "closure sets to compare with (overrides continuum.closures)")
+      ->delimiter(',');
+  app.add_option("--T0", t0_list, "run once per base temperature, e.g. 15,30,50,60")->delimiter(',');
+
+  return gw::config::run_main(app, argc, argv, [&]() -> int {
+    std::vector<std::string> case_names;
+    if (all) {
+      for (const auto& name : gw::config::list_cases())
+        if (gw::config::load_case(name).info.check) case_names.push_back(name);
+      if (case_names.empty()) throw gw::InputError("--all: no shipped case is marked check = true");
+    } else {
+      case_names.push_back(common.case_name);
+    }
+
+    std::vector<std::string> extra;
+    if (!closures.empty()) {
+      // CLI11 has split the list on ','; hand it to the case as a TOML array of strings.
+      std::string arr;
+      for (const auto& cl : closures) arr += (arr.empty() ? "\"" : ", \"") + cl + "\"";
+      extra.push_back("continuum.closures=[" + arr + "]");
+    }
+
+    struct Outcome {
+      std::string label;
+      gw::compare::Report report;
+    };
+    std::vector<Outcome> outcomes;
+    for (const auto& name : case_names) {
+      std::vector<Run> runs;
+      if (t0_list.empty()) {
+        runs.push_back({name, {}});
+      } else {
+        for (const auto& t : t0_list) runs.push_back({name + "-T0-" + t, {"drive.temperature=" + t}});
+      }
+      for (const auto& run : runs) {
+        auto sets = common.overrides();
+        sets.insert(sets.end(), extra.begin(), extra.end());
+        sets.insert(sets.end(), run.sets.begin(), run.sets.end());
+        if (long_run) {
+          // --long is an override like any other, so the resolved case records it.
+          const auto base = gw::config::load_case(name, sets);
+          sets.push_back(fmt::format("run.duration={:.17g}", base.run.long_duration));
+        }
+        const auto c = gw::config::load_case(name, sets);
+        gw::compare::PipelineOptions opt;
+        opt.output_dir = std::filesystem::path(common.output) / run.label;
+        opt.command_line = gw::join_command_line(argc, argv);
+        opt.check = check;
+        auto report = gw::compare::run_case(c, opt);
+        std::cout << "== " << run.label << " (" << opt.output_dir.string() << ")\n"
+                  << gw::compare::terminal_table(report) << std::flush;
+        outcomes.push_back({run.label, std::move(report)});
+      }
+    }
+
+    if (!check) return 0;
+    bool ok = true;
+    if (outcomes.size() > 1) {
+      std::cout << "\nsummary:\n";
+      for (const auto& o : outcomes) {
+        std::cout << fmt::format("  {:<32} {}\n", o.label, o.report.passed() ? "PASS" : "FAIL");
+      }
+    }
+    for (const auto& o : outcomes) {
+      if (!o.report.passed()) {
+        ok = false;
+        std::cerr << "compare: check failed for " << o.label << ":\n" << gw::compare::failure_summary(o.report);
+      }
+    }
+    return ok ? 0 : exit_check_failed;
+  });
+}
