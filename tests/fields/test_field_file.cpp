@@ -415,6 +415,70 @@ TEST_F(FieldFile, LayoutThroughH5ls) {
   EXPECT_EQ(flat.find("mach_number/error"), std::string::npos) << out;
 }
 
+// A file as another writer (e.g. h5py) may produce it: fixed-length ASCII strings, 64-bit
+// signed integers for every integer attribute, no link-creation order, no /h5md, /parameters
+// or /metadata. docs/field-format.md promises the reader accepts all of these.
+void write_foreign_file(const std::string& p) {
+  H5Id f{H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+  ASSERT_GE(f.id, 0);
+  auto str = [](hid_t obj, const char* name, const std::string& v) {
+    H5Id t{H5Tcopy(H5T_C_S1), H5Tclose};
+    H5Tset_size(t.id, v.size() + 1);
+    H5Id s{H5Screate(H5S_SCALAR), H5Sclose};
+    H5Id a{H5Acreate2(obj, name, t.id, s.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+    ASSERT_GE(H5Awrite(a.id, t.id, v.c_str()), 0);
+  };
+  auto i64 = [](hid_t obj, const char* name, long long v) {
+    H5Id s{H5Screate(H5S_SCALAR), H5Sclose};
+    H5Id a{H5Acreate2(obj, name, H5T_STD_I64LE, s.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+    ASSERT_GE(H5Awrite(a.id, H5T_NATIVE_LLONG, &v), 0);
+  };
+  auto dset = [](hid_t loc, const char* name, const std::vector<double>& v) {
+    const hsize_t n = v.size();
+    H5Id s{H5Screate_simple(1, &n, nullptr), H5Sclose};
+    H5Id d{H5Dcreate2(loc, name, H5T_IEEE_F64LE, s.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+           H5Dclose};
+    ASSERT_GE(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0);
+  };
+  str(f.id, "format", "gw-fields");
+  i64(f.id, "format_version", 1);
+  H5Id prov{H5Gcreate2(f.id, "provenance", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  for (const char* k : {"case_name", "case_toml", "program", "version", "git_commit", "created",
+                        "command_line"}) {
+    str(prov.id, k, "");
+  }
+  str(prov.id, "source", "continuum");
+  i64(prov.id, "seed", 12);
+  H5Id grid{H5Gcreate2(f.id, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  i64(grid.id, "dimension", 1);
+  dset(grid.id, "z_edges", {0.0, 1.0, 3.0});
+  dset(grid.id, "z_centres", {0.5, 2.0});
+  H5Id fields{H5Gcreate2(f.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  for (const char* name : {"temperature", "pressure"}) {  // created out of alphabetical order
+    H5Id g{H5Gcreate2(fields.id, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+    str(g.id, "units", "m g d");
+    str(g.id, "description", name);
+    i64(g.id, "derived", 0);
+    dset(g.id, "value", {1.5, 2.5});
+  }
+}
+
+TEST_F(FieldFile, ReadsFilesFromOtherWriters) {
+  write_foreign_file(path("foreign.h5"));
+  const FieldSet fs = read(path("foreign.h5"));
+  EXPECT_EQ(fs.grid.z_edges, (std::vector<double>{0.0, 1.0, 3.0}));
+  EXPECT_EQ(fs.provenance.source, "continuum");
+  EXPECT_EQ(fs.provenance.seed, 12u);
+  ASSERT_EQ(fs.fields.size(), 2u);
+  // Without tracked creation order the reader falls back to alphabetical order.
+  EXPECT_EQ(fs.fields[0].name, "pressure");
+  EXPECT_EQ(fs.fields[1].name, "temperature");
+  EXPECT_EQ(fs.at("temperature").value, (std::vector<double>{1.5, 2.5}));
+  EXPECT_EQ(fs.at("temperature").description, "temperature");
+  EXPECT_TRUE(fs.at("pressure").error.empty());
+  EXPECT_TRUE(fs.metadata.empty());
+}
+
 // ------------------------------------------------------------------------------- refusals
 
 TEST_F(FieldFile, RefusesMissingFile) {
@@ -568,6 +632,7 @@ TEST_F(FieldFile, InterruptedWriteNeverReplacesAGoodFile) {
 }
 
 TEST_F(FieldFile, WriteFailureLeavesNoFile) {
+  ::testing::internal::CaptureStderr();
   try {
     write(sample_set(false), path("missing_dir/f.h5"));
     ADD_FAILURE() << "writing into a missing directory must throw";
@@ -577,6 +642,7 @@ TEST_F(FieldFile, WriteFailureLeavesNoFile) {
         << e.what();
   }
   EXPECT_THROW(write(sample_set(false), path("f.xmf")), gw::Error);  // would clash with sidecar
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << "no HDF5 error stack on stderr";
   EXPECT_TRUE(files_in(dir_).empty());
 }
 
