@@ -2,9 +2,10 @@ add_library(gw_particles
   src/simulation.cpp
   src/initial_state.cpp
   src/checkpoint.cpp
-  src/h5md.cpp)
+  src/h5md.cpp
+  src/lfo.cpp)
 target_include_directories(gw_particles PUBLIC include)
-target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_hdf5 gw_warnings)
+target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_hdf5 PkgConfig::FFTW3 gw_warnings)
 if(GW_VALIDATE)
   target_compile_definitions(gw_particles PRIVATE GW_VALIDATE=1)
 endif()

@@ -1,0 +1,487 @@
+// LFO analysis: spectra of z_cm(t) with FFTW, the LFO peak and its intensity, A_0, and the
+// two-phase model frequencies (2.23) and (2.25). See docs/lfo.md for definitions and choices.
+#include "gw/particles/lfo.hpp"
+
+#include <fftw3.h>
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
+
+namespace gw::particles::lfo {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::string num(double x) { return std::to_string(x); }
+
+double mean_of(const std::vector<double>& x) {
+  double s = 0.0;
+  for (double v : x) s += v;
+  return x.empty() ? 0.0 : s / static_cast<double>(x.size());
+}
+
+// FFTW buffers and a plan for one segment length, reused for every segment of every run.
+class R2C {
+ public:
+  explicit R2C(std::size_t n)
+      : n_(n),
+        in_(fftw_alloc_real(n)),
+        out_(fftw_alloc_complex(n / 2 + 1)),
+        plan_(fftw_plan_dft_r2c_1d(static_cast<int>(n), in_, out_, FFTW_ESTIMATE)) {
+    if (in_ == nullptr || out_ == nullptr || plan_ == nullptr)
+      throw Error("lfo: cannot set up an FFTW plan of length " + std::to_string(n));
+  }
+  ~R2C() {
+    if (plan_ != nullptr) fftw_destroy_plan(plan_);
+    fftw_free(in_);
+    fftw_free(out_);
+  }
+  R2C(const R2C&) = delete;
+  R2C& operator=(const R2C&) = delete;
+
+  double* input() { return in_; }
+  // |Y_k|^2 for k = 0 .. n/2 after transforming the current input.
+  void squared_magnitudes(std::vector<double>& out) {
+    fftw_execute(plan_);
+    out.resize(n_ / 2 + 1);
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = out_[k][0] * out_[k][0] + out_[k][1] * out_[k][1];
+  }
+
+ private:
+  std::size_t n_;
+  double* in_;
+  fftw_complex* out_;
+  fftw_plan plan_;
+};
+
+// Scale factor of bin k turning |Y_k|^2 into the one-sided density per unit angular frequency:
+// two-sided S_k = |Y_k|^2 dt / (2 pi L); bins 0 < k < L/2 carry their mirror image (factor 2),
+// DC and (for even L) Nyquist do not. Then sum_k P_k domega = (1/L^2) sum_all |Y|^2 = <y^2>.
+double one_sided_factor(std::size_t k, std::size_t L, double dt) {
+  const bool self_mirrored = (k == 0) || (L % 2 == 0 && k == L / 2);
+  return (self_mirrored ? 1.0 : 2.0) * dt / (2.0 * kPi * static_cast<double>(L));
+}
+
+void check_runs(const std::vector<Series>& runs) {
+  if (runs.empty()) throw InputError("lfo: no runs to analyse");
+  const auto& r0 = runs.front();
+  if (!(r0.dt > 0.0)) throw InputError("lfo: sampling interval dt must be > 0, got " + num(r0.dt));
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    if (runs[r].value.size() != r0.value.size())
+      throw InputError("lfo: run " + std::to_string(r) + " has " +
+                       std::to_string(runs[r].value.size()) + " samples, run 0 has " +
+                       std::to_string(r0.value.size()) + " (ensemble averages need equal lengths)");
+    if (std::abs(runs[r].dt - r0.dt) > 1e-12 * r0.dt)
+      throw InputError("lfo: run " + std::to_string(r) + " has dt = " + num(runs[r].dt) +
+                       ", run 0 has dt = " + num(r0.dt));
+  }
+}
+
+}  // namespace
+
+Series discard_transient(const Series& s, double t_transient) {
+  Series out{s.t0, s.dt, {}};
+  std::size_t first = 0;
+  while (first < s.value.size() && s.time(first) < t_transient) ++first;
+  out.t0 = s.time(first);
+  out.value.assign(s.value.begin() + static_cast<std::ptrdiff_t>(first), s.value.end());
+  return out;
+}
+
+Series stroboscopic(const Series& s, std::size_t stride, std::size_t offset) {
+  if (stride == 0) throw InputError("lfo: stroboscopic stride must be >= 1");
+  Series out{s.time(offset), s.dt * static_cast<double>(stride), {}};
+  for (std::size_t i = offset; i < s.value.size(); i += stride) out.value.push_back(s.value[i]);
+  return out;
+}
+
+double standard_deviation(const std::vector<double>& x) {
+  if (x.empty()) throw InputError("lfo: standard deviation of an empty series");
+  const double m = mean_of(x);
+  double s = 0.0;
+  for (double v : x) s += (v - m) * (v - m);
+  return std::sqrt(s / static_cast<double>(x.size()));
+}
+
+std::string to_string(Window w) { return w == Window::hann ? "hann" : "rectangular"; }
+
+std::vector<double> window_values(Window w, std::size_t n) {
+  std::vector<double> v(n, 1.0);
+  if (w == Window::hann)
+    for (std::size_t j = 0; j < n; ++j)
+      v[j] = 0.5 * (1.0 - std::cos(2.0 * kPi * static_cast<double>(j) / static_cast<double>(n)));
+  return v;
+}
+
+Spectrum power_spectrum(const std::vector<Series>& runs, const SpectrumOptions& opt) {
+  check_runs(runs);
+  const std::size_t n = runs.front().value.size();
+  const std::size_t L = opt.segment_length == 0 ? n : opt.segment_length;
+  if (L < 4 || L > n)
+    throw InputError("lfo: segment length " + std::to_string(L) + " must be in [4, " +
+                     std::to_string(n) + "] (samples per run)");
+  if (!(opt.overlap >= 0.0 && opt.overlap < 1.0))
+    throw InputError("lfo: Welch overlap must be in [0, 1), got " + num(opt.overlap));
+  const auto overlap = static_cast<std::size_t>(std::lround(opt.overlap * static_cast<double>(L)));
+  const std::size_t step = std::max<std::size_t>(1, L - overlap);
+  const std::size_t segments = (n - L) / step + 1;
+
+  const std::vector<double> win = window_values(opt.window, L);
+  double U = 0.0;  // power normalisation of the window: mean of w^2
+  for (double w : win) U += w * w;
+  U /= static_cast<double>(L);
+  const double inv_sqrt_U = 1.0 / std::sqrt(U);
+
+  const double dt = runs.front().dt;
+  const std::size_t bins = L / 2 + 1;
+  R2C fft(L);
+  std::vector<double> mag;
+  std::vector<double> sum(bins, 0.0), sum_sq(bins, 0.0);  // of per-run (R >= 2) or per-segment
+  std::vector<double> run_mean(bins);
+  const bool error_from_runs = runs.size() >= 2;
+  for (const auto& run : runs) {
+    std::fill(run_mean.begin(), run_mean.end(), 0.0);
+    for (std::size_t s = 0; s < segments; ++s) {
+      const double* x = run.value.data() + s * step;
+      double m = 0.0;
+      for (std::size_t j = 0; j < L; ++j) m += x[j];
+      m /= static_cast<double>(L);
+      double* in = fft.input();
+      for (std::size_t j = 0; j < L; ++j) in[j] = (x[j] - m) * win[j] * inv_sqrt_U;
+      fft.squared_magnitudes(mag);
+      for (std::size_t k = 0; k < bins; ++k) {
+        const double p = mag[k] * one_sided_factor(k, L, dt);
+        run_mean[k] += p / static_cast<double>(segments);
+        if (!error_from_runs) {
+          sum[k] += p;
+          sum_sq[k] += p * p;
+        }
+      }
+    }
+    if (error_from_runs)
+      for (std::size_t k = 0; k < bins; ++k) {
+        sum[k] += run_mean[k];
+        sum_sq[k] += run_mean[k] * run_mean[k];
+      }
+  }
+
+  Spectrum out;
+  out.dt = dt;
+  out.segment_length = L;
+  out.runs = runs.size();
+  out.segments_per_run = segments;
+  out.window = opt.window;
+  out.domega = 2.0 * kPi / (static_cast<double>(L) * dt);
+  // Error: scatter of the per-run spectra (independent runs); with one run, the scatter of its
+  // segments (overlapping Welch segments are correlated, so this underestimates it somewhat).
+  const double count = static_cast<double>(error_from_runs ? runs.size() : segments);
+  out.omega.resize(bins);
+  out.psd.resize(bins);
+  out.psd_error.assign(bins, 0.0);
+  for (std::size_t k = 0; k < bins; ++k) {
+    out.omega[k] = static_cast<double>(k) * out.domega;
+    const double mean = sum[k] / count;
+    out.psd[k] = mean;
+    if (count > 1.0) {
+      const double var = std::max(0.0, (sum_sq[k] - count * mean * mean) / (count - 1.0));
+      out.psd_error[k] = std::sqrt(var / count);
+    }
+  }
+  return out;
+}
+
+double band_power(const Spectrum& s, double omega_lo, double omega_hi) {
+  double p = 0.0;
+  for (std::size_t k = 0; k < s.psd.size(); ++k)
+    if (s.omega[k] >= omega_lo && s.omega[k] <= omega_hi) p += s.psd[k] * s.domega;
+  return p;
+}
+
+bool near_drive_harmonic(double omega, double domega, const PeakOptions& opt) {
+  const double base = opt.omega_drive / static_cast<double>(std::max(1, opt.subharmonic));
+  const double hw = std::max(opt.harmonic_halfwidth * opt.omega_drive, opt.harmonic_min_bins * domega);
+  const double j = std::max(1.0, std::round(omega / base));  // nearest line j >= 1
+  return std::abs(omega - j * base) <= hw;
+}
+
+Peak find_lfo_peak(const Spectrum& s, const PeakOptions& opt) {
+  if (!(opt.omega_drive > 0.0))
+    throw InputError("lfo: drive frequency omega_drive must be > 0, got " + num(opt.omega_drive));
+  const double hi = opt.search_max > 0.0 ? opt.search_max : opt.omega_drive;
+  auto searched = [&](std::size_t k) {
+    return k >= 1 && k < s.psd.size() && s.omega[k] >= opt.search_min && s.omega[k] <= hi &&
+           !near_drive_harmonic(s.omega[k], s.domega, opt);
+  };
+  Peak p;
+  bool found = false;
+  for (std::size_t k = 1; k < s.psd.size(); ++k) {
+    if (!searched(k)) continue;
+    ++p.searched_bins;
+    if (!found || s.psd[k] > s.psd[p.bin]) {
+      p.bin = k;
+      found = true;
+    }
+  }
+  if (!found)
+    throw InputError("lfo: no spectral bin in the LFO search range [" + num(opt.search_min) + ", " +
+                     num(hi) + "] outside the drive-harmonic bands");
+  const std::size_t k = p.bin;
+  p.local_maximum = searched(k - 1) && searched(k + 1);
+  p.omega = s.omega[k];
+  p.power = s.psd[k];
+  // Parabola through (−1, a), (0, b), (1, c) with a, b, c the log powers: vertex at
+  // offset = (a − c) / (2 (a − 2b + c)), value b − (a − c) offset / 4. Exact for a Gaussian peak.
+  if (p.local_maximum && s.psd[k - 1] > 0.0 && s.psd[k + 1] > 0.0 && s.psd[k] > 0.0) {
+    const double a = std::log(s.psd[k - 1]), b = std::log(s.psd[k]), c = std::log(s.psd[k + 1]);
+    const double curvature = a - 2.0 * b + c;
+    if (curvature < 0.0) {
+      p.offset = std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
+      p.omega = (static_cast<double>(k) + p.offset) * s.domega;
+      p.power = std::exp(b - 0.25 * (a - c) * p.offset);
+    }
+  }
+  return p;
+}
+
+Intensity relative_intensity(const Spectrum& s, const Peak& peak, const PeakOptions& opt) {
+  Intensity out;
+  double sum = 0.0;
+  for (std::size_t k = 1; k < s.psd.size(); ++k) {
+    if (out.low_band_bins >= 1 && s.omega[k] > opt.low_band_fraction * peak.omega) break;
+    sum += s.psd[k];
+    ++out.low_band_bins;
+  }
+  if (out.low_band_bins == 0) throw InputError("lfo: spectrum has no bin above DC");
+  out.low_frequency_power = sum / static_cast<double>(out.low_band_bins);
+  if (!(out.low_frequency_power > 0.0))
+    throw InputError("lfo: low-frequency asymptote of the spectrum is zero; I0 undefined");
+  out.I0 = (peak.power - out.low_frequency_power) / out.low_frequency_power;
+  return out;
+}
+
+namespace {
+
+// Integral of the piecewise-constant profile over [a, b] (zero outside the bins).
+double integrate(const Profile& p, double width, double a, double b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.z.size(); ++i) {
+    const double lo = std::max(a, p.z[i] - 0.5 * width), hi = std::min(b, p.z[i] + 0.5 * width);
+    if (hi > lo) sum += p.density[i] * (hi - lo);
+  }
+  return sum;
+}
+
+double check_profile(const Profile& p) {
+  if (p.z.size() != p.density.size())
+    throw InputError("lfo: profile has " + std::to_string(p.z.size()) + " heights and " +
+                     std::to_string(p.density.size()) + " densities");
+  if (p.z.size() < 2) throw InputError("lfo: profile needs at least two bins");
+  const double width = p.z[1] - p.z[0];
+  if (!(width > 0.0)) throw InputError("lfo: profile heights must increase");
+  for (std::size_t i = 1; i < p.z.size(); ++i)
+    if (std::abs(p.z[i] - p.z[i - 1] - width) > 1e-6 * width)
+      throw InputError("lfo: profile bins must have equal widths (z[" + std::to_string(i) +
+                       "] - z[" + std::to_string(i - 1) + "] = " + num(p.z[i] - p.z[i - 1]) +
+                       ", first width " + num(width) + ")");
+  for (std::size_t i = 0; i < p.z.size(); ++i)
+    if (!(p.density[i] >= 0.0))
+      throw InputError("lfo: profile density at z = " + num(p.z[i]) + " is " + num(p.density[i]));
+  return width;
+}
+
+}  // namespace
+
+TwoPhase two_phase_model(const Profile& p, const ModelOptions& opt) {
+  const double width = check_profile(p);
+  const double lo_edge = p.z.front() - 0.5 * width, hi_edge = p.z.back() + 0.5 * width;
+  TwoPhase m;
+  m.z_bottom = opt.z_bottom.value_or(lo_edge);
+  if (opt.z_interface) {
+    m.z_interface = *opt.z_interface;
+  } else {
+    double mass = 0.0, moment = 0.0;
+    for (std::size_t i = 0; i < p.z.size(); ++i) {
+      mass += p.density[i];
+      moment += p.density[i] * p.z[i];
+    }
+    if (!(mass > 0.0)) throw InputError("lfo: profile has no mass");
+    m.z_interface = moment / mass;
+  }
+  if (!(m.z_interface > m.z_bottom))
+    throw InputError("lfo: interface z = " + num(m.z_interface) + " must lie above the bottom z = " +
+                     num(m.z_bottom));
+
+  // Solid top s: from the densest bin above xi upward while density >= threshold * max.
+  std::size_t top = p.z.size();
+  for (std::size_t i = 0; i < p.z.size(); ++i)
+    if (p.z[i] + 0.5 * width > m.z_interface && (top == p.z.size() || p.density[i] > p.density[top]))
+      top = i;
+  if (top == p.z.size() || !(p.density[top] > 0.0))
+    throw InputError("lfo: profile has no mass above the interface z = " + num(m.z_interface));
+  const double cut = opt.solid_threshold * p.density[top];
+  while (top + 1 < p.z.size() && p.density[top + 1] >= cut) ++top;
+  m.z_top = std::min(p.z[top] + 0.5 * width, hi_edge);
+
+  m.h_g = m.z_interface - m.z_bottom;
+  m.h_s = m.z_top - m.z_interface;
+  m.rho_g = integrate(p, width, m.z_bottom, m.z_interface) / m.h_g;
+  m.m_g = m.rho_g * m.h_g;
+  m.m_s = integrate(p, width, m.z_interface, m.z_top);
+  m.rho_s = m.m_s / m.h_s;
+  m.omega_continuum = std::sqrt(opt.g * m.rho_g / m.m_s);  // (2.23)
+  m.omega_thermo = std::sqrt(opt.gamma * opt.g / m.h_g);   // (2.25)
+  return m;
+}
+
+Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt, const Profile* profile) {
+  Analysis a;
+  a.series.reserve(runs.size());
+  for (const auto& r : runs) a.series.push_back(discard_transient(r, opt.t_transient));
+  a.spectrum = power_spectrum(a.series, opt.spectrum);
+  a.peak = find_lfo_peak(a.spectrum, opt.peak);
+  a.intensity = relative_intensity(a.spectrum, a.peak, opt.peak);
+  a.omega0 = a.peak.omega;
+  a.peak_power = a.peak.power;
+  a.I0 = a.intensity.I0;
+  std::vector<double> sd;
+  for (const auto& r : a.series) sd.push_back(standard_deviation(r.value));
+  a.A0 = mean_of(sd);
+  if (sd.size() > 1) {
+    double v = 0.0;
+    for (double x : sd) v += (x - a.A0) * (x - a.A0);
+    a.A0_error = std::sqrt(v / static_cast<double>(sd.size() - 1) / static_cast<double>(sd.size()));
+  }
+  a.runs = a.spectrum.runs;
+  a.segments = a.spectrum.segments_per_run;
+  if (profile != nullptr) a.model = two_phase_model(*profile, opt.model);
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// HDF5 output (C API)
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+struct H5 {  // closes an HDF5 handle of any kind
+  hid_t id;
+  herr_t (*close)(hid_t);
+  H5(hid_t i, herr_t (*c)(hid_t), const std::string& what) : id(i), close(c) {
+    if (id < 0) throw Error("lfo: HDF5: cannot create " + what);
+  }
+  ~H5() { close(id); }
+  H5(const H5&) = delete;
+  H5& operator=(const H5&) = delete;
+};
+
+void attr(hid_t obj, const char* name, double x) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
+  H5 a(H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  H5Awrite(a.id, H5T_NATIVE_DOUBLE, &x);
+}
+void attr(hid_t obj, const char* name, std::size_t x) {
+  const auto v = static_cast<unsigned long long>(x);
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
+  H5 a(H5Acreate2(obj, name, H5T_NATIVE_ULLONG, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  H5Awrite(a.id, H5T_NATIVE_ULLONG, &v);
+}
+void attr(hid_t obj, const char* name, const std::string& s) {
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  H5Tset_size(type.id, std::max<std::size_t>(1, s.size()));
+  H5Tset_cset(type.id, H5T_CSET_UTF8);
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
+  H5 a(H5Acreate2(obj, name, type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  const std::string padded = s.empty() ? std::string(1, '\0') : s;
+  H5Awrite(a.id, type.id, padded.data());
+}
+
+void dataset(hid_t parent, const std::string& name, const std::vector<double>& v, const std::string& units) {
+  const hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
+  H5 space(H5Screate_simple(1, dims, nullptr), H5Sclose, "dataspace");
+  H5 ds(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT,
+                   H5P_DEFAULT),
+        H5Dclose, "dataset " + name);
+  if (!v.empty() && H5Dwrite(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
+    throw Error("lfo: HDF5: cannot write dataset " + name);
+  attr(ds.id, "units", units);
+}
+
+void write_layout(const std::string& file, const Analysis& a, const Provenance* prov) {
+  H5 f(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "file " + file);
+  {
+    H5 g(H5Gcreate2(f.id, "spectrum", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/spectrum");
+    dataset(g.id, "omega", a.spectrum.omega, "angular frequency, rad / time unit");
+    dataset(g.id, "psd", a.spectrum.psd, "length^2 time / rad (one-sided, per unit angular frequency)");
+    dataset(g.id, "psd_error", a.spectrum.psd_error, "same as psd (standard error)");
+    attr(g.id, "window", to_string(a.spectrum.window));
+    attr(g.id, "domega", a.spectrum.domega);
+    attr(g.id, "dt", a.spectrum.dt);
+    attr(g.id, "segment_length", a.spectrum.segment_length);
+    attr(g.id, "runs", a.spectrum.runs);
+    attr(g.id, "segments_per_run", a.spectrum.segments_per_run);
+    attr(g.id, "normalisation", std::string("sum(psd) * domega = mean square of the mean-removed, "
+                                            "windowed, power-normalised segment"));
+  }
+  {
+    H5 g(H5Gcreate2(f.id, "zcm", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/zcm");
+    for (std::size_t r = 0; r < a.series.size(); ++r) {
+      const std::string name = "run_" + std::to_string(r);
+      dataset(g.id, name, a.series[r].value, "length");
+      H5 ds(H5Dopen2(g.id, name.c_str(), H5P_DEFAULT), H5Dclose, name);
+      attr(ds.id, "t0", a.series[r].t0);
+      attr(ds.id, "dt", a.series[r].dt);
+    }
+  }
+  {
+    H5 g(H5Gcreate2(f.id, "lfo", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/lfo");
+    attr(g.id, "omega0", a.omega0);
+    attr(g.id, "peak_power", a.peak_power);
+    attr(g.id, "peak_is_local_maximum", std::size_t{a.peak.local_maximum ? 1u : 0u});
+    attr(g.id, "low_frequency_power", a.intensity.low_frequency_power);
+    attr(g.id, "I0", a.I0);
+    attr(g.id, "A0", a.A0);
+    attr(g.id, "A0_error", a.A0_error);
+    attr(g.id, "runs", a.runs);
+    attr(g.id, "segments_per_run", a.segments);
+    if (a.model) {
+      const TwoPhase& m = *a.model;
+      attr(g.id, "omega_continuum_2_23", m.omega_continuum);
+      attr(g.id, "omega_thermo_2_25", m.omega_thermo);
+      attr(g.id, "rho_g", m.rho_g);
+      attr(g.id, "m_s", m.m_s);
+      attr(g.id, "m_g", m.m_g);
+      attr(g.id, "h_g", m.h_g);
+      attr(g.id, "z_bottom", m.z_bottom);
+      attr(g.id, "z_interface", m.z_interface);
+      attr(g.id, "z_top", m.z_top);
+    }
+  }
+  if (prov != nullptr) {
+    H5 g(H5Gcreate2(f.id, "provenance", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/provenance");
+    attr(g.id, "source", prov->source);
+    attr(g.id, "case_name", prov->case_name);
+    attr(g.id, "case_toml", prov->case_toml);
+    attr(g.id, "seed", static_cast<std::size_t>(prov->seed));
+    attr(g.id, "program", prov->program);
+    attr(g.id, "version", prov->version);
+    attr(g.id, "git_commit", prov->git_commit);
+    attr(g.id, "created", prov->created);
+    attr(g.id, "command_line", prov->command_line);
+  }
+}
+
+}  // namespace
+
+void write_hdf5(const std::filesystem::path& path, const Analysis& a, const Provenance* provenance) {
+  write_atomically(path, [&](const std::filesystem::path& tmp) { write_layout(tmp.string(), a, provenance); });
+}
+
+}  // namespace gw::particles::lfo
