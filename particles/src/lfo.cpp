@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <numbers>
 #include <string>
 
@@ -339,6 +338,55 @@ TwoPhase two_phase_model(const Profile& p, const ModelOptions& opt) {
   m.omega_continuum = std::sqrt(opt.g * m.rho_g / m.m_s);  // (2.23)
   m.omega_thermo = std::sqrt(opt.gamma * opt.g / m.h_g);   // (2.25)
   return m;
+}
+
+CentredProfile::CentredProfile(double bin_width, double half_range, double base_area)
+    : width_(bin_width), half_range_(half_range), area_(base_area) {
+  if (!(bin_width > 0.0 && half_range > 0.0 && base_area > 0.0))
+    throw InputError("lfo: centred profile needs bin width, half range and base area > 0 (got " +
+                     num(bin_width) + ", " + num(half_range) + ", " + num(base_area) + ")");
+  counts_.assign(static_cast<std::size_t>(std::ceil(2.0 * half_range / bin_width)), 0.0);
+}
+
+void CentredProfile::add(const std::vector<double>& heights, double z_wall) {
+  if (heights.empty()) throw InputError("lfo: centred profile: snapshot without particles");
+  double zcm = 0.0;
+  for (double z : heights) zcm += z;
+  zcm /= static_cast<double>(heights.size());
+  for (double z : heights) {
+    const double u = (z - zcm + half_range_) / width_;
+    if (u >= 0.0 && u < static_cast<double>(counts_.size()))
+      counts_[static_cast<std::size_t>(u)] += 1.0;
+    else
+      outside_ += 1.0;
+  }
+  particles_ += static_cast<double>(heights.size());
+  sum_height_ += zcm - z_wall;
+  ++snapshots_;
+}
+
+double CentredProfile::mean_height_above_wall() const {
+  if (snapshots_ == 0) throw InputError("lfo: centred profile has no snapshots");
+  return sum_height_ / static_cast<double>(snapshots_);
+}
+
+double CentredProfile::outside_fraction() const { return particles_ > 0.0 ? outside_ / particles_ : 0.0; }
+
+Profile CentredProfile::profile() const {
+  if (snapshots_ == 0) throw InputError("lfo: centred profile has no snapshots");
+  Profile p;
+  const double norm = 1.0 / (static_cast<double>(snapshots_) * width_ * area_);
+  for (std::size_t i = 0; i < counts_.size(); ++i) {
+    p.z.push_back(-half_range_ + (static_cast<double>(i) + 0.5) * width_);
+    p.density.push_back(counts_[i] * norm);
+  }
+  return p;
+}
+
+ModelOptions CentredProfile::model_options(ModelOptions base) const {
+  base.z_interface = 0.0;
+  base.z_bottom = -mean_height_above_wall();
+  return base;
 }
 
 Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt, const Profile* profile) {

@@ -436,6 +436,33 @@ TEST(LfoModel, PredictionsOnPiecewiseProfile) {
   EXPECT_NEAR(lfo::two_phase_model(scaled).omega_continuum, m.omega_continuum, 1e-12);
 }
 
+TEST(LfoModel, CentredProfileFromSnapshots) {
+  // Two snapshots with the same shape relative to z_cm (3 and 4) and walls at 0 and 1:
+  // z' = {-2, -1, 0, 3} both times; bins of 1 on [-5, 5); base area 2.
+  lfo::CentredProfile acc(1.0, 5.0, 2.0);
+  acc.add({1, 2, 3, 6}, 0.0);
+  acc.add({2, 3, 4, 7}, 1.0);
+  acc.add({100.0, 0.0}, 50.0);  // z' = +-50: outside the range
+  EXPECT_EQ(acc.snapshots(), 3u);
+  EXPECT_NEAR(acc.outside_fraction(), 0.2, 1e-15);
+  EXPECT_NEAR(acc.mean_height_above_wall(), (3.0 + 3.0 + 0.0) / 3.0, 1e-15);
+  const auto p = acc.profile();
+  ASSERT_EQ(p.z.size(), 10u);
+  const std::vector<double> expected{0, 0, 0, 2, 2, 2, 0, 0, 2, 0};  // counts in [-5,-4) .. [4,5)
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_NEAR(p.z[i], -4.5 + static_cast<double>(i), 1e-15);
+    EXPECT_NEAR(p.density[i], expected[i] / (3 * 1.0 * 2.0), 1e-15);
+  }
+  const auto o = acc.model_options();
+  EXPECT_EQ(*o.z_interface, 0.0);
+  EXPECT_NEAR(*o.z_bottom, -2.0, 1e-15);
+  const auto m = lfo::two_phase_model(p, o);
+  EXPECT_NEAR(m.h_g, 2.0, 1e-15);
+  EXPECT_NEAR(m.rho_g, (2.0 + 2.0) / 6.0 / 2.0, 1e-15);  // bins [-2,-1), [-1,0) over h_g = 2
+  EXPECT_NEAR(m.z_top, 1.0, 1e-15);  // the densest bin above 0 is [0,1); [1,2) is empty
+  EXPECT_NEAR(m.m_s, 2.0 / 6.0, 1e-15);
+}
+
 TEST(LfoModel, RejectsBadProfiles) {
   auto p = piecewise_profile();
   p.z[5] += 0.1;

@@ -150,6 +150,31 @@ struct ModelOptions {
   double solid_threshold = 0.5;
 };
 
+/// Time-averaged number density centred on the instantaneous centre of mass,
+/// rho*(z') = <rho(z' + z_cm(t), t)>_t (thesis sec. 2.3: "makes all profiles directly
+/// comparable"), accumulated from snapshots of particle-centre heights. Bins of `bin_width`
+/// cover z' in [-half_range, half_range); particles outside are counted in outside_fraction().
+class CentredProfile {
+ public:
+  CentredProfile(double bin_width, double half_range, double base_area);
+  /// One snapshot: particle-centre heights and the bottom wall position b(t) at that instant.
+  void add(const std::vector<double>& heights, double z_wall);
+  std::size_t snapshots() const { return snapshots_; }
+  /// <z_cm - b>: the mean height of the centre of mass above the wall (h_g of the model).
+  double mean_height_above_wall() const;
+  double outside_fraction() const;
+  /// Number per unit volume: count / (snapshots * bin_width * base_area); z is z' = z - z_cm.
+  Profile profile() const;
+  /// `base` with z_interface = 0 (the centre of mass) and z_bottom = -<z_cm - b>.
+  ModelOptions model_options(ModelOptions base = {}) const;
+
+ private:
+  double width_, half_range_, area_;
+  std::vector<double> counts_;
+  std::size_t snapshots_ = 0;
+  double particles_ = 0.0, outside_ = 0.0, sum_height_ = 0.0;
+};
+
 struct TwoPhase {
   double z_bottom = 0.0, z_interface = 0.0, z_top = 0.0;  // b, xi, s
   double h_g = 0.0;    // xi - b, gas height
