@@ -4,6 +4,7 @@
 //   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
 //   bench_particles all                              the N x packing series and both beds
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -15,21 +16,28 @@ using namespace gw::particles;
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+// CPU time of this process: the machine is shared, so wall time overstates the cost.
+struct Clock {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  std::clock_t cpu = std::clock();
+};
+double wall_since(const Clock& c) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - c.wall).count();
 }
+double cpu_since(const Clock& c) { return double(std::clock() - c.cpu) / CLOCKS_PER_SEC; }
 
 template <int D>
-void report(const char* name, Simulation<D>& sim, const Statistics& s0, double wall, std::size_t N,
-            double packing) {
+void report(const char* name, Simulation<D>& sim, const Statistics& s0, const Clock& clock,
+            std::size_t N, double packing) {
+  const double wall = cpu_since(clock), elapsed = wall_since(clock);
   const Statistics& s = sim.stats();
   const double coll = double(s.pair_collisions - s0.pair_collisions + s.wall_collisions - s0.wall_collisions);
   const double ev = double(s.events - s0.events);
   std::printf(
       "{\"case\":\"%s\",\"dim\":%d,\"N\":%zu,\"packing\":%.3f,\"events\":%.0f,\"collisions\":%.0f,"
-      "\"wall_s\":%.3f,\"collisions_per_s\":%.4g,\"events_per_s\":%.4g,\"ns_per_event\":%.1f,"
+      "\"cpu_s\":%.3f,\"wall_s\":%.3f,\"collisions_per_s\":%.4g,\"events_per_s\":%.4g,\"ns_per_event\":%.1f,"
       "\"bytes_per_particle\":%.1f,\"stale_fraction\":%.3f,\"repairs\":%llu}\n",
-      name, D, N, packing, ev, coll, wall, coll / wall, ev / wall, 1e9 * wall / ev,
+      name, D, N, packing, ev, coll, wall, elapsed, coll / wall, ev / wall, 1e9 * wall / ev,
       sim.bytes_per_particle(), double(s.stale_events - s0.stale_events) / ev,
       static_cast<unsigned long long>(s.overlapped_pairs + s.receding_pairs + s.receding_walls +
                                       s.wall_speed_floor));
@@ -46,9 +54,9 @@ void gas(std::size_t N, double packing, double events) {
   Simulation<3> sim(p, perturbed_lattice(p, N, packing, 1.0));
   sim.run_for_events(static_cast<std::uint64_t>(2.0 * double(N)));  // melt the lattice
   const Statistics s0 = sim.stats();
-  const auto t0 = std::chrono::steady_clock::now();
+  const Clock t0;
   sim.run_for_events(static_cast<std::uint64_t>(events));
-  report("gas3d", sim, s0, seconds_since(t0), N, packing);
+  report("gas3d", sim, s0, t0, N, packing);
 }
 
 void leidenfrost2d(double T) {
@@ -62,9 +70,9 @@ void leidenfrost2d(double T) {
   Simulation<2> sim(p, perturbed_lattice(p, 60, 0.6, 30.0));
   sim.run_until(100.0);  // reach the Leidenfrost state
   const Statistics s0 = sim.stats();
-  const auto t0 = std::chrono::steady_clock::now();
+  const Clock t0;
   sim.run_until(100.0 + T);
-  report("leidenfrost2d", sim, s0, seconds_since(t0), 60, 0.6);
+  report("leidenfrost2d", sim, s0, t0, 60, 0.6);
 }
 
 void bed3d(double T) {
@@ -80,9 +88,9 @@ void bed3d(double T) {
   Simulation<3> sim(p, perturbed_lattice(p, 10800, 0.5, 50.0));
   sim.run_until(20.0);  // reach the Leidenfrost state
   const Statistics s0 = sim.stats();
-  const auto t0 = std::chrono::steady_clock::now();
+  const Clock t0;
   sim.run_until(20.0 + T);
-  report("bed3d", sim, s0, seconds_since(t0), 10800, 0.5);
+  report("bed3d", sim, s0, t0, 10800, 0.5);
 }
 
 }  // namespace

@@ -76,7 +76,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     throw InputError("particles: restitution must lie in (0, 1]");
 
   parts_.resize(N);
-  events_.assign(N, Event{0, 0, kNone});
+  events_.assign(N, Event{flight::kNever, 0, 0, kNone, 0, 0});
   t_last_.assign(N, -std::numeric_limits<double>::infinity());
   ids_.resize(N);
   for (std::uint32_t i = 0; i < N; ++i) {
@@ -275,15 +275,25 @@ void Simulation<D>::advance(std::uint32_t i) {
 // ---------------------------------------------------------------- scheduling
 
 template <int D>
-void Simulation<D>::schedule(std::uint32_t i) {
+void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   const Particle& p = parts_[i];
   Vec<D> xi, vi;
   predict(p, now_, xi, vi);
   const auto c = coords(p.cell);
   const double ri = diam(i) / 2;
 
-  double best = flight::kNever;
-  Event ev{0, 0, kNone};
+  Event ev = events_[i];
+  // After a crossing the old best event stays a candidate if it is still valid (the partner's
+  // trajectory is unchanged); every other old neighbour was already scanned, see docs.
+  const bool partial =
+      layer_axis >= 0 && (ev.type != kPair || parts_[ev.partner].count == ev.partner_count);
+  if (!partial) {
+    ev.time = flight::kNever;
+    ev.type = kNone;
+    layer_axis = -1;  // full scan
+  }
+  double cross_t = flight::kNever;
+  std::uint8_t cross = 0;
 
   // Cell crossings and walls.
   for (int k = 0; k < D; ++k) {
@@ -291,31 +301,30 @@ void Simulation<D>::schedule(std::uint32_t i) {
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool top_row = c[k] == n_[k] - 1;
     if (c[k] > 0 || periodic_[k]) {
-      const double t = flight::time_down(xi[k] - lo, vi[k], a);
-      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k), 0, kCell};
+      const double t = now_ + flight::time_down(xi[k] - lo, vi[k], a);
+      if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k);
     } else {
-      const double t = flight::time_down(xi[k] - ri - params_.lo[k], vi[k], a);
-      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k), 0, kWallEvent};
+      const double t = now_ + flight::time_down(xi[k] - ri - params_.lo[k], vi[k], a);
+      if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * k);
     }
     if (!top_row || periodic_[k]) {
-      const double t = flight::time_up(lo + h_[k] - xi[k], vi[k], a);
-      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k + 1), 0, kCell};
+      const double t = now_ + flight::time_up(lo + h_[k] - xi[k], vi[k], a);
+      if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k + 1);
     } else if (!(k == D - 1 && open_top_)) {
-      const double t = flight::time_up(params_.hi[k] - ri - xi[k], vi[k], a);
-      if (t < best) best = t, ev = Event{static_cast<std::uint32_t>(2 * k + 1), 0, kWallEvent};
+      const double t = now_ + flight::time_up(params_.hi[k] - ri - xi[k], vi[k], a);
+      if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * k + 1);
     }
   }
 
-  // Neighbour cells with the periodic image shift of each.
+  // Neighbour cells (or the new layer) with the periodic image shift of each.
   std::array<int, D> cnt{};
   std::array<std::array<std::uint32_t, 3>, D> nc{};
   std::array<std::array<double, 3>, D> sh{};
-  std::array<std::uint32_t, D> stride{};
-  std::uint32_t s = 1;
+  std::uint32_t stride = 1;
   for (int k = 0; k < D; ++k) {
-    stride[k] = s;
-    s *= n_[k];
-    for (int o = -1; o <= 1; ++o) {
+    const int o_lo = (k == layer_axis) ? (layer_up ? 1 : -1) : -1;
+    const int o_hi = (k == layer_axis) ? o_lo : 1;
+    for (int o = o_lo; o <= o_hi; ++o) {
       long q = static_cast<long>(c[k]) + o;
       double shift = 0;
       if (q < 0 || q >= static_cast<long>(n_[k])) {
@@ -323,10 +332,11 @@ void Simulation<D>::schedule(std::uint32_t i) {
         shift = q < 0 ? -L_[k] : L_[k];
         q = q < 0 ? q + n_[k] : q - n_[k];
       }
-      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride[k];
+      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride;
       sh[k][cnt[k]] = shift;
       ++cnt[k];
     }
+    stride *= n_[k];
   }
 
   auto scan = [&](std::uint32_t cell, const Vec<D>& shift) {
@@ -347,9 +357,10 @@ void Simulation<D>::schedule(std::uint32_t i) {
         r2 += r * r;
         w2 += w * w;
       }
+      if (b >= 0) continue;
       const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
-      const double t = flight::pair_time(b, r2, w2, sigma);
-      if (t < best) best = t, ev = Event{j, q.count, kPair};
+      const double t = now_ + flight::pair_time(b, r2, w2, sigma);
+      if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
     }
   };
 
@@ -369,8 +380,10 @@ void Simulation<D>::schedule(std::uint32_t i) {
         }
   }
 
+  ev.cross = cross;
+  ev.crossing_first = cross_t < ev.time;
   events_[i] = ev;
-  queue_.update(i, now_ + best);
+  queue_.update(i, ev.crossing_first ? cross_t : ev.time);
 }
 
 // ---------------------------------------------------------------- execution
@@ -379,23 +392,19 @@ template <int D>
 void Simulation<D>::execute(std::uint32_t i) {
   const Event ev = events_[i];
   ++stats_.events;
-  switch (ev.type) {
-    case kPair:
-      if (parts_[ev.partner].count != ev.partner_count) {
-        ++stats_.stale_events;
-        schedule(i);
-      } else {
-        execute_pair(i, ev.partner);
-      }
-      break;
-    case kWallEvent:
-      execute_wall(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
-      break;
-    case kCell:
-      execute_cell(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
-      break;
-    default:
-      throw Error("particles: internal error, particle without event");
+  if (ev.crossing_first) {
+    execute_cell(i, ev.cross / 2, ev.cross % 2);
+  } else if (ev.type == kPair) {
+    if (parts_[ev.partner].count != ev.partner_count) {
+      ++stats_.stale_events;
+      schedule(i);
+    } else {
+      execute_pair(i, ev.partner);
+    }
+  } else if (ev.type == kWallEvent) {
+    execute_wall(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
+  } else {
+    throw Error("particles: internal error, particle without event");
   }
 }
 
@@ -561,7 +570,7 @@ void Simulation<D>::execute_cell(std::uint32_t i, int axis, int up) {
   cell_remove(i);
   cell_insert(i, cell);
   ++stats_.cell_crossings;
-  schedule(i);
+  schedule(i, axis, up);
   if (params_.validate == Validation::Full) validate_after_event(i, kNil);
 }
 

@@ -51,14 +51,22 @@ TEST(Relaxation, KurtosisReachesMaxwellBoltzmann) {
 
 // Homogeneous cooling: T(t) = T0 / (1 + t/tau)^2, tau = 2/zeta(T0), zeta from Enskog with the
 // contact value chi of the equation of state (physics.md), over the first e-folding of T.
+// Small boxes (no clustering or shear instability); T averaged over `runs` independent runs.
+// Expected deviations: the homogeneous cooling state's a2 correction (-0.5% in zeta) and
+// fluctuations of order 1/sqrt(collisions) ~ 0.5% per run.
 template <int D>
-void check_haff(std::size_t N, double phi, double r) {
-  auto p = periodic_box<D>(periodic_box_side<D>(N, phi));
-  p.restitution = r;
-  p.seed = 11;
+void check_haff(std::size_t N, double phi, double r, int runs) {
   const double T0 = 1.0;
-  p.restitution = 1.0;
-  {  // melt the lattice elastically first so cooling starts from an equilibrium fluid
+  const double n = double(N) / std::pow(periodic_box_side<D>(N, phi), D);
+  const double zeta = D == 2 ? std::sqrt(M_PI) * chi_2d(phi) * (1 - r * r) * n * std::sqrt(T0)
+                             : 4 * std::sqrt(M_PI) / 3 * chi_3d(phi) * (1 - r * r) * n * std::sqrt(T0);
+  const double tau = 2 / zeta;
+  const double t_e = tau * (std::exp(0.5) - 1);  // T_Haff(t_e) = T0 / e
+  std::array<double, 5> ratio{};
+  for (int run = 0; run < runs; ++run) {
+    auto p = periodic_box<D>(periodic_box_side<D>(N, phi));
+    p.seed = 11 + static_cast<std::uint64_t>(run);
+    // Melt the lattice elastically first so cooling starts from an equilibrium fluid.
     Simulation<D> melt(p, perturbed_lattice(p, N, phi, T0));
     melt.run_for_events(20 * N);
     auto snap = melt.snapshot();
@@ -67,24 +75,20 @@ void check_haff(std::size_t N, double phi, double r) {
     s.velocity.assign(snap.velocity.begin(), snap.velocity.end());
     p.restitution = r;
     Simulation<D> cool(p, s);
-    const double n = double(N) / std::pow(periodic_box_side<D>(N, phi), D);
-    const double zeta = D == 2 ? std::sqrt(M_PI) * chi_2d(phi) * (1 - r * r) * n * std::sqrt(T0)
-                               : 4 * std::sqrt(M_PI) / 3 * chi_3d(phi) * (1 - r * r) * n * std::sqrt(T0);
-    const double tau = 2 / zeta;
-    const double Tstart = 2 * kinetic_energy(cool.snapshot()) / (D * double(N));
-    ASSERT_NEAR(Tstart, T0, 1e-9);
-    const double t_e = tau * (std::exp(0.5) - 1);  // T_Haff(t_e) = T0 / e
+    ASSERT_NEAR(2 * kinetic_energy(cool.snapshot()) / (D * double(N)), T0, 1e-9);
     for (int k = 1; k <= 5; ++k) {
       cool.run_until(t_e * k / 5);
       const double T = 2 * kinetic_energy(cool.snapshot()) / (D * double(N));
-      const double haff = T0 / std::pow(1 + cool.time() / tau, 2);
-      EXPECT_NEAR(T / haff, 1.0, 0.03) << "t/tau = " << cool.time() / tau;
+      ratio[k - 1] += T / (T0 / std::pow(1 + cool.time() / tau, 2)) / runs;
     }
+  }
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(ratio[k], 1.0, 0.025) << "t/tau = " << t_e * (k + 1) / 5 / tau;
   }
 }
 
-TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(2000, 0.15, 0.9); }
-TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(1000, 0.2, 0.9); }
+TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(500, 0.15, 0.9, 6); }
+TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(500, 0.2, 0.9, 6); }
 
 // Dilute elastic disks on a thermal floor under gravity, open top: isothermal at T0, barometric
 // <z - 1/2> = T0/(m g), and the wall contact theorem T0 n(contact) = m g N / l_x measured through

@@ -77,19 +77,25 @@ class Simulation {
   double bytes_per_particle() const;
 
  private:
-  // Hot per-particle data: one cache line in 3D.
-  struct Particle {
+  // Hot per-particle data: exactly one cache line in 3D.
+  struct alignas(D == 3 ? 64 : 16) Particle {
     Vec<D> x;
     Vec<D> v;
     double t;             // local time of (x, v)
     std::uint32_t count;  // collisions of this particle (event invalidation, RNG counter)
     std::uint32_t cell;   // linear cell index
   };
-  enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2, kCell = 3 };
+  enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2 };
+  // Each particle keeps its best pair-or-wall event and its next cell crossing; the queue holds
+  // the earlier of the two. After a crossing the best event is kept if its partner is unchanged
+  // and only the newly adjacent layer of cells is scanned.
   struct Event {
-    std::uint32_t partner;        // pair: partner index; wall/cell: 2 * axis + side (1 = up)
+    double time;                  // absolute time of the best pair or wall event
+    std::uint32_t partner;        // pair: partner index; wall: 2 * axis + side (1 = upper)
     std::uint32_t partner_count;  // partner's counter when scheduled
-    std::uint8_t type;
+    std::uint8_t type;            // kNone, kPair, kWallEvent
+    std::uint8_t cross;           // next cell crossing: 2 * axis + (1 = upward)
+    std::uint8_t crossing_first;  // the queued event is the crossing
   };
 
   SystemParams<D> params_;
@@ -142,7 +148,8 @@ class Simulation {
   void cell_remove(std::uint32_t i);
   void predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const;
   void advance(std::uint32_t i);
-  void schedule(std::uint32_t i);
+  // Full scan of the 3^D neighbour cells, or (layer_axis >= 0, after a crossing) only the new layer.
+  void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
