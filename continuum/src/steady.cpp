@@ -82,7 +82,10 @@ struct Problem {
   std::int64_t evaluations = 0;
 
   int unknowns() const { return vibrating ? M + 1 : M; }
-  double wall_T(const double* u) const { return vibrating ? std::exp(u[M]) : prm.T0; }
+  /// Unknowns are u = ln(T / Tref): the elastic state u = 0 is then exactly T = T0.
+  double Tref = 1.0;
+  double temp(double ui) const { return Tref * std::exp(ui); }
+  double wall_T(const double* u) const { return vibrating ? temp(u[M]) : prm.T0; }
 
   /// n kappa at (sigma, T).
   double conductance(double s, double T) const {
@@ -102,8 +105,8 @@ struct Problem {
     G.assign(M + 1, 0.0);
     S.assign(M, 0.0);
     for (int k = 1; k <= M; ++k) {
-      const double Tl = std::exp(u[k - 1]);
-      const double Tr = (k == M) ? wall_T(u) : std::exp(u[k]);
+      const double Tl = temp(u[k - 1]);
+      const double Tr = (k == M) ? wall_T(u) : temp(u[k]);
       const double s = sf[k];
       const double Tf = (k == M) ? Tr : 0.5 * (Tl + Tr);
       const double h = ((k == M) ? N : sc[k]) - sc[k - 1];
@@ -111,7 +114,7 @@ struct Problem {
       q[k] = G[k] * (Tr - Tl);
     }
     for (int i = 0; i < M; ++i) {
-      const double T = std::exp(u[i]);
+      const double T = temp(u[i]);
       const Density rho = closure->density_from_pressure(mg * sc[i], T);
       S[i] = closure->dissipation(rho, T).value / rho.n * (sf[i + 1] - sf[i]);
     }
@@ -129,7 +132,9 @@ struct Problem {
       return false;
     }
     for (int i = 0; i < M; ++i) {
-      const double T = std::exp(u[i]);
+      const double T = temp(u[i]);
+      // Scaled by the conductances times T: R is a relative temperature correction, smooth in u
+      // (scaling by the fluxes themselves is singular at the elastic state and stalls the line search).
       R[i] = (q[i + 1] - q[i] - S[i]) / ((G[i] + G[i + 1]) * T);
     }
     if (vibrating) {
@@ -234,6 +239,10 @@ std::shared_ptr<const Closure> closure_for(const SteadyParams& p, double r) {
   return make_closure(p.closure, c);
 }
 
+/// The bed ends where the mass above is this fraction of N (the exponential tail beyond holds
+/// less than double precision can resolve against N).
+constexpr double kTailFraction = 1e-16;
+
 /// Gauss-Legendre nodes/weights on [-1, 1], 8 points.
 constexpr double kGLx[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
                             0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
@@ -244,119 +253,198 @@ constexpr double kGLw[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458
 
 // ============================================ solve ==============================================
 
-SteadySolution solve_steady(const SteadyParams& prm) {
-  const auto t_start = std::chrono::steady_clock::now();
-  validate(prm);
-  auto closure = closure_for(prm, prm.restitution);  // validates closure name / dimension / r
-
-  Problem P;
-  P.prm = prm;
-  P.mg = prm.mass * prm.gravity;
-  P.N = prm.filling;
-  P.M = prm.cells;
-  P.vibrating = prm.bottom == BottomWall::vibrating;
-  P.sf = make_faces(P.N, P.M, prm.grid_stretch);
-  P.sc.resize(P.M);
-  for (int i = 0; i < P.M; ++i) P.sc[i] = 0.5 * (P.sf[i] + P.sf[i + 1]);
-
-  SteadyStats stats;
-  Kinsol kin(P);
+/// Thermal-wall solve at wall temperature P.prm.T0: Newton from `u` if given (warm start), else
+/// from the elastic state T = T0, then continuation in eps = 1 - r^2 from the elastic solution.
+/// Returns false (never a wrong profile) when everything failed; `why` says what KINSOL saw.
+bool solve_thermal(Problem& P, Kinsol& kin, std::vector<double>& u, bool warm, SteadyStats& stats, int& flag,
+                   std::string& why) {
+  const SteadyParams& prm = P.prm;
   const int nu = P.unknowns();
-
-  // Initial temperature scale: T0 (thermal); for the vibrating wall, the temperature at which the
-  // injected power of a dilute bed, n u^2 sqrt(2 m T) with n ~ m g N / T at the wall, equals the
-  // wall flux scale u^2 m g N sqrt(2 m / T) -> any T works for elastic guess; use m u^2 / 2.
-  const double T_guess = P.vibrating ? std::max(prm.mass * prm.wall_velocity * prm.wall_velocity, 1e-3 * P.mg * prm.diameter)
-                                     : prm.T0;
-  std::vector<double> u(nu, std::log(T_guess));
-
-  auto attempt = [&](double r, std::vector<double>& guess, int& flag) {
+  auto attempt = [&](double r, std::vector<double>& guess) {
     P.closure = closure_for(prm, r);
     long its = 0;
     flag = kin.solve(guess, its);
     stats.newton_iterations += its;
     if (flag < 0) {
       ++stats.failed_attempts;
+      why = flag_name(flag) + " " + kin.last_error();
       return false;
     }
     // Never trust a step-tolerance stop: check the residual ourselves.
-    return max_abs_residual(P, guess) <= prm.tolerance * 10.0;
+    const double res = max_abs_residual(P, guess);
+    if (!(res <= prm.tolerance * 10.0)) {
+      ++stats.failed_attempts;
+      std::ostringstream os;
+      os << flag_name(flag) << " but max scaled residual " << res;
+      why = os.str();
+      return false;
+    }
+    return true;
   };
-
-  int flag = 0;
-  std::vector<double> trial = u;
-  bool ok = !P.vibrating && attempt(prm.restitution, trial, flag);
-  if (P.vibrating) {
-    // The vibrating wall has no elastic state: start from a moderately inelastic bed.
-    ok = attempt(prm.restitution, trial, flag);
-  }
-  if (ok) {
+  P.Tref = prm.T0;
+  std::vector<double> trial = warm ? u : std::vector<double>(nu, 0.0);
+  if (attempt(prm.restitution, trial)) {
     u = trial;
-  } else {
-    // Continuation in eps = 1 - r^2 from the elastic solution (T = T0 exactly) or, for the
-    // vibrating wall, from eps_start (no elastic steady state exists there).
-    const double eps_target = 1.0 - prm.restitution * prm.restitution;
-    double eps_done = 0.0;
-    std::vector<double> u_done(nu, std::log(T_guess));
-    if (P.vibrating) {
-      // Find a solvable starting dissipation by increasing eps from a small value.
-      double e0 = std::min(eps_target, 1e-3);
-      bool started = false;
-      for (int k = 0; k < 40 && !started; ++k, e0 = std::min(eps_target, e0 * 2.0)) {
-        trial = u_done;
-        started = attempt(std::sqrt(1.0 - e0), trial, flag);
-        ++stats.continuation_steps;
-        if (started) {
-          eps_done = e0;
-          u_done = trial;
-        }
-        if (e0 >= eps_target) break;
-      }
-      if (!started) {
+    return true;
+  }
+  const double eps_target = 1.0 - prm.restitution * prm.restitution;
+  double eps_done = 0.0;
+  std::vector<double> u_done(nu, 0.0), u_prev;
+  double eps_prev = -1.0;
+  double delta = eps_target / 8.0;
+  const double delta_min = 1e-7 * std::max(eps_target, 1e-12);
+  std::int64_t steps = 0;
+  while (eps_done < eps_target) {
+    if (steps >= prm.max_continuation_steps) {
+      std::ostringstream os;
+      os << "continuation in restitution did not reach r = " << prm.restitution << " within "
+         << prm.max_continuation_steps << " steps (reached r = " << std::sqrt(1.0 - eps_done) << "); last: " << why;
+      why = os.str();
+      return false;
+    }
+    const double eps_try = std::min(eps_done + delta, eps_target);
+    trial = u_done;
+    if (eps_prev >= 0.0) {  // secant predictor
+      const double w = (eps_try - eps_done) / (eps_done - eps_prev);
+      for (int i = 0; i < nu; ++i) trial[i] += w * (u_done[i] - u_prev[i]);
+    }
+    ++steps;
+    ++stats.continuation_steps;
+    if (attempt(std::sqrt(1.0 - eps_try), trial)) {
+      u_prev = u_done;
+      eps_prev = eps_done;
+      u_done = trial;
+      eps_done = eps_try;
+      delta *= 2.0;
+    } else {
+      delta *= 0.25;
+      if (delta < delta_min) {
         std::ostringstream os;
-        os << "steady solver: no converged starting state for the vibrating wall (" << describe(prm)
-           << "); KINSOL: " << flag_name(flag) << " " << kin.last_error();
-        throw gw::Error(os.str());
+        os << "Newton failed at r = " << std::sqrt(1.0 - eps_try) << " even with continuation step " << delta * 4.0
+           << " in 1 - r^2 from r = " << std::sqrt(1.0 - eps_done) << "; KINSOL: " << why;
+        why = os.str();
+        return false;
       }
     }
-    std::vector<double> u_prev;
-    double eps_prev = -1.0;
-    double delta = std::max(eps_target - eps_done, 0.0) / 8.0;
-    const double delta_min = 1e-7 * std::max(eps_target, 1e-12);
-    while (eps_done < eps_target) {
-      if (stats.continuation_steps >= prm.max_continuation_steps) {
-        std::ostringstream os;
-        os << "steady solver: continuation in restitution did not reach r = " << prm.restitution << " within "
-           << prm.max_continuation_steps << " steps (reached r = " << std::sqrt(1.0 - eps_done) << ") for "
-           << describe(prm) << "; last KINSOL flag " << flag_name(flag) << " " << kin.last_error();
-        throw gw::Error(os.str());
-      }
-      const double eps_try = std::min(eps_done + delta, eps_target);
-      trial = u_done;
-      if (eps_prev >= 0.0) {  // secant predictor
-        const double w = (eps_try - eps_done) / (eps_done - eps_prev);
-        for (int i = 0; i < nu; ++i) trial[i] += w * (u_done[i] - u_prev[i]);
-      }
-      ++stats.continuation_steps;
-      if (attempt(std::sqrt(1.0 - eps_try), trial, flag)) {
-        u_prev = u_done;
-        eps_prev = eps_done;
-        u_done = trial;
-        eps_done = eps_try;
-        delta *= 2.0;
-      } else {
-        delta *= 0.25;
-        if (delta < delta_min) {
+  }
+  u = u_done;
+  P.closure = closure_for(prm, prm.restitution);
+  return true;
+}
+
+Problem make_problem(const SteadyParams& prm, bool vibrating) {
+  Problem P;
+  P.prm = prm;
+  P.mg = prm.mass * prm.gravity;
+  P.N = prm.filling;
+  P.M = prm.cells;
+  P.vibrating = vibrating;
+  P.sf = make_faces(P.N, P.M, prm.grid_stretch);
+  P.sc.resize(P.M);
+  for (int i = 0; i < P.M; ++i) P.sc[i] = 0.5 * (P.sf[i] + P.sf[i + 1]);
+  P.closure = closure_for(prm, prm.restitution);
+  return P;
+}
+
+SteadySolution solve_steady(const SteadyParams& prm) {
+  const auto t_start = std::chrono::steady_clock::now();
+  validate(prm);
+  (void)closure_for(prm, prm.restitution);  // validates closure name / dimension / r up front
+
+  SteadyStats stats;
+  int flag = 0;
+  std::string why;
+  const bool vibrating = prm.bottom == BottomWall::vibrating;
+  Problem P = make_problem(prm, false);
+  std::vector<double> u;
+  std::unique_ptr<Problem> PV;  // coupled problem (vibrating wall), kept for the assembly below
+  {
+    Kinsol kin(P);
+    if (!vibrating) {
+      if (!solve_thermal(P, kin, u, false, stats, flag, why))
+        throw gw::Error("steady solver: " + why + " (" + describe(prm) + ")");
+    } else {
+      // Vibrating wall: the wall temperature Tw solves q_wall(Tw) = J_in(Tw) (5.29). q_wall grows
+      // with Tw (more dissipation in a hotter bed) while J_in = n_w u^2 sqrt(2 m Tw) falls
+      // (n_w ~ 1/Tw), so f(ln Tw) = ln q_wall - ln J_in is increasing: bracket it, then Illinois
+      // false position with thermal-wall solves, then one coupled Newton solve with Tw unknown.
+      Problem PJ = make_problem(prm, true);
+      auto mismatch = [&](double lnTw, bool warm) {
+        P.prm.T0 = std::exp(lnTw);
+        if (!solve_thermal(P, kin, u, warm, stats, flag, why)) {
           std::ostringstream os;
-          os << "steady solver: Newton failed at r = " << std::sqrt(1.0 - eps_try) << " even with continuation step "
-             << delta * 4.0 << " in 1 - r^2 from r = " << std::sqrt(1.0 - eps_done) << " (" << describe(prm)
-             << "); KINSOL: " << flag_name(flag) << " " << kin.last_error();
+          os << "steady solver: vibrating wall: thermal solve at trial wall temperature " << P.prm.T0
+             << " failed: " << why << " (" << describe(prm) << ")";
           throw gw::Error(os.str());
         }
+        std::vector<double> q, G, S;
+        P.fluxes(u.data(), q, G, S);
+        ++stats.continuation_steps;
+        const double fx = std::log(q[P.M]) - std::log(PJ.injection(P.prm.T0));
+        gw::log::debug("vibrating wall: Tw = {} q_wall = {} J_in = {}", P.prm.T0, q[P.M], PJ.injection(P.prm.T0));
+        if (!std::isfinite(fx)) {
+          std::ostringstream os;
+          os << "steady solver: vibrating wall: flux balance not finite at trial wall temperature " << P.prm.T0
+             << " (q_wall = " << q[P.M] << ", J_in = " << PJ.injection(P.prm.T0) << "; " << describe(prm) << ")";
+          throw gw::Error(os.str());
+        }
+        return fx;
+      };
+      double x0 = std::log(std::max(prm.mass * prm.wall_velocity * prm.wall_velocity, 1e-6));
+      double f0 = mismatch(x0, false);
+      double x1 = x0 + (f0 < 0.0 ? 1.0 : -1.0), f1 = mismatch(x1, false);
+      const double x_min = std::log(1e-30 * P.mg * prm.diameter), x_max = std::log(1e30 * P.mg * prm.diameter);
+      for (int k = 0; f0 * f1 > 0.0; ++k) {
+        if (x1 < x_min || x1 > x_max || k > 200) {
+          std::ostringstream os;
+          os << "steady solver: vibrating wall: no wall temperature in [1e-30, 1e30] m g d balances the injected "
+                "power (5.29) and the dissipation; at Tw = "
+             << std::exp(x1) << " the ratio q_wall/J_in is " << std::exp(f1)
+             << (f1 > 0.0 ? " (> 1: the drive cannot fluidise the bed; increase wall_velocity)" : "") << " ("
+             << describe(prm) << ")";
+          throw gw::Error(os.str());
+        }
+        x0 = x1;
+        f0 = f1;
+        x1 = x0 + (f0 < 0.0 ? 1.0 : -1.0) * std::pow(1.5, k + 1);
+        f1 = mismatch(x1, false);
       }
+      double xa = x0, fa = f0, xb = x1, fb = f1, x = x1;
+      int side = 0;
+      for (int it = 0; it < 200; ++it) {
+        x = (xa * fb - xb * fa) / (fb - fa);
+        const double fx = mismatch(x, true);
+        if (std::abs(fx) < 1e-11 || std::abs(xb - xa) < 1e-12) break;
+        if (fx * fb > 0.0) {
+          xb = x;
+          fb = fx;
+          if (side == -1) fa *= 0.5;
+          side = -1;
+        } else {
+          xa = x;
+          fa = fx;
+          if (side == 1) fb *= 0.5;
+          side = 1;
+        }
+      }
+      PV = std::make_unique<Problem>(std::move(PJ));
+      std::vector<double> uv = u;
+      PV->Tref = P.Tref;
+      uv.push_back(0.0);
+      Kinsol kv(*PV);
+      long its = 0;
+      flag = kv.solve(uv, its);
+      stats.newton_iterations += its;
+      if (flag < 0 || !(max_abs_residual(*PV, uv) <= prm.tolerance * 10.0))
+        throw gw::Error("steady solver: vibrating wall: coupled Newton solve failed: " + flag_name(flag) + " " +
+                        kv.last_error() + " (" + describe(prm) + ")");
+      u = uv;
     }
-    u = u_done;
-    P.closure = closure_for(prm, prm.restitution);
+  }
+  if (PV) {
+    const std::int64_t ev = P.evaluations;
+    P = std::move(*PV);
+    P.evaluations += ev;
   }
   stats.residual_norm = max_abs_residual(P, u);
   if (!(stats.residual_norm <= prm.tolerance * 10.0)) {
@@ -387,7 +475,7 @@ SteadySolution solve_steady(const SteadyParams& prm) {
   sol.node_sigma_ = P.sc;
   sol.node_sigma_.push_back(P.N);
   sol.node_T_.resize(M + 1);
-  for (int i = 0; i < M; ++i) sol.node_T_[i] = std::exp(u[i]);
+  for (int i = 0; i < M; ++i) sol.node_T_[i] = P.temp(u[i]);
   sol.node_T_[M] = sol.wall_temperature;
   // Heights of the nodes, integrated from the wall (z = 0) upward.
   sol.node_z_.assign(M + 1, 0.0);
@@ -396,6 +484,7 @@ SteadySolution solve_steady(const SteadyParams& prm) {
     sol.node_z_[k] = sol.z_of_sigma(sol.node_sigma_[k]);
   }
 
+  sol.bed_height_ = sol.z_of_sigma(kTailFraction * P.N);
   sol.sigma = P.sc;
   sol.z.assign(sol.node_z_.begin(), sol.node_z_.begin() + M);
   const double v = c.packing_fraction(1.0);
@@ -471,6 +560,7 @@ double SteadySolution::sigma_of_z(double zz) const {
   const double mg = params.mass * params.gravity;
   const auto& ns = node_sigma_;
   if (zz <= 0.0) return ns.back();
+  if (zz >= bed_height_) return 0.0;
   auto dzds = [&](double s) { return -1.0 / c.density_from_pressure(mg * s, temperature_of_sigma(s)).n; };
   double lo, hi;  // sigma bracket, z(lo) >= zz >= z(hi)
   if (zz >= node_z_.front()) {
@@ -479,9 +569,9 @@ double SteadySolution::sigma_of_z(double zz) const {
     lo = hi;
     double zlo = node_z_.front();
     while (zlo < zz) {
-      lo *= 1e-3;
-      if (lo < 1e-300) return 0.0;
+      lo = std::max(lo * 1e-3, kTailFraction * params.filling);
       zlo = z_of_sigma(lo);
+      if (lo == kTailFraction * params.filling) break;
     }
     double x = std::log(lo), xlo = std::log(lo), xhi = std::log(hi);
     for (int it = 0; it < 200; ++it) {
@@ -563,30 +653,47 @@ gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const 
     const double energy = int_T_dsigma(sb, sa);
     vnT[j] = energy / dz;
     vT[j] = mass > 0.0 ? energy / mass : temperature_of_sigma(sa);
-    // Volume averages of p, q, I, c: Gauss-Legendre in z over pieces split at node heights and,
-    // in the atmosphere, every half scale height (exponential decay) up to 100 scale heights.
-    std::vector<double> br{za};
-    for (double zn : node_z_)
-      if (zn > za && zn < zb) br.push_back(zn);
-    const double z0 = node_z_.front();
-    for (double zc = std::max(z0, za) + 0.5 * h_atm; zc < std::min(zb, z0 + 100.0 * h_atm); zc += 0.5 * h_atm)
-      if (zc > za) br.push_back(zc);
-    br.push_back(zb);
-    std::sort(br.begin(), br.end());
+    // Volume averages of p, q, I, c. Below the top node (sigma >= sigma_0) integrate in sigma,
+    // int X dz = int X/n dsigma, over pieces split at the nodes (smooth, and exact in z even when
+    // a cold bed is thinner than the ulp of z); in the atmosphere above it integrate in z with
+    // pieces of half a scale height (exponential decay) up to 100 scale heights.
     double ap = 0, aq = 0, aI = 0, ac = 0;
-    for (std::size_t i = 0; i + 1 < br.size(); ++i) {
-      const double a = br[i], b = br[i + 1];
-      if (b <= a) continue;
-      for (int g = 0; g < 8; ++g) {
-        const double zg = 0.5 * (a + b) + 0.5 * (b - a) * kGLx[g];
-        const double w = 0.5 * (b - a) * kGLw[g];
-        const double s = sigma_of_z(zg);
-        const double Tx = temperature_of_sigma(s);
-        const Density rho = c.density_from_pressure(mg * s, Tx);
-        ap += w * mg * s;
-        aq += w * q_of_sigma(s);
-        aI += w * (rho.n > 0.0 ? c.dissipation(rho, Tx).value : 0.0);
-        ac += w * std::sqrt(c.sound_speed_squared(rho, Tx).value);
+    auto accumulate = [&](double s, double w_dz) {
+      const double Tx = temperature_of_sigma(s);
+      const Density rho = c.density_from_pressure(mg * s, Tx);
+      ap += w_dz * mg * s;
+      aq += w_dz * q_of_sigma(s);
+      aI += w_dz * (rho.n > 0.0 ? c.dissipation(rho, Tx).value : 0.0);
+      ac += w_dz * std::sqrt(c.sound_speed_squared(rho, Tx).value);
+    };
+    const double s0 = node_sigma_.front(), z0 = node_z_.front();
+    if (sa > s0) {
+      const double lo = std::max(sb, s0), hi = sa;
+      std::vector<double> br{lo};
+      for (double sn : node_sigma_)
+        if (sn > lo && sn < hi) br.push_back(sn);
+      br.push_back(hi);
+      for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+        const double a = br[i], b = br[i + 1];
+        for (int g = 0; g < 8; ++g) {
+          const double sg = 0.5 * (a + b) + 0.5 * (b - a) * kGLx[g];
+          const double n_g = c.density_from_pressure(mg * sg, temperature_of_sigma(sg)).n;
+          accumulate(sg, 0.5 * (b - a) * kGLw[g] / n_g);
+        }
+      }
+    }
+    if (zb > z0) {
+      std::vector<double> br{std::max(za, z0)};
+      for (int k = 1; k <= 200; ++k) {  // index-stepped: h_atm may be far below the ulp of z
+        const double zc = z0 + 0.5 * k * h_atm;
+        if (zc >= zb) break;
+        if (zc > br.front()) br.push_back(zc);
+      }
+      br.push_back(zb);
+      for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+        const double a = br[i], b = br[i + 1];
+        if (b <= a) continue;
+        for (int g = 0; g < 8; ++g) accumulate(sigma_of_z(0.5 * (a + b) + 0.5 * (b - a) * kGLx[g]), 0.5 * (b - a) * kGLw[g]);
       }
     }
     vp[j] = ap / dz;
@@ -650,6 +757,7 @@ gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const 
   md["wall_heat_flux"] = wall_heat_flux;
   md["total_dissipation"] = total_dissipation;
   md["top_temperature"] = top_temperature();
+  md["bed_height"] = bed_height_;
   return fs;
 }
 

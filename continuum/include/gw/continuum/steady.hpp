@@ -11,6 +11,7 @@
 // KINSOL Newton with a banded difference-quotient Jacobian and line search; continuation in the
 // restitution from the elastic state r = 1 when the direct solve fails.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,8 +44,10 @@ struct SteadyParams {
   /// is uniform, beta -> 1 refines both the dilute top and the wall (end cells (1 - beta) times
   /// the uniform width).
   double grid_stretch = 0.9;
-  /// Convergence: max over cells of |residual| / (conductance scale * T) (a relative temperature).
-  double tolerance = 1e-11;
+  /// Convergence: max over cells of |q_out - q_in - S| / ((G_in + G_out) T) (G: face conductance
+  /// n kappa / h), a relative temperature correction; tight because the heat fluxes can be ~1e-3
+  /// of G T in hot nearly isothermal gases and the global balance should hold to ~1e-10.
+  double tolerance = 1e-13;
   int max_continuation_steps = 400;
 };
 
@@ -79,8 +82,11 @@ class SteadySolution {
 
   const Closure& closure() const { return *closure_; }
 
+  /// Bed height: z where the mass above is 1e-16 N (end of the exponential tail; n = 0 above).
+  double bed_height() const { return bed_height_; }
+
   /// Height z(sigma) (z = 0 at the wall, +inf at sigma = 0) and its inverse (sigma(z) = 0 above
-  /// the height where it underflows).
+  /// bed_height()).
   double z_of_sigma(double s) const;
   double sigma_of_z(double zz) const;
   /// T(sigma): piecewise linear through the cell centres and the wall value, constant above the
@@ -100,6 +106,7 @@ class SteadySolution {
   // Internals used by the solver.
   std::shared_ptr<const Closure> closure_;
   std::vector<double> node_sigma_, node_z_, node_T_;  // interpolation nodes: centres + wall
+  double bed_height_ = std::numeric_limits<double>::infinity();
 };
 
 /// Solves the steady state. Throws gw::InputError for invalid parameters and gw::Error (naming the
