@@ -278,18 +278,37 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
       for (std::size_t b = a; b < D; ++b) q[L::flux + L::sym(a, b)] = m * v[a] * v[b];
     }
     q[L::ke] = 0.5 * m * v2;
-    point_weights(g.z, g.kernel, z, wz_);
-    if (xz) point_weights(g.x, g.kernel, x, wx_);
-    else wx_.assign(1, CellWeight{0, 1.0});
-    for (const auto& cz : wz_)
-      for (const auto& cx : wx_) {
-        const double w = cz.w * cx.w;
-        double* dst = &kin_[(cz.cell * g.nx + cx.cell) * L::nk];
-        for (std::size_t f = 0; f < L::nk; ++f) dst[f] += w * q[f];
+    if (g.heaviside) {
+      // bins: the one cell holding the centre gets weight 1 (fast path, no weight lists)
+      const std::size_t cz = g.z.cell_of(z), cx = xz ? g.x.cell_of(x) : 0;
+      if (cz < g.nz && cx < g.nx) {
+        double* dst = &kin_[(cz * g.nx + cx) * L::nk];
+        for (std::size_t f = 0; f < L::nk; ++f) dst[f] += q[f];
       }
+    } else {
+      point_weights(g.z, g.kernel, z, wz_);
+      if (xz) point_weights(g.x, g.kernel, x, wx_);
+      else wx_.assign(1, CellWeight{0, 1.0});
+      for (const auto& cz : wz_)
+        for (const auto& cx : wx_) {
+          const double w = cz.w * cx.w;
+          double* dst = &kin_[(cz.cell * g.nx + cx.cell) * L::nk];
+          for (std::size_t f = 0; f < L::nk; ++f) dst[f] += w * q[f];
+        }
+    }
     if (g.heaviside) {
       // Exact volume of the particle inside each z slab (and x column for maps).
-      slab_measures(D, g.z, R, z, wv_);
+      const double zw = g.z.wrap(z);
+      const double kz0 = std::floor((zw - R - g.z.lo) / g.z.h), kz1 = std::floor((zw + R - g.z.lo) / g.z.h);
+      if (kz0 == kz1) {  // the whole particle inside one slab
+        wv_.clear();
+        if (g.z.periodic || (kz0 >= 0.0 && kz0 < static_cast<double>(g.nz))) {
+          const auto n = static_cast<long>(g.nz), k = static_cast<long>(kz0);
+          wv_.push_back({static_cast<std::size_t>(((k % n) + n) % n), ball_measure(D, R)});
+        }
+      } else {
+        slab_measures(D, g.z, R, z, wv_);
+      }
       if (!xz) {
         for (const auto& c : wv_) kin_[(c.cell * g.nx) * L::nk + L::volume] += c.w;
       } else {
@@ -297,7 +316,14 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
         const auto k0 = static_cast<long>(std::floor((xw - R - g.x.lo) / g.x.h));
         const auto k1 = static_cast<long>(std::floor((xw + R - g.x.lo) / g.x.h));
         const auto nxl = static_cast<long>(g.nx);
-        if (k0 == k1) {
+        if (k0 != k1 && opt_.map_volume == MapVolume::Separable) {
+          // product of the exact z-slab and x-slab measures / ball measure: both marginals exact
+          slab_measures(D, g.x, R, x, wx_);
+          const double inv = 1.0 / ball_measure(D, R);
+          for (const auto& c : wv_)
+            for (const auto& cxw : wx_)
+              kin_[(c.cell * g.nx + cxw.cell) * L::nk + L::volume] += c.w * cxw.w * inv;
+        } else if (k0 == k1) {
           if (g.x.periodic || (k0 >= 0 && k0 < nxl)) {
             const auto cx = static_cast<std::size_t>(((k0 % nxl) + nxl) % nxl);
             for (const auto& c : wv_) kin_[(c.cell * g.nx + cx) * L::nk + L::volume] += c.w;
@@ -307,7 +333,7 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
           // of the column measures (the row sum stays exact).
           std::array<double, 64> col{};
           const long nk = std::min<long>(k1 - k0 + 1, 64);
-          const double zw = g.z.wrap(z), Lz = g.z.hi() - g.z.lo;
+          const double Lz = g.z.hi() - g.z.lo;
           for (const auto& c : wv_) {
             const double z0 = g.z.edge(c.cell), z1 = g.z.edge(c.cell + 1);
             // periodic z: the image of the particle next to this (wrapped) slab
@@ -678,6 +704,9 @@ fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Proven
   md["coarse_graining.width"] = g.heaviside ? (opt_.coordinates == Coordinates::Global ? g.z.h : opt_.bin)
                                             : opt_.width;
   md["coarse_graining.cutoff"] = g.heaviside ? 0.0 : g.kernel.support();
+  if (opt_.coordinates == Coordinates::XZ && g.heaviside)
+    md["coarse_graining.map_volume"] =
+        std::string(opt_.map_volume == MapVolume::Exact ? "exact" : "separable");
   md["coarse_graining.com_shift"] = std::int64_t{opt_.com_shift ? 1 : 0};
   md["coarse_graining.wall_collisions_in_fields"] = std::int64_t{opt_.wall_collisions_in_fields ? 1 : 0};
   md["coarse_graining.dimension"] = std::int64_t{D};

@@ -93,10 +93,12 @@ void point_weights(const Axis& axis, const Kernel1D& k, double x, std::vector<Ce
   const auto k1 = static_cast<long>(std::floor((xw + S - axis.lo) / axis.h));
   const auto n = static_cast<long>(axis.n);
   double sum = 0.0;
+  double F0 = k.cdf(axis.lo + axis.h * static_cast<double>(k0) - xw);  // reused at shared edges
   for (long c = k0; c <= k1; ++c) {
+    const double F1 = k.cdf(axis.lo + axis.h * static_cast<double>(c + 1) - xw);
+    const double w = F1 - F0;
+    F0 = F1;
     if (!axis.periodic && (c < 0 || c >= n)) continue;
-    const double e0 = axis.lo + axis.h * static_cast<double>(c);
-    const double w = k.cdf(e0 + axis.h - xw) - k.cdf(e0 - xw);
     if (w <= 0.0) continue;
     const long idx = axis.periodic ? ((c % n) + n) % n : c;
     out.push_back({static_cast<std::size_t>(idx), w});

@@ -514,3 +514,43 @@ TEST(CoarseGrainInput, RejectsBadOptions) {
   CoarseGrainer<2> empty(opts(Coordinates::Z, KernelType::Heaviside, 1.0, 0.0, 10.0));
   EXPECT_THROW(empty.result(), gw::Error);
 }
+
+TEST(CoarseGrainGeometry, SeparableMapVolumeKeepsBothMarginalsExact) {
+  const double xc = 3.9, zc = 2.4, R = 0.5, bin = 0.25, L = 4.0;  // straddles the periodic x edge
+  State<3> st;
+  st.box = cgtest::open_box<3>(L);
+  st.add({xc, 1.0, zc}, {0.0, 0.0, 0.0});
+  Options o = opts(Coordinates::XZ, KernelType::Heaviside, bin, 0.0, 4.0);
+  CoarseGrainer<3> exact(o);
+  o.map_volume = MapVolume::Separable;
+  CoarseGrainer<3> sep(o);
+  exact.on_sample(st.snapshot());
+  sep.on_sample(st.snapshot());
+  const auto fe = exact.result(), fs = sep.result();
+  EXPECT_EQ(std::get<std::string>(fs.metadata.at("coarse_graining.map_volume")), "separable");
+  const auto& pe = fe.at("packing_fraction").value;
+  const auto& ps = fs.at("packing_fraction").value;
+  const std::size_t nx = fs.grid.nx(), nz = fs.grid.nz();
+  const double cell = bin * bin * L;  // cell volume (y averaged over L)
+  for (std::size_t iz = 0; iz < nz; ++iz) {  // rows: exact slab measures in z, both modes
+    double re = 0.0, rs = 0.0;
+    for (std::size_t ix = 0; ix < nx; ++ix) {
+      re += pe[iz * nx + ix] * cell;
+      rs += ps[iz * nx + ix] * cell;
+    }
+    const double a = static_cast<double>(iz) * bin - zc;
+    EXPECT_NEAR(rs, ball_slab_measure(3, R, a, a + bin), 1e-15);
+    EXPECT_NEAR(re, ball_slab_measure(3, R, a, a + bin), 1e-15);
+  }
+  for (std::size_t ix = 0; ix < nx; ++ix) {  // columns: exact slab measures in x (periodic)
+    double cs = 0.0, ce = 0.0;
+    for (std::size_t iz = 0; iz < nz; ++iz) {
+      cs += ps[iz * nx + ix] * cell;
+      ce += pe[iz * nx + ix] * cell;
+    }
+    double a = static_cast<double>(ix) * bin - xc;
+    if (a < -2.0) a += L;  // periodic image next to the particle
+    EXPECT_NEAR(cs, ball_slab_measure(3, R, a, a + bin), 1e-15);
+    EXPECT_NEAR(ce, ball_slab_measure(3, R, a, a + bin), 1e-6);  // quadrature
+  }
+}

@@ -45,6 +45,12 @@ using SoundSpeedSquared = std::function<double(double n, double T)>;
 /// n_c = 2/(sqrt(3) d^2): c^2 = (T/m) (n_c^2 + 2 n n_c - n^2)/(n - n_c)^2.
 SoundSpeedSquared thesis_sound_speed_squared(double d = 1.0, double m = 1.0);
 
+/// Packing fraction of Heaviside x-z maps for particles spanning several x columns.
+enum class MapVolume {
+  Exact,     // exact slab measure per z row, shared between columns by quadrature (~1e-6)
+  Separable  // (z-slab measure) x (x-slab measure) / ball measure: row and column sums exact, faster
+};
+
 struct Options {
   Coordinates coordinates = Coordinates::Z;
   KernelType kernel = KernelType::Heaviside;
@@ -58,6 +64,7 @@ struct Options {
   double x_max = std::numeric_limits<double>::quiet_NaN();
   int phase_bins = 0;     // > 0: also accumulate phase-resolved fields (bins of drive_phase)
   bool com_shift = false; // resolve z - z_cm(t) instead of z (thesis ch. 2)
+  MapVolume map_volume = MapVolume::Exact;
   // Include wall collisions (j == kWall) in the collisional stress / energy flux fields
   // (distributed from the contact point to the centre), so the momentum balance closes down to
   // the wall. They are always also reported as global metadata.

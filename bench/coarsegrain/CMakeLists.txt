@@ -1,0 +1,2 @@
+add_executable(bench_coarsegrain bench_coarsegrain.cpp)
+target_link_libraries(bench_coarsegrain PRIVATE gw_coarsegrain gw_warnings)
