@@ -113,7 +113,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "queue_heap", queue_.heap());
     put(f.id, "queue_pos", const_cast<EventQueue&>(queue_).positions());
     put(f.id, "cell_head", head_);
-    put(f.id, "cell_next", next_);
+    put(f.id, "cell_index", cell_);
     put(f.id, "cell_prev", prev_);
     put(f.id, "time_series", series_);
     struct Scalars {
@@ -166,7 +166,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get(f.id, "queue_heap", queue_.heap());
   get(f.id, "queue_pos", queue_.positions());
   get(f.id, "cell_head", head_);
-  get(f.id, "cell_next", next_);
+  get(f.id, "cell_index", cell_);
   get(f.id, "cell_prev", prev_);
   get(f.id, "time_series", series_);
   struct Scalars {

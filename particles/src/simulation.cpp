@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "gw/common/error.hpp"
 #include "gw/common/progress.hpp"
@@ -167,7 +168,7 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
   for (int k = 0; k < D; ++k) ncell *= n_[k];
   if (ncell >= kNil) throw InputError("particles: too many cells");
   head_.assign(ncell, kNil);
-  next_.assign(parts_.size(), kNil);
+  cell_.assign(parts_.size(), 0);
   prev_.assign(parts_.size(), kNil);
   for (std::uint32_t i = 0; i < parts_.size(); ++i) {
     auto& x = parts_[i].x;
@@ -184,8 +185,8 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
                            axis_name(k));
       }
     }
-    parts_[i].cell = cell_of(x);
-    cell_insert(i, parts_[i].cell);
+    cell_[i] = cell_of(x);
+    cell_insert(i, cell_[i]);
   }
 }
 
@@ -214,20 +215,20 @@ std::array<std::uint32_t, D> Simulation<D>::coords(std::uint32_t cell) const {
 template <int D>
 void Simulation<D>::cell_insert(std::uint32_t i, std::uint32_t cell) {
   const std::uint32_t h = head_[cell];
-  next_[i] = h;
+  parts_[i].next = h;
   prev_[i] = kNil;
   if (h != kNil) prev_[h] = i;
   head_[cell] = i;
-  parts_[i].cell = cell;
+  cell_[i] = cell;
 }
 
 template <int D>
 void Simulation<D>::cell_remove(std::uint32_t i) {
-  const std::uint32_t p = prev_[i], n = next_[i];
+  const std::uint32_t p = prev_[i], n = parts_[i].next;
   if (p != kNil)
-    next_[p] = n;
+    parts_[p].next = n;
   else
-    head_[parts_[i].cell] = n;
+    head_[cell_[i]] = n;
   if (n != kNil) prev_[n] = p;
 }
 
@@ -279,7 +280,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   const Particle& p = parts_[i];
   Vec<D> xi, vi;
   predict(p, now_, xi, vi);
-  const auto c = coords(p.cell);
+  const auto c = coords(cell_[i]);
   const double ri = diam(i) / 2;
 
   Event ev = events_[i];
@@ -339,46 +340,59 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
     stride *= n_[k];
   }
 
-  auto scan = [&](std::uint32_t cell, const Vec<D>& shift) {
-    for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
-      if (j == i) continue;
+  // Pair candidates of one cell; `gravity` is a compile-time flag so the gravity-free gas pays
+  // nothing for the quadratic terms of the partner's prediction.
+  auto scan = [&](auto gravity, std::uint32_t cell, const Vec<D>& shift) {
+    for (std::uint32_t j = head_[cell]; j != kNil;) {
       const Particle& q = parts_[j];
-      const double dt = now_ - q.t;
-      double b = 0, r2 = 0, w2 = 0;
-      for (int k = 0; k < D; ++k) {
-        double xj = q.x[k] + q.v[k] * dt + shift[k];
-        double vj = q.v[k];
-        if (k == D - 1 && g_ != 0) {
-          xj -= 0.5 * g_ * dt * dt;
-          vj -= g_ * dt;
+      const std::uint32_t jn = q.next;
+      if (j != i) {
+        const double dt = now_ - q.t;
+        double b = 0, r2 = 0, w2 = 0;
+        for (int k = 0; k < D; ++k) {
+          double xj = q.x[k] + q.v[k] * dt + shift[k];
+          double vj = q.v[k];
+          if constexpr (decltype(gravity)::value) {
+            if (k == D - 1) {
+              xj -= 0.5 * g_ * dt * dt;
+              vj -= g_ * dt;
+            }
+          }
+          const double r = xi[k] - xj, w = vi[k] - vj;
+          b += r * w;
+          r2 += r * r;
+          w2 += w * w;
         }
-        const double r = xi[k] - xj, w = vi[k] - vj;
-        b += r * w;
-        r2 += r * r;
-        w2 += w * w;
+        if (b < 0) {
+          const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
+          const double t = now_ + flight::pair_time(b, r2, w2, sigma);
+          if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
+        }
       }
-      if (b >= 0) continue;
-      const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
-      const double t = now_ + flight::pair_time(b, r2, w2, sigma);
-      if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
+      j = jn;
     }
   };
-
-  Vec<D> shift{};
-  if constexpr (D == 2) {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b) {
-        shift = {sh[0][a], sh[1][b]};
-        scan(nc[0][a] + nc[1][b], shift);
-      }
-  } else {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b)
-        for (int d = 0; d < cnt[2]; ++d) {
-          shift = {sh[0][a], sh[1][b], sh[2][d]};
-          scan(nc[0][a] + nc[1][b] + nc[2][d], shift);
+  auto all_cells = [&](auto gravity) {
+    Vec<D> shift{};
+    if constexpr (D == 2) {
+      for (int a = 0; a < cnt[0]; ++a)
+        for (int b = 0; b < cnt[1]; ++b) {
+          shift = {sh[0][a], sh[1][b]};
+          scan(gravity, nc[0][a] + nc[1][b], shift);
         }
-  }
+    } else {
+      for (int a = 0; a < cnt[0]; ++a)
+        for (int b = 0; b < cnt[1]; ++b)
+          for (int d = 0; d < cnt[2]; ++d) {
+            shift = {sh[0][a], sh[1][b], sh[2][d]};
+            scan(gravity, nc[0][a] + nc[1][b] + nc[2][d], shift);
+          }
+    }
+  };
+  if (g_ != 0)
+    all_cells(std::true_type{});
+  else
+    all_cells(std::false_type{});
 
   ev.cross = cross;
   ev.crossing_first = cross_t < ev.time;
@@ -547,7 +561,7 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
 
 template <int D>
 void Simulation<D>::execute_cell(std::uint32_t i, int axis, int up) {
-  auto c = coords(parts_[i].cell);
+  auto c = coords(cell_[i]);
   Particle& p = parts_[i];
   if (up) {
     if (++c[axis] == n_[axis]) {
@@ -589,6 +603,9 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
     if (top.time > t_end || stop()) break;
     now_ = top.time;
     execute(top.id);
+    // Start loading the next event's particle while the bookkeeping below runs.
+    __builtin_prefetch(&parts_[queue_.top().id]);
+    __builtin_prefetch(&events_[queue_.top().id]);
     if (stats_.events >= next_reorder_) {
       reorder();
       next_reorder_ = stats_.events + (params_.reorder_interval == 0
@@ -785,7 +802,7 @@ void Simulation<D>::reorder() {
   };
   std::vector<std::pair<std::uint64_t, std::uint32_t>> key(N);
   for (std::uint32_t i = 0; i < N; ++i) {
-    const auto c = coords(parts_[i].cell);
+    const auto c = coords(cell_[i]);
     std::uint64_t m = 0;
     for (int k = 0; k < D; ++k) m |= spread(c[k]) << k;
     key[i] = {m, i};
@@ -801,6 +818,7 @@ void Simulation<D>::reorder() {
   permute(events_);
   permute(t_last_);
   permute(ids_);
+  permute(cell_);
   if (poly_d_) permute(diam_);
   if (poly_m_) permute(mass_);
   for (auto& e : events_)
@@ -819,7 +837,7 @@ void Simulation<D>::reorder() {
     for (std::uint32_t n = 0; n < N; ++n) queue_.update(n, times[n]);
   }
   std::fill(head_.begin(), head_.end(), kNil);
-  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, parts_[n].cell);
+  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, cell_[n]);
   ++stats_.reorders;
 }
 
@@ -829,7 +847,7 @@ template <int D>
 void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
   Vec<D> xi, vi;
   predict(parts_[i], now_, xi, vi);
-  const auto c = coords(parts_[i].cell);
+  const auto c = coords(cell_[i]);
   for (int k = 0; k < D; ++k) {
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
@@ -857,7 +875,7 @@ void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
         cell += static_cast<std::uint32_t>(q[k]) * stride;
         stride *= n_[k];
       }
-      for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
+      for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) {
         if (j == i) continue;
         Vec<D> xj, vj;
         predict(parts_[j], now_, xj, vj);
@@ -884,8 +902,8 @@ template <int D>
 void Simulation<D>::check_state(double tolerance) const {
   std::vector<std::uint32_t> seen(parts_.size(), 0);
   for (std::uint32_t cell = 0; cell < head_.size(); ++cell)
-    for (std::uint32_t j = head_[cell]; j != kNil; j = next_[j]) {
-      if (parts_[j].cell != cell) throw Error("particles: cell list inconsistent");
+    for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) {
+      if (cell_[j] != cell) throw Error("particles: cell list inconsistent");
       ++seen[j];
     }
   for (auto s : seen)
@@ -909,7 +927,7 @@ template <int D>
 double Simulation<D>::bytes_per_particle() const {
   const double N = static_cast<double>(parts_.size());
   double b = sizeof(Particle) + sizeof(Event) + sizeof(double) /*t_last*/ + 4 /*ids*/ +
-             8 /*next, prev*/ + sizeof(EventQueue::Entry) + 4 /*heap pos*/;
+             8 /*cell, prev*/ + sizeof(EventQueue::Entry) + 4 /*heap pos*/;
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
   b += static_cast<double>(head_.size()) * 4.0 / N;

@@ -83,7 +83,7 @@ class Simulation {
     Vec<D> v;
     double t;             // local time of (x, v)
     std::uint32_t count;  // collisions of this particle (event invalidation, RNG counter)
-    std::uint32_t cell;   // linear cell index
+    std::uint32_t next;   // next particle in the same cell (list link kept in the same line)
   };
   enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2 };
   // Each particle keeps its best pair-or-wall event and its next cell crossing; the queue holds
@@ -115,7 +115,7 @@ class Simulation {
   std::array<bool, D> periodic_{};
   bool open_top_ = false;
   double g_ = 0;
-  std::vector<std::uint32_t> head_, next_, prev_;
+  std::vector<std::uint32_t> head_, prev_, cell_;  // cell_: linear cell index of each particle
 
   std::unique_ptr<PairLaw<D>> pair_law_;
   std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
