@@ -393,7 +393,7 @@ Coarsegrain read_coarsegrain(Reader& r) {
   return cg;
 }
 
-Continuum read_continuum(Reader& r, const System& s) {
+Continuum read_continuum(Reader& r, const System& s, const Collision& collision) {
   Continuum c;
   if (auto closures = r.strings("continuum.closures")) {
     if (closures->empty()) r.fail("continuum.closures", "must name at least one closure");
@@ -421,6 +421,9 @@ Continuum read_continuum(Reader& r, const System& s) {
   if (cells > 100'000'000) r.fail("continuum.cells", "must be <= 1e8");
   c.cells = static_cast<int>(cells);
   c.prandtl = number(r, "continuum.prandtl", 1.0, positive());
+  // Defaults to the particles' restitution; a different value is a deliberately different model
+  // (sensitivity studies, and the test that proves the agreement check can fail).
+  c.restitution = number(r, "continuum.restitution", collision.restitution, closed(0, 1));
   return c;
 }
 
@@ -428,6 +431,10 @@ Check read_check(Reader& r, const System& s) {
   Check c;
   c.wall_layer = number(r, "check.wall_layer", 1.0, non_negative());
   c.dense_threshold = number(r, "check.dense_threshold", 0.3, open(0, close_packing(s.dimension)));
+  c.min_packing = number(r, "check.min_packing", 0.01, closed(0, close_packing(s.dimension)));
+  if (c.min_packing > c.dense_threshold) {
+    r.fail("check.min_packing", "must not exceed check.dense_threshold");
+  }
   for (auto field : check_fields()) {
     const std::string base = "check." + std::string(field);
     r.table_keys(base);  // marks the table; an unknown sub-key is reported by check_all_used
@@ -491,7 +498,7 @@ Case parse_case(std::string_view toml_text, const std::filesystem::path& file, c
   c.initial = read_initial(r, c.system, file);
   c.run = read_run(r);
   c.coarsegrain = read_coarsegrain(r);
-  c.continuum = read_continuum(r, c.system);
+  c.continuum = read_continuum(r, c.system, c.collision);
   c.check = read_check(r, c.system);
   r.check_all_used();
   return c;

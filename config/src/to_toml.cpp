@@ -138,10 +138,14 @@ std::string to_toml(const Case& c) {
   w.raw("closures", fmt_list(co.closures, [](const std::string& n) { return std::string_view(n); }));
   w.integer("cells", co.cells);
   w.num("prandtl", co.prandtl);
+  // Written only when it differs: absent, it follows collision.restitution, so a resolved case
+  // re-run with --set collision.restitution=... keeps particles and continuum consistent.
+  if (co.restitution != col.restitution) w.num("restitution", co.restitution);
 
   w.table("check");
   w.num("wall_layer", c.check.wall_layer);
   w.num("dense_threshold", c.check.dense_threshold);
+  w.num("min_packing", c.check.min_packing);
   for (const auto& [field, tol] : c.check.fields) {
     if (!tol.dense && !tol.dilute) continue;
     w.table("check." + field);

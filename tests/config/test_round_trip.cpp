@@ -76,10 +76,12 @@ blocks = 16
 closures = ["dilute", "rivas2015", "kinetic"]
 cells = 4000
 prandtl = 0.7
+restitution = 0.8
 
 [check]
 wall_layer = 1.5
 dense_threshold = 0.25
+min_packing = 0.02
 [check.packing_fraction]
 dense = 0.05
 dilute = 0.1

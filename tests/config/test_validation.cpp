@@ -252,6 +252,27 @@ TEST(CaseValidation, CheckTolerances) {
   EXPECT_CONTAINS(error_of(with("check", "dense_threshold = 0")), "key 'check.dense_threshold' = 0: must be in (0,");
 }
 
+TEST(CaseValidation, ContinuumRestitutionFollowsTheParticles) {
+  EXPECT_EQ(parse(minimal).continuum.restitution, 0.9);
+  EXPECT_EQ(parse(minimal, {"collision.restitution=0.8"}).continuum.restitution, 0.8);
+  EXPECT_EQ(parse(with("continuum", "restitution = 0.7")).continuum.restitution, 0.7);
+  EXPECT_CONTAINS(error_of(with("continuum", "restitution = 1.2")),
+                  "key 'continuum.restitution' = 1.2: must be in [0, 1]");
+  // A resolved case keeps following collision.restitution unless the two differ on purpose.
+  const Case resolved = parse_case(to_toml(parse(minimal)), "resolved.toml", {"collision.restitution=0.5"});
+  EXPECT_EQ(resolved.continuum.restitution, 0.5);
+  const Case deliberate = parse(with("continuum", "restitution = 0.7"));
+  EXPECT_EQ(parse_case(to_toml(deliberate), "resolved.toml"), deliberate);
+}
+
+TEST(CaseValidation, MinPacking) {
+  EXPECT_EQ(parse(minimal).check.min_packing, 0.01);
+  EXPECT_EQ(parse(with("check", "min_packing = 0")).check.min_packing, 0.0);
+  EXPECT_CONTAINS(error_of(with("check", "min_packing = 0.5")),
+                  "key 'check.min_packing' = 0.5: must not exceed check.dense_threshold");
+  EXPECT_CONTAINS(error_of(with("check", "min_packing = -0.1")), "key 'check.min_packing' = -0.1: must be in [0,");
+}
+
 TEST(CaseValidation, InitialFileIsResolvedAgainstTheCaseDirectory) {
   const std::string text = with("initial", "type = \"file\"\nfile = \"../states/bed.h5\"");
   const Case c = parse_case(text, "/data/cases/test.toml");

@@ -120,6 +120,7 @@ struct Continuum {
   std::vector<std::string> closures{"rivas2015"};
   int cells = 1000;
   double prandtl = 1.0;
+  double restitution = 1.0;  // restitution of the continuum model (default: collision.restitution)
   bool operator==(const Continuum&) const = default;
 };
 
@@ -134,6 +135,7 @@ struct Tolerance {
 struct Check {
   double wall_layer = 1.0;       // z below this is excluded from deviations
   double dense_threshold = 0.3;  // packing fraction separating dense from dilute
+  double min_packing = 0.01;     // cells more dilute than this (the empty top) are not compared
   std::map<std::string, Tolerance> fields;  // keys from check_fields()
   bool operator==(const Check&) const = default;
 };
