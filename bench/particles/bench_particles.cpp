@@ -2,7 +2,7 @@
 //   bench_particles gas <N> <packing> [events]       3D elastic periodic gas
 //   bench_particles leidenfrost2d [time]             2D thermal-wall column, l_x = 5, 12 layers
 //   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
-//   bench_particles all                              the N x packing series and both beds
+//   bench_particles all [events]                     the N x packing series and both beds
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -104,8 +104,9 @@ int main(int argc, char** argv) {
   } else if (what == "bed3d") {
     bed3d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else {
-    for (std::size_t N : {10000ul, 100000ul, 1000000ul})
-      for (double phi : {0.1, 0.3, 0.5}) gas(N, phi, 2e7);
+    const double events = argc > 2 ? std::atof(argv[2]) : 1e7;
+    for (std::size_t N : {10648ul, 103823ul, 1000000ul})  // cubes: simple-cubic start at 0.5
+      for (double phi : {0.1, 0.3, 0.5}) gas(N, phi, events);
     leidenfrost2d(200.0);
     bed3d(5.0);
   }

@@ -1,1 +1,197 @@
+#include "gw/particles/h5md.hpp"
 
+#include <hdf5.h>
+
+#include <cmath>
+#include <vector>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
+#include "gw/common/version.hpp"
+
+namespace gw::particles {
+
+namespace {
+
+void string_attr(hid_t obj, const char* name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, value.size() + 1);
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, type, value.c_str());
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void string_array_attr(hid_t obj, const char* name, const std::vector<std::string>& values) {
+  std::size_t len = 1;
+  for (const auto& v : values) len = std::max(len, v.size() + 1);
+  std::vector<char> buf(len * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i) values[i].copy(&buf[i * len], values[i].size());
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, len);
+  const hsize_t dims[1] = {values.size()};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, type, buf.data());
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void int_attr(hid_t obj, const char* name, const std::vector<int>& v) {
+  const hsize_t dims[1] = {v.size()};
+  const hid_t space = v.size() == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, dims, nullptr);
+  const hid_t a = H5Acreate2(obj, name, H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, H5T_NATIVE_INT, v.data());
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+void vector_dataset(hid_t loc, const char* name, const std::vector<double>& v) {
+  const hsize_t dims[1] = {v.size()};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t ds = H5Dcreate2(loc, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+// Extensible chunked dataset of rank `rank` with the first dimension unlimited.
+hid_t extensible(hid_t loc, const char* name, hid_t type, int rank, const hsize_t* tail,
+                 hsize_t chunk_frames) {
+  hsize_t dims[3] = {0, 0, 0}, maxd[3] = {H5S_UNLIMITED, 0, 0}, chunk[3] = {chunk_frames, 0, 0};
+  for (int r = 1; r < rank; ++r) dims[r] = maxd[r] = chunk[r] = tail[r - 1];
+  const hid_t space = H5Screate_simple(rank, dims, maxd);
+  const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(plist, rank, chunk);
+  const hid_t ds = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+  H5Pclose(plist);
+  H5Sclose(space);
+  return ds;
+}
+
+void append_rows(hid_t loc, const char* name, hid_t type, int rank, const hsize_t* tail,
+                 std::size_t frame, const void* data) {
+  const hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+  hsize_t dims[3] = {frame + 1, 0, 0}, start[3] = {frame, 0, 0}, count[3] = {1, 0, 0};
+  for (int r = 1; r < rank; ++r) dims[r] = count[r] = tail[r - 1];
+  H5Dset_extent(ds, dims);
+  const hid_t fspace = H5Dget_space(ds);
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hid_t mspace = H5Screate_simple(rank, count, nullptr);
+  if (H5Dwrite(ds, type, mspace, fspace, H5P_DEFAULT, data) < 0)
+    throw Error(std::string("particles: H5MD write failed for ") + name);
+  H5Sclose(mspace);
+  H5Sclose(fspace);
+  H5Dclose(ds);
+}
+
+}  // namespace
+
+template <int D>
+H5mdWriter<D>::H5mdWriter(H5mdOptions options, const BoxView<D>& box, std::size_t n)
+    : opt_(std::move(options)), n_(n) {
+  if (opt_.every < 1) throw InputError("particles: H5MD output interval must be >= 1 sample");
+  tmp_ = temporary_path_for(opt_.path);
+  const hid_t f = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw Error("particles: cannot create H5MD file " + tmp_.string());
+  file_ = f;
+  const hid_t h5md = H5Gcreate2(f, "h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  int_attr(h5md, "version", {1, 1});
+  const hid_t author = H5Gcreate2(h5md, "author", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  string_attr(author, "name", opt_.author);
+  H5Gclose(author);
+  const hid_t creator = H5Gcreate2(h5md, "creator", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  string_attr(creator, "name", "gw_particles");
+  string_attr(creator, "version", std::string(gw::version()));
+  H5Gclose(creator);
+  H5Gclose(h5md);
+  const hid_t params = H5Gcreate2(f, "parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  string_attr(params, "case", opt_.case_text);
+  H5Gclose(params);
+
+  const hid_t particles = H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t all = H5Gcreate2(particles, "all", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t b = H5Gcreate2(all, "box", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  int_attr(b, "dimension", {D});
+  std::vector<std::string> boundary;
+  std::vector<double> edges, lo;
+  for (int k = 0; k < D; ++k) {
+    boundary.push_back(box.periodic[k] ? "periodic" : "none");
+    edges.push_back(box.hi[k] - box.lo[k]);
+    lo.push_back(box.lo[k]);
+  }
+  string_array_attr(b, "boundary", boundary);
+  vector_dataset(b, "edges", edges);
+  vector_dataset(b, "lo", lo);
+  H5Gclose(b);
+  const hsize_t tail[2] = {n_, static_cast<hsize_t>(D)};
+  for (const char* g : {"position", "velocity"}) {
+    if (std::string(g) == "velocity" && !opt_.velocities) continue;
+    const hid_t grp = H5Gcreate2(all, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dclose(extensible(grp, "step", H5T_NATIVE_INT64, 1, nullptr, opt_.chunk_frames));
+    H5Dclose(extensible(grp, "time", H5T_NATIVE_DOUBLE, 1, nullptr, opt_.chunk_frames));
+    H5Dclose(extensible(grp, "value", H5T_NATIVE_DOUBLE, 3, tail, opt_.chunk_frames));
+    H5Gclose(grp);
+  }
+  H5Gclose(all);
+  H5Gclose(particles);
+}
+
+template <int D>
+void H5mdWriter<D>::append(const char* group, const std::span<const Vec<D>>& data,
+                           const Snapshot<D>& s) {
+  const hid_t f = static_cast<hid_t>(file_);
+  const std::string base = std::string("/particles/all/") + group;
+  const hid_t grp = H5Gopen2(f, base.c_str(), H5P_DEFAULT);
+  const auto step = static_cast<std::int64_t>(s.events);
+  const hsize_t tail[2] = {n_, static_cast<hsize_t>(D)};
+  append_rows(grp, "step", H5T_NATIVE_INT64, 1, nullptr, frames_, &step);
+  append_rows(grp, "time", H5T_NATIVE_DOUBLE, 1, nullptr, frames_, &s.time);
+  append_rows(grp, "value", H5T_NATIVE_DOUBLE, 3, tail, frames_, data.data());
+  H5Gclose(grp);
+}
+
+template <int D>
+void H5mdWriter<D>::on_sample(const Snapshot<D>& s) {
+  if (file_ < 0) return;
+  if (samples_seen_++ % static_cast<std::uint64_t>(opt_.every) != 0) return;
+  if (s.position.size() != n_) throw Error("particles: H5MD writer got a snapshot of the wrong size");
+  if (!diameters_written_) {
+    const hid_t all = H5Gopen2(static_cast<hid_t>(file_), "/particles/all", H5P_DEFAULT);
+    vector_dataset(all, "diameter", {s.diameter.begin(), s.diameter.end()});
+    vector_dataset(all, "mass", {s.mass.begin(), s.mass.end()});
+    H5Gclose(all);
+    diameters_written_ = true;
+  }
+  append("position", s.position, s);
+  if (opt_.velocities) append("velocity", s.velocity, s);
+  ++frames_;
+}
+
+template <int D>
+void H5mdWriter<D>::close() {
+  if (file_ < 0) return;
+  H5Fclose(static_cast<hid_t>(file_));
+  file_ = -1;
+  std::error_code ec;
+  std::filesystem::rename(tmp_, opt_.path, ec);
+  if (ec) throw Error("particles: cannot rename " + tmp_.string() + " to " + opt_.path.string());
+}
+
+template <int D>
+H5mdWriter<D>::~H5mdWriter() {
+  try {
+    close();
+  } catch (...) {
+    // Destructors must not throw; close() explicitly to see the error.
+  }
+}
+
+template class H5mdWriter<2>;
+template class H5mdWriter<3>;
+
+}  // namespace gw::particles

@@ -8,6 +8,9 @@
 
 #include "gw/particles/event_queue.hpp"
 #include "gw/particles/free_flight.hpp"
+#include "gw/particles/h5md.hpp"
+
+#include <hdf5.h>
 #include "helpers.hpp"
 
 using namespace gw::particles;
@@ -217,4 +220,51 @@ TEST(Checkpoint, RestartIsBitExact) {
   EXPECT_EQ(a.time_series().back().kinetic_energy, c.time_series().back().kinetic_energy);
   EXPECT_EQ(a.stats().wall_collisions, c.stats().wall_collisions);
   EXPECT_EQ(a.stats().reorders, c.stats().reorders);
+}
+
+TEST(H5md, TrajectoryLayout) {
+  auto p = periodic_box<2>(10.0);
+  p.sample_interval = 0.5;
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_h5md_test.h5";
+  Simulation<2> sim(p, perturbed_lattice(p, 30, 0.0, 1.0));
+  {
+    H5mdWriter<2> w({path, "name = \"test\"", "tester", 2}, sim.box(), sim.size());
+    sim.add_observer(&w);
+    sim.run_until(4.9);  // samples at 0, 0.5, ..., 4.5: 10 samples, every 2nd written
+    EXPECT_EQ(w.frames(), 5u);
+    w.close();
+  }
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, "/particles/all/position/value", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t dims[3];
+  ASSERT_EQ(H5Sget_simple_extent_ndims(space), 3);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_EQ(dims[0], 5u);
+  EXPECT_EQ(dims[1], 30u);
+  EXPECT_EQ(dims[2], 2u);
+  std::vector<double> x(5 * 30 * 2);
+  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
+  for (double v : x) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LT(v, 10.0);
+  }
+  std::vector<double> t(5);
+  const hid_t ts = H5Dopen2(f, "/particles/all/position/time", H5P_DEFAULT);
+  H5Dread(ts, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data());
+  for (int k = 0; k < 5; ++k) EXPECT_DOUBLE_EQ(t[k], 1.0 * k);
+  int version[2] = {0, 0};
+  const hid_t a = H5Aopen_by_name(f, "/h5md", "version", H5P_DEFAULT, H5P_DEFAULT);
+  H5Aread(a, H5T_NATIVE_INT, version);
+  EXPECT_EQ(version[0], 1);
+  EXPECT_EQ(version[1], 1);
+  EXPECT_GT(H5Aexists_by_name(f, "/parameters", "case", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Aexists_by_name(f, "/particles/all/box", "boundary", H5P_DEFAULT), 0);
+  H5Aclose(a);
+  H5Dclose(ts);
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+  std::filesystem::remove(path);
 }

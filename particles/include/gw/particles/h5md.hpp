@@ -1,0 +1,57 @@
+#pragma once
+// H5MD 1.1 trajectory output as an observer (layout read by coarsegrain/ offline):
+//   /h5md                       attrs version = [1, 1]; groups author (attr name), creator (attrs name, version)
+//   /parameters                 attr case = the caller's string (the resolved case file)
+//   /particles/all/box          attrs dimension, boundary ["periodic" | "none"] per axis; dataset edges [D]
+//                               (infinite for an open top), dataset lo [D] (lower corner)
+//   /particles/all/{position,velocity}/{step [f], time [f], value [f][N][D]}  extensible, chunked
+//   /particles/all/{diameter,mass} [N]   time independent
+// Positions of periodic axes are folded into the box. The file is written under a temporary
+// name and renamed into place by close() (or the destructor), so a crash leaves no half file.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+
+#include "gw/particles/observer.hpp"
+
+namespace gw::particles {
+
+struct H5mdOptions {
+  std::filesystem::path path;
+  std::string case_text;               // stored as /parameters attr "case"
+  std::string author = "granular workbench";
+  int every = 1;                       // write every `every`-th sampling event
+  bool velocities = true;
+  std::size_t chunk_frames = 8;
+};
+
+template <int D>
+class H5mdWriter final : public Observer<D> {
+ public:
+  H5mdWriter(H5mdOptions options, const BoxView<D>& box, std::size_t n_particles);
+  ~H5mdWriter() override;
+  H5mdWriter(const H5mdWriter&) = delete;
+  H5mdWriter& operator=(const H5mdWriter&) = delete;
+
+  void on_sample(const Snapshot<D>& s) override;
+  /// Flushes, closes and renames the file into place. Idempotent.
+  void close();
+  std::size_t frames() const { return frames_; }
+
+ private:
+  H5mdOptions opt_;
+  std::filesystem::path tmp_;
+  std::size_t n_;
+  std::size_t frames_ = 0;
+  std::uint64_t samples_seen_ = 0;
+  long long file_ = -1;
+  bool diameters_written_ = false;
+  void append(const char* group, const std::span<const Vec<D>>& data, const Snapshot<D>& s);
+};
+
+extern template class H5mdWriter<2>;
+extern template class H5mdWriter<3>;
+
+}  // namespace gw::particles
