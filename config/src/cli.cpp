@@ -28,6 +28,7 @@ Case CommonOptions::load_case() const { return config::load_case(case_name, over
 
 void add_common_options(CLI::App& app, CommonOptions& options) {
   app.add_option("--case", options.case_name, "case name (data/cases/NAME.toml) or path to a case file")
+      ->type_name("NAME|FILE")
       ->capture_default_str();
   app.add_option("--set", options.sets, "override a case key, e.g. --set collision.restitution=0.9 (repeatable)")
       ->type_name("KEY=VALUE")
