@@ -422,7 +422,14 @@ void CoarseGrainer<D>::deposit_collision(const CollisionRecord<D>& c, std::vecto
         for (std::size_t f = first; f < first + count; ++f) dst[f] += ww * v[f];
       }
   };
-  if (g.heaviside) {
+  if (!xz) {
+    // Exact line integral of the kernel along the branch (fraction of the segment per cell).
+    segment_weights(g.z, g.kernel, zj, zi, wv_);
+    for (const auto& cz : wv_) {
+      double* dst = &col[cz.cell * L::nc];
+      for (std::size_t f = 0; f < L::diss; ++f) dst[f] += cz.w * val[f];
+    }
+  } else if (g.heaviside) {
     // Exact line integral of the bin indicator: fraction of the segment inside each bin.
     std::array<double, 256> s{};
     std::size_t ns = 0;

@@ -63,6 +63,34 @@ double Kernel1D::cdf(double s) const {
   return 0.0;
 }
 
+double Kernel1D::cdf2(double s) const {
+  switch (type_) {
+    case KernelType::Heaviside: return std::max(s, 0.0);
+    case KernelType::Lucy: {
+      const double c = support_, u = s / c;
+      if (u <= -1.0) return 0.0;
+      if (u >= 1.0) return s;
+      // H(a) = integral_0^a g, g(a) = (5/4)(a - 2a^3 + 2a^4 - 3a^5/5); H(1) = 5/24 + ... below
+      auto H = [](double a) {
+        const double a2 = a * a;
+        return 1.25 * a2 * (0.5 + a2 * (-0.5 + a * (0.4 - 0.1 * a)));
+      };
+      const double H1 = H(1.0);
+      if (u <= 0.0) return c * (0.5 * (u + 1.0) - (H1 - H(-u)));
+      return c * (0.5 - H1 + 0.5 * u + H(u));
+    }
+    case KernelType::Gauss: {
+      const double L = support_;
+      if (s <= -L) return 0.0;
+      if (s >= L) return s;
+      const double k = std::numbers::sqrt2 * width_;
+      auto P = [](double X) { return X * std::erf(X) + std::exp(-X * X) / std::sqrt(std::numbers::pi); };
+      return 0.5 * (s + L) + 0.5 / gauss_norm_ * k * (P(s / k) - P(-L / k));
+    }
+  }
+  return 0.0;
+}
+
 double Axis::wrap(double x) const {
   if (!periodic) return x;
   const double L = h * static_cast<double>(n);
@@ -108,6 +136,47 @@ void point_weights(const Axis& axis, const Kernel1D& k, double x, std::vector<Ce
   // boundary is folded back onto the cells inside (mass-conserving boundary treatment).
   if (sum > 0.0)
     for (auto& cw : out) cw.w /= sum;
+}
+
+void segment_weights(const Axis& axis, const Kernel1D& k, double a, double b,
+                     std::vector<CellWeight>& out) {
+  const double delta = b - a;
+  if (std::abs(delta) <= 1e-9 * axis.h) {  // (nearly) perpendicular to the axis: a point
+    point_weights(axis, k, 0.5 * (a + b), out);
+    return;
+  }
+  out.clear();
+  // Shift both ends by the same period so that the midpoint lies in the first period.
+  const double mid = 0.5 * (a + b), shift = axis.wrap(mid) - mid;
+  a += shift;
+  b += shift;
+  const double lo = std::min(a, b), hi = std::max(a, b), S = k.support();
+  const auto n = static_cast<long>(axis.n);
+  long k0 = static_cast<long>(std::floor((lo - S - axis.lo) / axis.h));
+  long k1 = static_cast<long>(std::floor((hi + S - axis.lo) / axis.h));
+  if (!axis.periodic) {
+    k0 = std::max(k0, 0L);
+    k1 = std::min(k1, n - 1);
+  }
+  // integral_a^b F(e - z) dz = cdf2(e - a) - cdf2(e - b); weight_k = difference over the cell / delta
+  auto edge_term = [&](long c) {
+    const double e = axis.lo + axis.h * static_cast<double>(c);
+    return k.cdf2(e - a) - k.cdf2(e - b);
+  };
+  double prev = edge_term(k0), sum = 0.0;
+  for (long c = k0; c <= k1; ++c) {
+    const double next = edge_term(c + 1);
+    const double w = (next - prev) / delta;
+    prev = next;
+    if (w <= 0.0) continue;
+    out.push_back({static_cast<std::size_t>(((c % n) + n) % n), w});
+    sum += w;
+  }
+  if (k.type() != KernelType::Heaviside && !axis.periodic && sum > 0.0) {
+    // renormalise to the fraction of the segment inside the grid
+    const double inside = std::max(0.0, std::min(hi, axis.hi()) - std::max(lo, axis.lo)) / (hi - lo);
+    for (auto& cw : out) cw.w *= inside / sum;
+  }
 }
 
 double ball_measure(int D, double R) {

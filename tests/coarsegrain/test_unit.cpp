@@ -554,3 +554,39 @@ TEST(CoarseGrainGeometry, SeparableMapVolumeKeepsBothMarginalsExact) {
     EXPECT_NEAR(ce, ball_slab_measure(3, R, a, a + bin), 1e-6);  // quadrature
   }
 }
+
+TEST(CoarseGrainKernel, SegmentWeightsAreTheLineIntegralOfPointWeights) {
+  for (auto k : {KernelType::Heaviside, KernelType::Lucy, KernelType::Gauss}) {
+    Kernel1D ker(k, k == KernelType::Gauss ? 0.4 : 1.3, 3.0);
+    // cdf2' = cdf (central differences), cdf2(s) = s beyond the support
+    if (k != KernelType::Heaviside) {
+      for (double s : {-0.9, -0.2, 0.0, 0.35, 1.1})
+        EXPECT_NEAR((ker.cdf2(s + 1e-5) - ker.cdf2(s - 1e-5)) / 2e-5, ker.cdf(s), 1e-8);
+      EXPECT_NEAR(ker.cdf2(ker.support() + 0.5), ker.support() + 0.5, 1e-14);
+      EXPECT_NEAR(ker.cdf2(ker.support()), ker.support(), 1e-14);
+    }
+    for (bool periodic : {false, true}) {
+      Axis ax{0.0, 0.5, 16, periodic};
+      for (auto [a, b] : {std::pair{3.1, 3.9}, std::pair{4.4, 3.5}, std::pair{7.7, 8.3}, std::pair{0.2, -0.4}}) {
+        if (!periodic && (std::max(a, b) > 8.0 || std::min(a, b) < 0.0)) continue;
+        std::vector<CellWeight> sw, pw;
+        segment_weights(ax, ker, a, b, sw);
+        std::vector<double> ref(16, 0.0), got(16, 0.0);
+        const int M = 20000;  // midpoint rule along the segment
+        for (int q = 0; q < M; ++q) {
+          point_weights(ax, ker, a + (b - a) * (q + 0.5) / M, pw);
+          for (const auto& c : pw) ref[c.cell] += c.w / M;
+        }
+        double sum = 0.0;
+        for (const auto& c : sw) {
+          got[c.cell] += c.w;
+          sum += c.w;
+        }
+        EXPECT_NEAR(sum, 1.0, 1e-13);
+        // Heaviside: the midpoint rule is off by at most one sub-interval per edge crossing
+        const double tol = k == KernelType::Heaviside ? 2.0 / M : 1e-6;
+        for (std::size_t c = 0; c < 16; ++c) EXPECT_NEAR(got[c], ref[c], tol) << to_string(k) << " cell " << c;
+      }
+    }
+  }
+}

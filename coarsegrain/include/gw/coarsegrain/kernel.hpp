@@ -30,6 +30,8 @@ class Kernel1D {
   double support() const { return support_; }
   /// Integral of the kernel from -infinity to s.
   double cdf(double s) const;
+  /// Integral of cdf from -infinity to s (equals s for s >= support: the kernel has mean 0).
+  double cdf2(double s) const;
 
  private:
   KernelType type_;
@@ -63,6 +65,13 @@ struct Axis {
 /// the parts of the kernel outside the grid are dropped and the rest renormalised, so a point
 /// inside the grid always has weights summing to 1 (to round-off); a point outside gets none.
 void point_weights(const Axis& axis, const Kernel1D& k, double x, std::vector<CellWeight>& out);
+
+/// Line integral over the segment from a to b of the cell-integrated weights (the fraction of
+/// the segment attributed to each cell), exact for every kernel via cdf2. Non-periodic axes:
+/// smooth kernels are renormalised to the fraction of the segment inside the grid, so the sum
+/// is exactly 1 for a segment inside the grid (collisional sum rules); Heaviside is exact.
+void segment_weights(const Axis& axis, const Kernel1D& k, double a, double b,
+                     std::vector<CellWeight>& out);
 
 /// Measure of a D-ball of radius R (D = 2: area; D = 3: volume) lying between heights a and b
 /// measured from its centre (a < b; either may lie outside [-R, R]).
