@@ -2,6 +2,7 @@
 #include "gw/continuum/closure.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -65,7 +66,7 @@ Deriv HardCoreClosure::chemical_potential(const Density& rho) const {
   const double D = params_.dimension;
   const double d = params_.diameter;
   // G = ln(n d^D) + Z - 1 + int_0^f (Z - 1)/f' df'; dG/dn = (Z + n Z')/n.
-  const double G = std::log(rho.n * std::pow(d, D)) + s.Zm1 + s.J;
+  const double G = std::log(rho.n * std::pow(d, D)) + s.Zm1 + excess_integral(f, rho.gap);
   const double dG = (s.Z + f * s.dZ_df) / rho.n;
   return Deriv{G, dG, 0.0};
 }
@@ -98,38 +99,31 @@ Density HardCoreClosure::density_from_pressure(double p, double T) const {
     // d ln(fZ)/dx = (1/f + Z'/Z) f g.
     dF = (1.0 + f * s.dZ_df / s.Z) * g;
   };
-  double x = target;  // ideal-gas guess, good for dilute states and the right sign otherwise
+  // Newton from the ideal-gas guess; dF/dx lies in ~[g, 3] so plain Newton converges in a few
+  // steps. The iterates bracket the root as they go (F increasing); a step leaving the bracket is
+  // replaced by bisection (or by a doubling step while one side is still open).
+  double x = target;
   double F = 0, dF = 0, f = 0, g = 0;
-  eval(x, F, dF, f, g);
-  // Bracket the root: F is strictly increasing.
-  double lo = x, hi = x, Flo = F, Fhi = F;
-  double step = 1.0;
-  while (Flo > 0.0) {
-    lo -= step;
-    step *= 2.0;
-    double dd, ff, gg;
-    eval(lo, Flo, dd, ff, gg);
-  }
-  step = 1.0;
-  while (Fhi < 0.0) {
-    hi += step;
-    step *= 2.0;
-    double dd, ff, gg;
-    eval(hi, Fhi, dd, ff, gg);
-    if (hi > 1e4) throw gw::Error("closure " + name() + ": equation of state inversion failed");
-  }
-  for (int it = 0; it < 200; ++it) {
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 400; ++it) {
     eval(x, F, dF, f, g);
     if (F == 0.0) break;
     if (F < 0.0) lo = x; else hi = x;
     double xn = x - F / dF;
-    if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);  // bisection safeguard
-    const double dx = std::abs(xn - x);
-    x = xn;
-    if (dx <= 4e-16 * std::max(1.0, std::abs(x)) || hi - lo <= 4e-16 * std::max(1.0, std::abs(x))) {
+    if (!(xn > lo && xn < hi)) {
+      if (std::isfinite(lo) && std::isfinite(hi)) xn = 0.5 * (lo + hi);
+      else if (std::isfinite(lo)) xn = lo + std::max(1.0, std::abs(lo));
+      else xn = hi - std::max(1.0, std::abs(hi));
+    }
+    const double tol = 4e-16 * std::max(1.0, std::abs(x));
+    if (std::abs(xn - x) <= tol || hi - lo <= tol) {
+      x = xn;
       eval(x, F, dF, f, g);
       break;
     }
+    x = xn;
+    if (it == 399 || std::abs(x) > 1e4)
+      throw gw::Error("closure " + name() + ": equation of state inversion did not converge");
   }
   return Density{f * n_max_, g};
 }

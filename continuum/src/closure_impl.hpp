@@ -23,10 +23,11 @@ class HardCoreClosure : public Closure {
     double dZ_df;    // dZ/df
     double d2Z_df2;  // d^2Z/df^2
     double Zm1;      // Z - 1 without cancellation
-    double J;        // int_0^f (Z(f') - 1)/f' df'
   };
   /// f = n/n_max and g = 1 - f, both accurate.
   virtual Shape shape(double f, double g) const = 0;
+  /// J = int_0^f (Z(f') - 1)/f' df' (the excess chemical potential is Z - 1 + J).
+  virtual double excess_integral(double f, double g) const = 0;
   double nZ_second_derivative(const Density& rho) const override;
   /// f from a Density, using whichever of n and gap carries it without cancellation.
   double fraction(const Density& rho) const {

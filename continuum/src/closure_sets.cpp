@@ -27,10 +27,26 @@ class Rivas2015 final : public HardCoreClosure {
       : HardCoreClosure(p, 2.0 / (std::sqrt(3.0) * p.diameter * p.diameter)) {}
   std::string name() const override { return "rivas2015"; }
 
+  /// Closed-form inverse of (6.2) (the root (6.12) of the thesis), in forms free of cancellation:
+  /// with P = p/T, f = n/n_c = 2P/(s + n_c + P) and gap = 4 n_c/(s + 3 n_c + P),
+  /// s = sqrt((n_c + P)^2 + 4 n_c P).
+  Density density_from_pressure(double p, double T) const override {
+    if (!(p >= 0.0) || !(T > 0.0) || !std::isfinite(p) || !std::isfinite(T)) {
+      std::ostringstream os;
+      os << "closure rivas2015: cannot invert the equation of state at p = " << p << ", T = " << T;
+      throw gw::Error(os.str());
+    }
+    const double P = p / T, nc = n_max_;
+    if (P > 1e150 * nc) return Density{nc * (1.0 - 2.0 * nc / P), 2.0 * nc / P};  // s would overflow
+    const double sq = std::sqrt((nc + P) * (nc + P) + 4.0 * nc * P);
+    return Density{nc * 2.0 * P / (sq + nc + P), 4.0 * nc / (sq + 3.0 * nc + P)};
+  }
+
   Shape shape(double f, double g) const override {
     // Z = (1 + f)/(1 - f), f = n/n_c.
-    return Shape{(1.0 + f) / g, 2.0 / (g * g), 4.0 / (g * g * g), 2.0 * f / g, -2.0 * log_gap(f, g)};
+    return Shape{(1.0 + f) / g, 2.0 / (g * g), 4.0 / (g * g * g), 2.0 * f / g};
   }
+  double excess_integral(double f, double g) const override { return -2.0 * log_gap(f, g); }
 
   // n l = L0 R(g) with L0 = 1/(sqrt(8) d), R = g/((1-a) + a g): finite at n = 0.
   struct Path {
@@ -97,12 +113,16 @@ class Kinetic final : public HardCoreClosure {
       const double g2 = g * g, g3 = g2 * g, g4 = g3 * g;
       const double N = 1.0 + f * f / 8.0;
       return Shape{N / g2, f / (4.0 * g2) + 2.0 * N / g3, 1.0 / (4.0 * g2) + f / g3 + 6.0 * N / g4,
-                   f * (2.0 - 7.0 * f / 8.0) / g2, -7.0 / 8.0 * log_gap(f, g) + 9.0 / 8.0 * f / g};
+                   f * (2.0 - 7.0 * f / 8.0) / g2};
     }
     const double g3 = g * g * g, g4 = g3 * g, g5 = g4 * g;
     const double N = 1.0 + f + f * f - f * f * f, N1 = 1.0 + 2.0 * f - 3.0 * f * f, N2 = 2.0 - 6.0 * f;
     return Shape{N / g3, N1 / g3 + 3.0 * N / g4, N2 / g3 + 6.0 * N1 / g4 + 12.0 * N / g5,
-                 2.0 * f * (2.0 - f) / g3, 2.0 * f / g + f * (1.0 + g) / (g * g)};
+                 2.0 * f * (2.0 - f) / g3};
+  }
+  double excess_integral(double f, double g) const override {
+    if (two_d()) return -7.0 / 8.0 * log_gap(f, g) + 9.0 / 8.0 * f / g;
+    return 2.0 * f / g + f * (1.0 + g) / (g * g);
   }
 
   /// Contact value chi and d chi / d phi.

@@ -611,6 +611,14 @@ double SteadySolution::sigma_of_z(double zz) const {
 }
 
 gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const {
+  if (grid.dimension() != 1) throw gw::Error("steady solution: fields() needs a 1D z grid");
+  std::vector<double> sig;
+  sig.reserve(grid.z_edges.size());
+  for (double ze : grid.z_edges) sig.push_back(sigma_of_z(ze));
+  return fields_impl(grid, sig);
+}
+
+gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, const std::vector<double>& sig) const {
   namespace fn = gw::fields::names;
   if (grid.dimension() != 1) throw gw::Error("steady solution: fields() needs a 1D z grid");
   const Closure& c = *closure_;
@@ -646,7 +654,7 @@ gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const 
   std::vector<double> vn(nz), vphi(nz), vT(nz), vnT(nz), vp(nz), vq(nz), vI(nz), vc(nz), vM(nz, 0.0);
   for (std::size_t j = 0; j < nz; ++j) {
     const double za = grid.z_edges[j], zb = grid.z_edges[j + 1], dz = zb - za;
-    const double sa = sigma_of_z(za), sb = sigma_of_z(zb);  // sa >= sb
+    const double sa = sig[j], sb = sig[j + 1];  // sa >= sb
     const double mass = sa - sb;
     vn[j] = mass / dz;
     vphi[j] = v * vn[j];
@@ -763,11 +771,16 @@ gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const 
 
 gw::fields::FieldSet SteadySolution::native_fields() const {
   gw::fields::Grid g;
+  std::vector<double> sig;
   const std::size_t M = sigma_faces.size() - 1;
-  for (std::size_t k = M; k >= 1; --k) g.z_edges.push_back(z_of_sigma(sigma_faces[k]));
+  for (std::size_t k = M; k >= 1; --k) {
+    g.z_edges.push_back(k == M ? 0.0 : z_of_sigma(sigma_faces[k]));
+    sig.push_back(sigma_faces[k]);
+  }
   const double mg = params.mass * params.gravity;
   g.z_edges.push_back(g.z_edges.back() + 30.0 * top_temperature() / mg);
-  return fields(g);
+  sig.push_back(sigma_of_z(g.z_edges.back()));
+  return fields_impl(g, sig);
 }
 
 }  // namespace gw::continuum

@@ -104,6 +104,7 @@ class SteadySolution {
   gw::fields::FieldSet native_fields() const;
 
   // Internals used by the solver.
+  gw::fields::FieldSet fields_impl(const gw::fields::Grid& grid, const std::vector<double>& sigma_edges) const;
   std::shared_ptr<const Closure> closure_;
   std::vector<double> node_sigma_, node_z_, node_T_;  // interpolation nodes: centres + wall
   double bed_height_ = std::numeric_limits<double>::infinity();
