@@ -1,0 +1,785 @@
+// Time-dependent 1D granular hydrodynamics in Lagrangian mass coordinates, CVODE BDF with a banded
+// difference-quotient Jacobian, run to steady state. See dynamic.hpp and docs/continuum-dynamic.md.
+#include "gw/continuum/dynamic.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+
+namespace gw::continuum {
+namespace {
+
+std::string cvode_flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string out = name ? name : "?";
+  std::free(name);
+  return out;
+}
+
+double initial_T(const DynamicParams& p) { return p.initial_temperature > 0.0 ? p.initial_temperature : p.T0; }
+
+const char* initial_name(InitialProfile k) {
+  switch (k) {
+    case InitialProfile::uniform: return "uniform";
+    case InitialProfile::barometric: return "barometric";
+    case InitialProfile::hydrostatic: return "hydrostatic";
+    case InitialProfile::file: return "file";
+  }
+  return "?";
+}
+
+std::string describe(const DynamicParams& p) {
+  std::ostringstream os;
+  os << "closure=" << p.closure << " D=" << p.dimension << " d=" << p.diameter << " m=" << p.mass
+     << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution << " T0=" << p.T0
+     << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial)
+     << " t_max=" << p.t_max << " max_steps=" << p.max_steps << " steady_tolerance=" << p.steady_tolerance;
+  return os.str();
+}
+
+void validate(const DynamicParams& p) {
+  auto bad = [&](const std::string& key, double v, const std::string& why) {
+    std::ostringstream os;
+    os << "dynamic solver: " << key << " = " << v << " " << why << " (" << describe(p) << ")";
+    throw gw::InputError(os.str());
+  };
+  auto positive = [&](const char* key, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) bad(key, v, "must be > 0 and finite");
+  };
+  if (p.dimension != 2 && p.dimension != 3) bad("dimension", p.dimension, "must be 2 or 3");
+  positive("gravity", p.gravity);
+  positive("filling", p.filling);
+  positive("T0", p.T0);
+  positive("t_max", p.t_max);
+  positive("steady_tolerance", p.steady_tolerance);
+  positive("atol", p.atol);
+  if (p.cells < 4 || p.cells > 1000000) bad("cells", p.cells, "must be in [4, 1e6]");
+  if (!(p.grid_stretch >= 0.0 && p.grid_stretch < 1.0)) bad("grid_stretch", p.grid_stretch, "must be in [0, 1)");
+  if (p.max_steps < 1) bad("max_steps", static_cast<double>(p.max_steps), "must be >= 1");
+  if (!(p.rtol > 0.0 && p.rtol < 1e-2)) bad("rtol", p.rtol, "must be in (0, 1e-2)");
+  if (p.max_order < 1 || p.max_order > 5) bad("max_order", p.max_order, "must be in [1, 5]");
+  // At rest the unknowns are only known to ~rtol, which puts a floor of order 10 rtol under R.
+  if (p.steady_tolerance < 10.0 * p.rtol)
+    bad("steady_tolerance", p.steady_tolerance, "must be at least 10 rtol (rtol = " + std::to_string(p.rtol) + ")");
+  if (p.initial == InitialProfile::uniform) positive("initial_packing", p.initial_packing);
+  if (!std::isfinite(p.initial_temperature)) bad("initial_temperature", p.initial_temperature, "must be finite");
+  if (p.initial == InitialProfile::file && p.initial_file.empty())
+    throw gw::InputError("dynamic solver: initial = file needs initial_file (" + describe(p) + ")");
+}
+
+/// The steady solver's sigma faces (steady.cpp, make_faces): sigma_k = N s(k/M), top (0) to wall (N).
+std::vector<double> steady_sigma_faces(double N, int M, double beta) {
+  std::vector<double> f(static_cast<std::size_t>(M) + 1);
+  for (int k = 0; k <= M; ++k) {
+    const double x = static_cast<double>(k) / M;
+    f[static_cast<std::size_t>(k)] = N * ((1.0 - beta) * x + beta * x * x * (3.0 - 2.0 * x));
+  }
+  f.front() = 0.0;
+  f.back() = N;
+  return f;
+}
+
+/// Unknown layout: block j = [ln(h_j - h_min,j), ln T_j, u_{j+1}], j = 0..M-1 (wall upward).
+constexpr int kY = 0, kW = 1, kU = 2, kBlock = 3;
+/// Jacobian bandwidths for this layout (see docs/continuum-dynamic.md): the energy row of cell j
+/// reaches ln(h) of cell j-1 (4 below) and T of cell j+1 (3 above).
+constexpr sunindextype kLowerBand = 4, kUpperBand = 4;
+
+/// The semi-discrete system. Cells j = 0..M-1 from the wall up, faces k = 0..M (face k below cell k).
+struct Problem {
+  std::shared_ptr<const Closure> closure;
+  DynamicParams prm;
+  int M = 0;
+  int D = 2;
+  double m = 1.0, g = 1.0, N = 1.0;
+  std::vector<double> mu;         // particles per cell
+  std::vector<double> face_mass;  // particles carried by face k (k = 1..M; [0] unused)
+  std::vector<double> sc;         // sigma at cell centres
+  std::vector<double> sfc;        // sigma at faces (sfc[0] = N, sfc[M] = 0)
+  std::vector<double> h_min;      // mu / n_max (0 for an ideal gas)
+  std::int64_t evaluations = 0;
+  std::int64_t failed_evaluations = 0;
+  struct JacobianWork {
+    std::vector<double> y, f1, inc;
+  } jac;  // work arrays of cvode_jacobian
+
+  // Work arrays filled by evaluate().
+  struct State {
+    std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
+    std::vector<Density> rho;
+  } s;
+
+  /// 3 unknowns per cell plus two running integrals (CVODE has no quadrature API, CVODES has):
+  /// [3M] = int q_wall dt (heat into the bed), [3M + 1] = int sum_j I_j h_j dt (dissipated energy).
+  int size() const { return kBlock * M + 2; }
+  std::size_t heat_index() const { return static_cast<std::size_t>(kBlock * M); }
+
+  /// Decodes y and computes every cell and face quantity. Returns false for an unusable state
+  /// (CVODE then retries with a smaller step).
+  bool evaluate(const double* y) {
+    ++evaluations;
+    const bool ok = evaluate_impl(y);
+    if (!ok) ++failed_evaluations;
+    return ok;
+  }
+  bool evaluate_impl(const double* y) {
+    const std::size_t Mz = static_cast<std::size_t>(M);
+    s.h.resize(Mz); s.n.resize(Mz); s.T.resize(Mz); s.p.resize(Mz); s.P.resize(Mz); s.c2.resize(Mz);
+    s.I.resize(Mz); s.eta.resize(Mz); s.rho.resize(Mz);
+    s.u.assign(Mz + 1, 0.0);
+    s.q.assign(Mz + 1, 0.0);
+    const bool ideal = !std::isfinite(closure->n_max());
+    try {
+      for (std::size_t j = 0; j < Mz; ++j) {
+        const double yv = y[kBlock * j + kY], wv = y[kBlock * j + kW];
+        if (!(std::abs(yv) < 690.0) || !(std::abs(wv) < 690.0)) return false;
+        const double excess = std::exp(yv);
+        s.h[j] = h_min[j] + excess;
+        s.n[j] = mu[j] / s.h[j];
+        // gap = 1 - n/n_max = excess/h, exact however close the cell is to close packing.
+        s.rho[j] = Density{s.n[j], ideal ? 1.0 : excess / s.h[j]};
+        s.T[j] = std::exp(wv);
+        s.u[j + 1] = y[kBlock * j + kU];
+        if (!std::isfinite(s.u[j + 1])) return false;
+      }
+      for (std::size_t j = 0; j < Mz; ++j) {
+        const Density& r = s.rho[j];
+        s.p[j] = closure->pressure(r, s.T[j]).value;
+        s.eta[j] = closure->viscosity(r, s.T[j]).value;
+        s.c2[j] = closure->sound_speed_squared(r, s.T[j]).value;
+        s.I[j] = closure->dissipation(r, s.T[j]).value;
+        // Thesis (6.1b): stress mu tau with tau = grad u + grad u^T -> 2 eta du/dz in 1D.
+        s.P[j] = s.p[j] - 2.0 * s.eta[j] * (s.u[j + 1] - s.u[j]) / s.h[j];
+      }
+      // Heat flux q = -kappa dT/dz = n kappa dT/dsigma at the faces. The face density comes from
+      // the pressure interpolated linearly in sigma (exactly m g sigma_face at rest, which makes
+      // the rest state identical to the steady solver's discretisation).
+      for (std::size_t k = 1; k < Mz; ++k) {
+        const double wgt = (sfc[k] - sc[k]) / (sc[k - 1] - sc[k]);
+        const double pf = std::max(s.p[k] + (s.p[k - 1] - s.p[k]) * wgt, 0.0);
+        const double Tf = 0.5 * (s.T[k - 1] + s.T[k]);
+        const Density rf = closure->density_from_pressure(pf, Tf);
+        const double G = rf.n * closure->conductivity(rf, Tf).value / (sc[k - 1] - sc[k]);
+        s.q[k] = G * (s.T[k - 1] - s.T[k]);
+      }
+      {  // wall face: T = T0, pressure extrapolated linearly in sigma to sigma = N
+        const double pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * (N - sc[0]) / (sc[0] - sc[1]), 0.0);
+        const Density rw = closure->density_from_pressure(pw, prm.T0);
+        const double G = rw.n * closure->conductivity(rw, prm.T0).value / (N - sc[0]);
+        s.q[0] = G * (prm.T0 - s.T[0]);
+      }
+      s.q[Mz] = 0.0;  // free surface: zero heat flux
+    } catch (const gw::Error&) {
+      return false;
+    }
+    for (std::size_t j = 0; j < Mz; ++j)
+      if (!std::isfinite(s.P[j]) || !std::isfinite(s.I[j]) || !std::isfinite(s.q[j])) return false;
+    return true;
+  }
+
+  /// Time derivatives from the state evaluated last.
+  void derivatives(const double* y, double* ydot) const {
+    const std::size_t Mz = static_cast<std::size_t>(M);
+    const double Dh = 0.5 * D;
+    for (std::size_t j = 0; j < Mz; ++j) {
+      const double du = s.u[j + 1] - s.u[j];
+      const double excess = std::exp(y[kBlock * j + kY]);
+      ydot[kBlock * j + kY] = du / excess;  // d(h - h_min)/dt = u_top - u_bottom
+      const double power = -s.P[j] * du + s.q[j] - s.q[j + 1] - s.I[j] * s.h[j];
+      ydot[kBlock * j + kW] = power / (Dh * mu[j] * s.T[j]);
+      const double P_above = (j + 1 < Mz) ? s.P[j + 1] : 0.0;  // face j+1: cell j below, j+1 above
+      ydot[kBlock * j + kU] = (s.P[j] - P_above) / (m * face_mass[j + 1]) - g;
+    }
+    ydot[heat_index()] = wall_heat_flux();
+    ydot[heat_index() + 1] = total_dissipation();
+  }
+
+  double wall_heat_flux() const { return s.q[0]; }
+  double total_dissipation() const {
+    double acc = 0.0;
+    for (std::size_t j = 0; j < s.I.size(); ++j) acc += s.I[j] * s.h[j];
+    return acc;
+  }
+
+  /// Convergence measure R = max{|d ln T/dt|, |d ln n/dt|, |du/dt|/c} from ydot.
+  /// `where` receives a description of the largest term (for error messages).
+  double rate(const double* ydot, std::string* where = nullptr) const {
+    const std::size_t Mz = static_cast<std::size_t>(M);
+    double r = 0.0;
+    std::size_t at = 0;
+    const char* what = "";
+    auto take = [&](double v, std::size_t j, const char* w) {
+      if (v > r) {
+        r = v;
+        at = j;
+        what = w;
+      }
+    };
+    for (std::size_t j = 0; j < Mz; ++j) {
+      const double excess = s.h[j] - h_min[j];
+      take(std::abs(ydot[kBlock * j + kW]), j, "|d ln T/dt| of cell");
+      take(std::abs(ydot[kBlock * j + kY] * excess / s.h[j]), j, "|d ln n/dt| of cell");  // = |d ln h/dt|
+      const double c2 = (j + 1 < Mz) ? 0.5 * (s.c2[j] + s.c2[j + 1]) : s.c2[j];
+      take(std::abs(ydot[kBlock * j + kU]) / std::sqrt(c2), j + 1, "|du/dt|/c of face");
+    }
+    if (where) {
+      std::ostringstream os;
+      os << what << " " << at << " (of " << M << ", counted from the wall)";
+      *where = os.str();
+    }
+    return r;
+  }
+
+  /// Energies, centre of mass, Mach number of the state evaluated last.
+  void describe_state(DynamicSample& out) const {
+    const std::size_t Mz = static_cast<std::size_t>(M);
+    double z = 0.0, com = 0.0, ke = 0.0, ie = 0.0, pe = 0.0, mach = 0.0;
+    for (std::size_t j = 0; j < Mz; ++j) {
+      const double zc = z + 0.5 * s.h[j];
+      com += mu[j] * zc;
+      pe += m * g * mu[j] * zc;
+      ie += 0.5 * D * mu[j] * s.T[j];
+      ke += 0.5 * m * face_mass[j + 1] * s.u[j + 1] * s.u[j + 1];
+      mach = std::max(mach, 0.5 * std::abs(s.u[j] + s.u[j + 1]) / std::sqrt(s.c2[j]));
+      z += s.h[j];
+    }
+    out.centre_of_mass = com / N;
+    out.kinetic = ke;
+    out.internal = ie;
+    out.potential = pe;
+    out.total_energy = ke + ie + pe;
+    out.max_mach = mach;
+  }
+};
+
+int cvode_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
+  auto* P = static_cast<Problem*>(data);
+  const double* yv = N_VGetArrayPointer(y);
+  if (!P->evaluate(yv)) return 1;  // recoverable: CVODE cuts the step
+  P->derivatives(yv, N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+/// Banded difference-quotient Jacobian with increments on the natural scale of each unknown
+/// (1 for the logarithms, sqrt(T0/m) for velocities). CVODE's own band DQ scales increments with
+/// |y| and the absolute tolerance, which at rest (u -> 0, ln T -> 0) gives increments of 1e-20 and
+/// a Jacobian of round-off noise. The two running integrals get zero rows (nothing depends on them;
+/// Newton still converges for them in one step once the other unknowns have).
+int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
+  Problem& P = *static_cast<Problem*>(data);
+  Problem::JacobianWork* W = &P.jac;
+  const sunindextype n = P.size(), nb = kBlock * P.M;
+  const double* yv = N_VGetArrayPointer(y);
+  const double* fv = N_VGetArrayPointer(fy);
+  W->y.assign(yv, yv + n);
+  W->f1.resize(static_cast<std::size_t>(n));
+  W->inc.resize(static_cast<std::size_t>(n));
+  const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+  const double u_scale = std::sqrt(P.prm.T0 / P.m);
+  for (sunindextype j = 0; j < nb; ++j) {
+    const double typical = (j % kBlock == kU) ? u_scale : 1.0;
+    W->inc[static_cast<std::size_t>(j)] = sqrt_eps * std::max(std::abs(yv[j]), typical);
+  }
+  SUNMatZero(J);
+  const sunindextype width = kLowerBand + kUpperBand + 1;
+  for (sunindextype group = 0; group < width; ++group) {
+    for (sunindextype j = group; j < nb; j += width) W->y[static_cast<std::size_t>(j)] += W->inc[static_cast<std::size_t>(j)];
+    if (!P.evaluate(W->y.data())) return 1;  // recoverable: CVODE retries with a smaller step
+    P.derivatives(W->y.data(), W->f1.data());
+    for (sunindextype j = group; j < nb; j += width) {
+      const std::size_t ju = static_cast<std::size_t>(j);
+      W->y[ju] = yv[j];
+      double* col = SUNBandMatrix_Column(J, j);
+      const sunindextype i0 = std::max<sunindextype>(0, j - kUpperBand), i1 = std::min<sunindextype>(nb - 1, j + kLowerBand);
+      for (sunindextype i = i0; i <= i1; ++i)
+        SM_COLUMN_ELEMENT_B(col, i, j) = (W->f1[static_cast<std::size_t>(i)] - fv[i]) / W->inc[ju];
+    }
+  }
+  return 0;
+}
+
+void cvode_error_handler(int code, const char* module, const char* function, char* msg, void* data) {
+  auto* out = static_cast<std::string*>(data);
+  std::ostringstream os;
+  os << module << "/" << function << " (" << code << "): " << msg;
+  *out = os.str();
+}
+
+/// Owns the CVODE objects.
+class Cvode {
+ public:
+  Cvode(Problem& P, const std::vector<double>& y0) : n_(P.size()) {
+    if (SUNContext_Create(nullptr, &ctx_) != 0) throw gw::Error("dynamic solver: SUNContext_Create failed");
+    y_ = N_VNew_Serial(n_, ctx_);
+    atol_ = N_VNew_Serial(n_, ctx_);
+    mem_ = CVodeCreate(CV_BDF, ctx_);
+    J_ = SUNBandMatrix(n_, kUpperBand, kLowerBand, ctx_);
+    if (!y_ || !atol_ || !mem_ || !J_) throw gw::Error("dynamic solver: SUNDIALS allocation failed");
+    LS_ = SUNLinSol_Band(y_, J_, ctx_);
+    if (!LS_) throw gw::Error("dynamic solver: SUNLinSol_Band failed");
+    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_));
+    double* a = N_VGetArrayPointer(atol_);
+    const double u_scale = std::sqrt(P.prm.T0 / P.m);
+    for (int j = 0; j < P.M; ++j) {
+      a[kBlock * j + kY] = P.prm.atol;
+      a[kBlock * j + kW] = P.prm.atol;
+      a[kBlock * j + kU] = P.prm.atol * u_scale;
+    }
+    a[P.heat_index()] = a[P.heat_index() + 1] = P.prm.atol * P.m * P.g * P.N * P.prm.T0;
+    check(CVodeInit(mem_, cvode_rhs, 0.0, y_), "CVodeInit");
+    check(CVodeSetUserData(mem_, &P), "CVodeSetUserData");
+    check(CVodeSVtolerances(mem_, P.prm.rtol, atol_), "CVodeSVtolerances");
+    check(CVodeSetLinearSolver(mem_, LS_, J_), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(mem_, cvode_jacobian), "CVodeSetJacFn");
+    check(CVodeSetErrHandlerFn(mem_, cvode_error_handler, &last_error_), "CVodeSetErrHandlerFn");
+    check(CVodeSetMaxOrd(mem_, P.prm.max_order), "CVodeSetMaxOrd");
+    // Sound waves in the dense layer put eigenvalues near the imaginary axis, where BDF orders
+    // 3-5 are unstable: let CVODE detect that and lower the order.
+    check(CVodeSetStabLimDet(mem_, SUNTRUE), "CVodeSetStabLimDet");
+    check(CVodeSetMaxNumSteps(mem_, -1), "CVodeSetMaxNumSteps");  // bounded by our own loop
+    check(CVodeSetStopTime(mem_, P.prm.t_max), "CVodeSetStopTime");
+    check(CVodeSetMaxErrTestFails(mem_, 20), "CVodeSetMaxErrTestFails");
+    check(CVodeSetMaxConvFails(mem_, 50), "CVodeSetMaxConvFails");
+  }
+  ~Cvode() {
+    CVodeFree(&mem_);
+    SUNLinSolFree(LS_);
+    SUNMatDestroy(J_);
+    N_VDestroy(y_);
+    N_VDestroy(atol_);
+    SUNContext_Free(&ctx_);
+  }
+  Cvode(const Cvode&) = delete;
+  Cvode& operator=(const Cvode&) = delete;
+
+  /// One internal step towards t_max. Returns the CVODE flag; t receives the time reached.
+  int step(double t_max, double& t) { return CVode(mem_, t_max, y_, &t, CV_ONE_STEP); }
+  const double* y() const { return N_VGetArrayPointer(y_); }
+  void fill(DynamicStats& st) const {
+    long v = 0;
+    double d = 0.0;
+    CVodeGetNumSteps(mem_, &v); st.steps = v;
+    CVodeGetNumJacEvals(mem_, &v); st.jacobian_evaluations = v;
+    CVodeGetNumNonlinSolvIters(mem_, &v); st.nonlinear_iterations = v;
+    CVodeGetNumErrTestFails(mem_, &v); st.error_test_failures = v;
+    CVodeGetNumNonlinSolvConvFails(mem_, &v); st.convergence_failures = v;
+    CVodeGetLastStep(mem_, &d); st.last_step = d;
+  }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  void check(int flag, const char* what) {
+    if (flag != 0) throw gw::Error(std::string("dynamic solver: ") + what + " failed: " + cvode_flag_name(flag));
+  }
+  sunindextype n_;
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr, atol_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix J_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+  std::string last_error_;
+};
+
+// ------------------------------------------ initial states ----------------------------------------
+
+/// ln(h - h_min) of a cell holding mu particles at density rho: h - h_min = mu gap / n (exact).
+double excess_log(const Closure& c, double mu, const Density& rho) {
+  const bool ideal = !std::isfinite(c.n_max());
+  return std::log(ideal ? mu / rho.n : mu * rho.gap / rho.n);
+}
+
+/// Cell densities/temperatures/face velocities from a field file, by inverting the cumulative
+/// mass of its piecewise-constant density profile at the Lagrangian face masses.
+void initial_from_file(const Problem& P, std::vector<Density>& rho, std::vector<double>& T, std::vector<double>& u) {
+  const std::string& path = P.prm.initial_file;
+  const gw::fields::FieldSet fs = gw::fields::read(path);
+  if (fs.grid.dimension() != 1) throw gw::InputError("dynamic solver: initial file " + path + " is not a 1D z profile");
+  const auto& ze = fs.grid.z_edges;
+  const std::size_t nz = fs.grid.nz();
+  const std::vector<double> fn = fs.at(gw::fields::names::number_density).value;
+  const std::vector<double> fT = fs.at(gw::fields::names::temperature).value;
+  const gw::fields::Field* fu = fs.find(gw::fields::names::velocity_z);
+  if (ze.front() < 0.0)
+    throw gw::InputError("dynamic solver: initial file " + path + ": z grid starts below the wall (z < 0)");
+  std::vector<double> cum(nz + 1, 0.0);  // particles below edge i
+  for (std::size_t i = 0; i < nz; ++i) {
+    if (!(fn[i] >= 0.0) || !std::isfinite(fn[i]))
+      throw gw::InputError("dynamic solver: initial file " + path + ": number_density[" + std::to_string(i) +
+                           "] = " + std::to_string(fn[i]) + " is not a density");
+    cum[i + 1] = cum[i] + fn[i] * (ze[i + 1] - ze[i]);
+  }
+  const double total = cum[nz];
+  if (!(std::abs(total - P.N) <= 1e-2 * P.N)) {
+    std::ostringstream os;
+    os << "dynamic solver: initial file " << path << " holds " << total << " particles per base, but filling = "
+       << P.N << " (must agree to 1%)";
+    throw gw::InputError(os.str());
+  }
+  const double scale = P.N / total;  // fix the small mismatch (e.g. atmosphere cut off by the grid)
+  if (std::abs(scale - 1.0) > 1e-12) gw::log::info("dynamic solver: initial file density rescaled by {}", scale);
+  // Exactly N at and above the top of the last occupied file cell, so the free surface lands there.
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < nz; ++i)
+    if (fn[i] > 0.0) last = i;
+  for (std::size_t i = 0; i <= nz; ++i) cum[i] = i > last ? P.N : std::min(cum[i] * scale, P.N);
+  // z of a face with `below` particles beneath it.
+  auto z_at = [&](double below) {
+    const auto it = std::lower_bound(cum.begin(), cum.end(), below);
+    if (it == cum.begin()) return ze.front();
+    if (it == cum.end()) return ze.back();
+    const std::size_t i = static_cast<std::size_t>(it - cum.begin()) - 1;  // cum[i] < below <= cum[i+1]
+    return ze[i] + (below - cum[i]) / (cum[i + 1] - cum[i]) * (ze[i + 1] - ze[i]);
+  };
+  const std::size_t Mz = static_cast<std::size_t>(P.M);
+  std::vector<double> zf(Mz + 1);
+  zf[0] = 0.0;
+  for (std::size_t k = 1; k <= Mz; ++k) zf[k] = z_at(P.N - P.sfc[k]);
+  zf[Mz] = std::max(zf[Mz], zf[Mz - 1]);
+  rho.resize(Mz);
+  T.resize(Mz);
+  u.assign(Mz + 1, 0.0);
+  const std::vector<double> zc = fs.grid.z_centres();
+  for (std::size_t j = 0; j < Mz; ++j) {
+    const double h = zf[j + 1] - zf[j];
+    const double n = P.mu[j] / h;
+    if (!(h > 0.0) || !(n < P.closure->n_max())) {
+      std::ostringstream os;
+      os << "dynamic solver: initial file " << path << ": Lagrangian cell " << j << " gets density " << n
+         << " (height " << h << "), not below the closure's maximum " << P.closure->n_max();
+      throw gw::InputError(os.str());
+    }
+    rho[j] = P.closure->density(n);
+    // Mass-weighted temperature over the cell's height range.
+    double mass = 0.0, energy = 0.0;
+    for (std::size_t i = 0; i < nz; ++i) {
+      const double lo = std::max(ze[i], zf[j]), hi = std::min(ze[i + 1], zf[j + 1]);
+      if (hi <= lo) continue;
+      mass += fn[i] * (hi - lo);
+      energy += fn[i] * fT[i] * (hi - lo);
+    }
+    T[j] = mass > 0.0 ? energy / mass : 0.0;
+    if (!(T[j] > 0.0) || !std::isfinite(T[j])) {
+      std::ostringstream os;
+      os << "dynamic solver: initial file " << path << ": temperature " << T[j] << " in Lagrangian cell " << j
+         << " (z " << zf[j] << " to " << zf[j + 1] << ") is not positive";
+      throw gw::InputError(os.str());
+    }
+  }
+  if (fu) {
+    // Linear interpolation of the cell-centre velocities at the face heights.
+    for (std::size_t k = 1; k <= Mz; ++k) {
+      const double zz = zf[k];
+      const auto it = std::upper_bound(zc.begin(), zc.end(), zz);
+      if (it == zc.begin()) u[k] = fu->value.front() * zz / zc.front();  // u = 0 at the wall
+      else if (it == zc.end()) u[k] = fu->value.back();
+      else {
+        const std::size_t i = static_cast<std::size_t>(it - zc.begin()) - 1;
+        const double w = (zz - zc[i]) / (zc[i + 1] - zc[i]);
+        u[k] = (1.0 - w) * fu->value[i] + w * fu->value[i + 1];
+      }
+    }
+  }
+}
+
+std::vector<double> initial_state(const Problem& P) {
+  const Closure& c = *P.closure;
+  const std::size_t Mz = static_cast<std::size_t>(P.M);
+  const double Ti = initial_T(P.prm);
+  std::vector<Density> rho(Mz);
+  std::vector<double> T(Mz, Ti), u(Mz + 1, 0.0);
+  switch (P.prm.initial) {
+    case InitialProfile::uniform: {
+      const double n = P.prm.initial_packing / c.packing_fraction(1.0);
+      if (!(n < c.n_max())) {
+        std::ostringstream os;
+        os << "dynamic solver: initial_packing = " << P.prm.initial_packing << " is not below the closure's maximum "
+           << c.packing_fraction(c.n_max()) << " (" << describe(P.prm) << ")";
+        throw gw::InputError(os.str());
+      }
+      for (auto& r : rho) r = c.density(n);
+      break;
+    }
+    case InitialProfile::barometric:
+      for (std::size_t j = 0; j < Mz; ++j) {
+        const double n = P.m * P.g * P.sc[j] / Ti;
+        if (!(n < 0.95 * c.n_max())) {
+          std::ostringstream os;
+          os << "dynamic solver: barometric initial profile at T_i = " << Ti << " reaches n = " << n
+             << ", too close to the closure's maximum " << c.n_max() << "; use a hotter initial_temperature or "
+             << "the hydrostatic profile (" << describe(P.prm) << ")";
+          throw gw::InputError(os.str());
+        }
+        rho[j] = c.density(n);
+      }
+      break;
+    case InitialProfile::hydrostatic:
+      for (std::size_t j = 0; j < Mz; ++j) rho[j] = c.density_from_pressure(P.m * P.g * P.sc[j], Ti);
+      break;
+    case InitialProfile::file:
+      initial_from_file(P, rho, T, u);
+      break;
+  }
+  std::vector<double> y(static_cast<std::size_t>(P.size()));
+  for (std::size_t j = 0; j < Mz; ++j) {
+    y[kBlock * j + kY] = excess_log(c, P.mu[j], rho[j]);
+    y[kBlock * j + kW] = std::log(T[j]);
+    y[kBlock * j + kU] = u[j + 1];
+  }
+  return y;
+}
+
+}  // namespace
+
+// ============================================ solve ==============================================
+
+DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& observer) {
+  const auto t_start = std::chrono::steady_clock::now();
+  validate(prm);
+  ClosureParams cp;
+  cp.dimension = prm.dimension;
+  cp.diameter = prm.diameter;
+  cp.mass = prm.mass;
+  cp.restitution = prm.restitution;
+  cp.prandtl = prm.prandtl;
+
+  Problem P;
+  P.closure = make_closure(prm.closure, cp);  // validates name, dimension, d, m, r, Pr
+  P.prm = prm;
+  P.M = prm.cells;
+  P.D = prm.dimension;
+  P.m = prm.mass;
+  P.g = prm.gravity;
+  P.N = prm.filling;
+  const std::size_t Mz = static_cast<std::size_t>(P.M);
+  {
+    const std::vector<double> sf = steady_sigma_faces(P.N, P.M, prm.grid_stretch);  // top -> wall
+    P.sfc.resize(Mz + 1);
+    for (std::size_t k = 0; k <= Mz; ++k) P.sfc[k] = sf[Mz - k];
+    P.mu.resize(Mz);
+    P.sc.resize(Mz);
+    P.h_min.resize(Mz);
+    for (std::size_t j = 0; j < Mz; ++j) {
+      P.mu[j] = P.sfc[j] - P.sfc[j + 1];
+      P.sc[j] = 0.5 * (P.sfc[j] + P.sfc[j + 1]);
+      P.h_min[j] = std::isfinite(P.closure->n_max()) ? P.mu[j] / P.closure->n_max() : 0.0;
+    }
+    P.face_mass.assign(Mz + 1, 0.0);
+    for (std::size_t k = 1; k < Mz; ++k) P.face_mass[k] = 0.5 * (P.mu[k - 1] + P.mu[k]);
+    P.face_mass[Mz] = 0.5 * P.mu[Mz - 1];
+  }
+
+  std::vector<double> y0 = initial_state(P);
+  std::vector<double> ydot(y0.size());
+  if (!P.evaluate(y0.data()))
+    throw gw::InputError("dynamic solver: the initial state cannot be evaluated by the closure (" + describe(prm) + ")");
+
+  Cvode cv(P, y0);
+  DynamicSample sample;
+  std::string rate_where;
+  auto take_sample = [&](const double* y, double t, std::int64_t step) {
+    if (!P.evaluate(y)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + std::to_string(t));
+    P.derivatives(y, ydot.data());
+    sample.t = t;
+    sample.step = step;
+    sample.rate = P.rate(ydot.data(), &rate_where);
+    P.describe_state(sample);
+    sample.wall_heat_in = y[P.heat_index()];
+    sample.dissipated = y[P.heat_index() + 1];
+  };
+  take_sample(y0.data(), 0.0, 0);
+  if (observer) observer(sample);
+
+  DynamicStats stats;
+  double t = 0.0;
+  std::int64_t steps = 0;
+  int flag = CV_SUCCESS;
+  auto fail = [&](const std::string& why) {
+    cv.fill(stats);
+    std::ostringstream os;
+    os << "dynamic solver: " << why << " at t = " << t << " after " << steps << " steps, convergence measure R = "
+       << sample.rate << " from " << rate_where << " (steady_tolerance " << prm.steady_tolerance
+       << "), last step " << stats.last_step << ", " << stats.error_test_failures << " error-test and "
+       << stats.convergence_failures << " Newton failures, " << P.failed_evaluations
+       << " rejected states, last CVODE flag " << cvode_flag_name(flag);
+    if (!cv.last_error().empty()) os << " [" << cv.last_error() << "]";
+    os << " (" << describe(prm) << ")";
+    throw gw::Error(os.str());
+  };
+  while (true) {
+    flag = cv.step(prm.t_max, t);
+    if (flag < 0) fail("CVODE failed");
+    ++steps;
+    take_sample(cv.y(), t, steps);
+    if (observer) observer(sample);
+    if (sample.rate < prm.steady_tolerance) break;
+    if (t >= prm.t_max) fail("no steady state within t_max = " + std::to_string(prm.t_max));
+    if (steps >= prm.max_steps) fail("no steady state within max_steps = " + std::to_string(prm.max_steps));
+  }
+  cv.fill(stats);
+  stats.rhs_evaluations = P.evaluations;
+  stats.final_time = t;
+  stats.rate = sample.rate;
+  stats.cvode_flag = cvode_flag_name(flag);
+
+  // ------------------------------------------------ assemble --------------------------------------
+  DynamicSolution sol;
+  sol.params = prm;
+  sol.closure_ = P.closure;
+  sol.final_sample = sample;
+  P.evaluate(cv.y());
+  const Closure& c = *P.closure;
+  sol.cell_mass = P.mu;
+  sol.sigma_faces = P.sfc;
+  sol.u_faces = P.s.u;
+  sol.q_faces = P.s.q;
+  sol.z_faces.assign(Mz + 1, 0.0);
+  for (std::size_t j = 0; j < Mz; ++j) sol.z_faces[j + 1] = sol.z_faces[j] + P.s.h[j];
+  for (std::size_t j = 0; j < Mz; ++j) {
+    const double n = P.s.n[j], T = P.s.T[j];
+    sol.sigma.push_back(P.sc[j]);
+    sol.z.push_back(0.5 * (sol.z_faces[j] + sol.z_faces[j + 1]));
+    sol.n.push_back(n);
+    sol.phi.push_back(c.packing_fraction(n));
+    sol.T.push_back(T);
+    sol.p.push_back(P.s.p[j]);
+    sol.nT.push_back(n * T);
+    sol.heat_flux.push_back(0.5 * (P.s.q[j] + P.s.q[j + 1]));
+    sol.dissipation.push_back(P.s.I[j]);
+    sol.sound_speed.push_back(std::sqrt(P.s.c2[j]));
+    const double v = 0.5 * (P.s.u[j] + P.s.u[j + 1]);
+    sol.velocity.push_back(v);
+    sol.mach.push_back(std::abs(v) / sol.sound_speed.back());
+  }
+  sol.wall_heat_flux = P.wall_heat_flux();
+  sol.total_dissipation = P.total_dissipation();
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  sol.stats = stats;
+  return sol;
+}
+
+// ========================================= field output ==========================================
+
+gw::fields::FieldSet DynamicSolution::native_fields() const {
+  gw::fields::Grid g;
+  g.z_edges = z_faces;
+  return fields(g);
+}
+
+gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const {
+  namespace fn = gw::fields::names;
+  if (grid.dimension() != 1) throw gw::Error("dynamic solution: fields() needs a 1D z grid");
+  const Closure& c = *closure_;
+  const std::size_t nz = grid.nz(), M = n.size();
+  const double T_top = T.back();  // zero-flux top: the temperature continues above the surface
+  const double c_vac = std::sqrt(c.sound_speed_squared(Density{0.0, 1.0}, T_top).value);
+  std::vector<double> vn(nz), vphi(nz), vT(nz), vnT(nz), vp(nz), vq(nz), vI(nz), vc(nz), vu(nz), vM(nz);
+  // Overlap averages of the piecewise-constant native cells (this module's own helper; the steady
+  // solver's averaging is a member of SteadySolution and assumes its static atmosphere).
+  for (std::size_t i = 0; i < nz; ++i) {
+    const double za = grid.z_edges[i], zb = grid.z_edges[i + 1], dz = zb - za;
+    double mass = 0, energy = 0, mom = 0, anT = 0, ap = 0, aq = 0, aI = 0, ac = 0, covered = 0;
+    const auto first = std::upper_bound(z_faces.begin(), z_faces.end(), za);
+    std::size_t j = first == z_faces.begin() ? 0 : static_cast<std::size_t>(first - z_faces.begin()) - 1;
+    for (; j < M && z_faces[j] < zb; ++j) {
+      const double len = std::min(zb, z_faces[j + 1]) - std::max(za, z_faces[j]);
+      if (len <= 0.0) continue;
+      covered += len;
+      mass += n[j] * len;
+      energy += n[j] * T[j] * len;
+      mom += n[j] * velocity[j] * len;
+      anT += nT[j] * len;
+      ap += p[j] * len;
+      aq += heat_flux[j] * len;
+      aI += dissipation[j] * len;
+      ac += sound_speed[j] * len;
+    }
+    ac += c_vac * (dz - covered);  // above the free surface (and below the wall, if the grid reaches)
+    vn[i] = mass / dz;
+    vphi[i] = c.packing_fraction(vn[i]);
+    vT[i] = mass > 0.0 ? energy / mass : T_top;
+    vu[i] = mass > 0.0 ? mom / mass : 0.0;
+    vnT[i] = anT / dz;
+    vp[i] = ap / dz;
+    vq[i] = aq / dz;
+    vI[i] = aI / dz;
+    vc[i] = ac / dz;
+    vM[i] = std::abs(vu[i]) / vc[i];
+  }
+
+  gw::fields::FieldSet fs;
+  fs.grid = grid;
+  fs.provenance = gw::make_provenance("continuum", "gw::continuum::solve_dynamic");
+  const std::string Ds = std::to_string(params.dimension);
+  auto add = [&](const char* name, const std::string& units, const std::string& desc, bool derived,
+                 std::vector<double> val) {
+    gw::fields::Field f;
+    f.name = name;
+    f.units = units;
+    f.description = desc;
+    f.derived = derived;
+    f.value = std::move(val);
+    fs.add(std::move(f));
+  };
+  add(fn::number_density, "d^-" + Ds, "cell average of n (exact: mass in the cell / cell height)", false, vn);
+  add(fn::packing_fraction, "1", "phi = n v_D, v_2 = pi d^2/4, v_3 = pi d^3/6", true, vphi);
+  add(fn::temperature, "m g d", "granular temperature per degree of freedom, density weighted", true, vT);
+  add(fn::nT, "m g d^(1-" + Ds + ")", "cell average of n T", false, vnT);
+  add(fn::pressure, "m g d^(1-" + Ds + ")", "cell average of the equation-of-state pressure p(n, T)", false, vp);
+  add(fn::heat_flux_z, "m g d sqrt(g d) d^(1-" + Ds + ")", "upward heat flux -kappa dT/dz, cell average", false, vq);
+  add(fn::dissipation, "m g d sqrt(g/d) d^(1-" + Ds + ")", "collisional energy loss per volume and time, cell average",
+      false, vI);
+  add(fn::sound_speed, "sqrt(g d)", "isothermal c = sqrt((dp/drho)_T), thesis (6.6)-(6.7), cell average", true, vc);
+  add(fn::velocity_z, "sqrt(g d)", "vertical velocity, mass weighted (momentum / mass)", true, vu);
+  add(fn::mach_number, "1", "|u|/c from the cell-averaged u and c", true, vM);
+
+  auto& md = fs.metadata;
+  md["solver"] = std::string("dynamic (Lagrangian mass coordinates, CVODE BDF, banded DQ Jacobian)");
+  md["closure"] = params.closure;
+  md["dimension"] = std::int64_t{params.dimension};
+  md["diameter"] = params.diameter;
+  md["mass"] = params.mass;
+  md["gravity"] = params.gravity;
+  md["filling"] = params.filling;
+  md["restitution"] = params.restitution;
+  md["prandtl"] = params.prandtl;
+  md["bottom_wall"] = std::string("thermal");
+  md["T0"] = params.T0;
+  md["cells"] = std::int64_t{params.cells};
+  md["grid_stretch"] = params.grid_stretch;
+  md["initial_profile"] = std::string(initial_name(params.initial));
+  md["temperature_convention"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
+  md["steps"] = stats.steps;
+  md["rhs_evaluations"] = stats.rhs_evaluations;
+  md["jacobian_evaluations"] = stats.jacobian_evaluations;
+  md["nonlinear_iterations"] = stats.nonlinear_iterations;
+  md["error_test_failures"] = stats.error_test_failures;
+  md["convergence_failures"] = stats.convergence_failures;
+  md["final_time"] = stats.final_time;
+  md["last_step"] = stats.last_step;
+  md["convergence_measure"] = stats.rate;
+  md["steady_tolerance"] = params.steady_tolerance;
+  md["rtol"] = params.rtol;
+  md["atol"] = params.atol;
+  md["cvode_flag"] = stats.cvode_flag;
+  md["solve_seconds"] = stats.seconds;
+  md["wall_heat_flux"] = wall_heat_flux;
+  md["total_dissipation"] = total_dissipation;
+  md["wall_heat_in_integral"] = final_sample.wall_heat_in;
+  md["dissipated_integral"] = final_sample.dissipated;
+  md["total_energy"] = final_sample.total_energy;
+  md["centre_of_mass"] = final_sample.centre_of_mass;
+  return fs;
+}
+
+}  // namespace gw::continuum
