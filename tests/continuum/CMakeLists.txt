@@ -4,3 +4,6 @@ gw_add_gtest(test_continuum_closures LABEL unit
 gw_add_gtest(test_continuum_steady LABEL validation
   SOURCES test_steady.cpp
   LIBS gw_continuum)
+gw_add_gtest(test_continuum_dynamic LABEL validation
+  SOURCES test_dynamic.cpp
+  LIBS gw_continuum gw_fields)
