@@ -85,12 +85,12 @@ void bed3d(double T) {
   p.gravity = 1;
   p.restitution = 0.9;
   p.tc = 1e-4;
-  Simulation<3> sim(p, perturbed_lattice(p, 10800, 0.5, 50.0));
+  Simulation<3> sim(p, perturbed_lattice(p, 10800, 0.45, 50.0));
   sim.run_until(20.0);  // reach the Leidenfrost state
   const Statistics s0 = sim.stats();
   const Clock t0;
   sim.run_until(20.0 + T);
-  report("bed3d", sim, s0, t0, 10800, 0.5);
+  report("bed3d", sim, s0, t0, 10800, 0.45);
 }
 
 }  // namespace

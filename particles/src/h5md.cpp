@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "gw/common/atomic_file.hpp"
@@ -190,6 +191,110 @@ H5mdWriter<D>::~H5mdWriter() {
     // Destructors must not throw; close() explicitly to see the error.
   }
 }
+
+namespace {
+std::vector<double> read_frame(hid_t f, const std::string& name, long frame, std::size_t& n_out,
+                               int D, const std::filesystem::path& path, bool required) {
+  if (H5Lexists(f, "/particles", H5P_DEFAULT) <= 0 || H5Lexists(f, "/particles/all", H5P_DEFAULT) <= 0 ||
+      H5Lexists(f, ("/particles/all/" + name.substr(0, name.find('/'))).c_str(), H5P_DEFAULT) <= 0) {
+    if (required) throw InputError("particles: " + path.string() + " has no /particles/all/" + name);
+    return {};
+  }
+  const hid_t ds = H5Dopen2(f, ("/particles/all/" + name).c_str(), H5P_DEFAULT);
+  if (ds < 0) throw InputError("particles: " + path.string() + " has no /particles/all/" + name);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t dims[3] = {0, 0, 0};
+  if (H5Sget_simple_extent_ndims(space) != 3) throw InputError("particles: " + path.string() + ": " + name + " is not [frames][N][D]");
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  if (dims[2] != static_cast<hsize_t>(D))
+    throw InputError("particles: " + path.string() + ": dimension " + std::to_string(dims[2]) + ", expected " + std::to_string(D));
+  const long frames = static_cast<long>(dims[0]);
+  const long k = frame < 0 ? frames + frame : frame;
+  if (k < 0 || k >= frames)
+    throw InputError("particles: " + path.string() + " has " + std::to_string(frames) + " frames, no frame " + std::to_string(frame));
+  hsize_t start[3] = {static_cast<hsize_t>(k), 0, 0}, count[3] = {1, dims[1], dims[2]};
+  H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hid_t mspace = H5Screate_simple(3, count, nullptr);
+  std::vector<double> out(dims[1] * dims[2]);
+  H5Dread(ds, H5T_NATIVE_DOUBLE, mspace, space, H5P_DEFAULT, out.data());
+  H5Sclose(mspace);
+  H5Sclose(space);
+  H5Dclose(ds);
+  n_out = dims[1];
+  return out;
+}
+
+std::vector<double> read_vector(hid_t f, const char* name) {
+  if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return {};
+  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  return v;
+}
+}  // namespace
+
+template <int D>
+InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("particles: cannot open H5MD file " + path.string());
+  InitialState<D> s;
+  try {
+    std::size_t n = 0, nv = 0;
+    const auto x = read_frame(f, "position/value", frame, n, D, path, true);
+    const auto v = read_frame(f, "velocity/value", frame, nv, D, path, false);
+    if (!v.empty() && nv != n) throw InputError("particles: " + path.string() + ": velocity count differs");
+    s.position.resize(n);
+    s.velocity.assign(n, Vec<D>{});
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) {
+        s.position[i][k] = x[i * D + k];
+        if (!v.empty()) s.velocity[i][k] = v[i * D + k];
+      }
+    s.diameter = read_vector(f, "/particles/all/diameter");
+    s.mass = read_vector(f, "/particles/all/mass");
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  H5Fclose(f);
+  return s;
+}
+
+template <int D>
+void write_time_series_csv(const std::filesystem::path& path, const std::vector<TimeSeriesRow<D>>& rows) {
+  const char* ax = "xyz";
+  std::string out = "# granular temperature per direction: T_a = 2 ke_a / N (m = 1 units)\ntime,events,pair_collisions,wall_collisions";
+  for (int k = 0; k < D; ++k) out += std::string(",com_") + ax[k];
+  for (int k = 0; k < D; ++k) out += std::string(",momentum_") + ax[k];
+  out += ",kinetic_energy";
+  for (int k = 0; k < D; ++k) out += std::string(",ke_") + ax[k];
+  out += "\n";
+  char buf[64];
+  for (const auto& r : rows) {
+    std::snprintf(buf, sizeof buf, "%.17g", r.time);
+    out += buf;
+    out += "," + std::to_string(r.events) + "," + std::to_string(r.pair_collisions) + "," +
+           std::to_string(r.wall_collisions);
+    auto add = [&](double x) {
+      std::snprintf(buf, sizeof buf, ",%.17g", x);
+      out += buf;
+    };
+    for (int k = 0; k < D; ++k) add(r.centre_of_mass[k]);
+    for (int k = 0; k < D; ++k) add(r.momentum[k]);
+    add(r.kinetic_energy);
+    for (int k = 0; k < D; ++k) add(r.kinetic_energy_dir[k]);
+    out += "\n";
+  }
+  write_text_atomically(path, out);
+}
+
+template InitialState<2> read_h5md_frame<2>(const std::filesystem::path&, long);
+template InitialState<3> read_h5md_frame<3>(const std::filesystem::path&, long);
+template void write_time_series_csv<2>(const std::filesystem::path&, const std::vector<TimeSeriesRow<2>>&);
+template void write_time_series_csv<3>(const std::filesystem::path&, const std::vector<TimeSeriesRow<3>>&);
 
 template class H5mdWriter<2>;
 template class H5mdWriter<3>;

@@ -55,6 +55,10 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   if (poly_m_) mass_ = init.mass;
   dmax_ = poly_d_ ? *std::max_element(diam_.begin(), diam_.end()) : d0_;
 
+#ifdef GW_VALIDATE
+  // Validation builds check the partners of every event unless the caller asked for more.
+  if (params_.validate == Validation::Off) params_.validate = Validation::Partners;
+#endif
   g_ = params_.gravity;
   for (int k = 0; k < D; ++k) {
     const auto& w = params_.walls[k];

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "gw/particles/event_queue.hpp"
@@ -11,6 +13,8 @@
 #include "gw/particles/h5md.hpp"
 
 #include <hdf5.h>
+
+#include "gw/common/error.hpp"
 #include "helpers.hpp"
 
 using namespace gw::particles;
@@ -266,5 +270,23 @@ TEST(H5md, TrajectoryLayout) {
   H5Sclose(space);
   H5Dclose(ds);
   H5Fclose(f);
+  // The last frame read back as an initial state equals the snapshot at t = 4.
+  const auto back = read_h5md_frame<2>(path, -1);
+  ASSERT_EQ(back.size(), 30u);
+  EXPECT_EQ(back.position[7][0], x[4 * 60 + 14]);
+  EXPECT_EQ(back.diameter.size(), 30u);
+  EXPECT_THROW(read_h5md_frame<2>(path, 5), gw::InputError);
+  EXPECT_THROW(read_h5md_frame<3>(path, 0), gw::InputError);
   std::filesystem::remove(path);
+  // Built-in time series: one row per sample, as CSV (two header lines).
+  ASSERT_EQ(sim.time_series().size(), 10u);
+  EXPECT_NEAR(sim.time_series()[3].time, 1.5, 1e-15);
+  const auto csv = std::filesystem::temp_directory_path() / "gw_particles_series_test.csv";
+  write_time_series_csv<2>(csv, sim.time_series());
+  std::ifstream in(csv);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, 12);
+  std::filesystem::remove(csv);
 }

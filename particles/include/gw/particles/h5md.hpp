@@ -14,7 +14,10 @@
 #include <span>
 #include <string>
 
+#include <vector>
+
 #include "gw/particles/observer.hpp"
+#include "gw/particles/params.hpp"
 
 namespace gw::particles {
 
@@ -50,6 +53,17 @@ class H5mdWriter final : public Observer<D> {
   bool diameters_written_ = false;
   void append(const char* group, const std::span<const Vec<D>>& data, const Snapshot<D>& s);
 };
+
+/// One frame of an H5MD file written by H5mdWriter (or any H5MD file with the same layout) as an
+/// initial state: positions, velocities (zero if absent), diameters and masses if present.
+/// frame < 0 counts from the end (-1 = last). Throws gw::InputError naming the file.
+template <int D>
+InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame = -1);
+
+/// Writes Simulation::time_series() rows as CSV (time, events, pair/wall collisions, centre of
+/// mass, momentum, kinetic energy total and per direction), atomically.
+template <int D>
+void write_time_series_csv(const std::filesystem::path& path, const std::vector<TimeSeriesRow<D>>& rows);
 
 extern template class H5mdWriter<2>;
 extern template class H5mdWriter<3>;
