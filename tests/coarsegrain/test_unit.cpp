@@ -590,3 +590,41 @@ TEST(CoarseGrainKernel, SegmentWeightsAreTheLineIntegralOfPointWeights) {
     }
   }
 }
+
+TEST(CoarseGrainOutput, FieldFileRoundTrip) {
+  // The result is a valid field set and survives the shared field format (NaN in empty cells).
+  auto st = cgtest::random_state<2>(80, 5.0, 1.0, 6.0, 4);
+  Options o = opts(Coordinates::Z, KernelType::Heaviside, 1.0, 0.0, 10.0);
+  o.sound_speed_squared = thesis_sound_speed_squared();
+  o.eos_name = "rivas2015";
+  CoarseGrainer<2> cg(o);
+  for (int s = 0; s < 40; ++s) {
+    st.time = s;
+    cg.on_sample(st.snapshot());
+  }
+  auto fs = cg.result(gw::make_provenance("particles", "test_coarsegrain_unit"));
+  fs.validate();
+  const std::string path = std::string(GW_BINARY_DIR) + "/cg_roundtrip.h5";
+  gw::fields::write(fs, path);
+  const auto back = gw::fields::read(path);
+  ASSERT_EQ(back.fields.size(), fs.fields.size());
+  for (std::size_t f = 0; f < fs.fields.size(); ++f) {
+    const auto& a = fs.fields[f];
+    const auto& b = back.fields[f];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.derived, b.derived);
+    EXPECT_EQ(a.count, b.count);
+    for (std::size_t i = 0; i < a.value.size(); ++i) {
+      EXPECT_EQ(std::isnan(a.value[i]), std::isnan(b.value[i]));
+      if (!std::isnan(a.value[i])) {
+        EXPECT_EQ(a.value[i], b.value[i]);
+      }
+    }
+  }
+  EXPECT_EQ(std::get<std::string>(back.metadata.at("coarse_graining.kernel")), "heaviside");
+  EXPECT_EQ(std::get<std::int64_t>(back.metadata.at("statistics.samples")), 40);
+  EXPECT_EQ(std::get<std::string>(back.metadata.at("coarse_graining.eos")), "rivas2015");
+  EXPECT_EQ(back.grid, fs.grid);
+  std::remove(path.c_str());
+  std::remove(gw::fields::xdmf_path_for(path).c_str());
+}
