@@ -4,9 +4,15 @@ gw_add_gtest(test_continuum_closures LABEL unit
 gw_add_gtest(test_continuum_steady LABEL validation
   SOURCES test_steady.cpp
   LIBS gw_continuum)
+gw_add_gtest(test_continuum_dynamic LABEL validation
+  SOURCES test_dynamic.cpp
+  LIBS gw_continuum gw_fields)
 gw_add_gtest(test_continuum_regression LABEL validation
   SOURCES test_regression.cpp
   LIBS gw_continuum)
 # Regenerates the regression reference (never run by ctest).
 add_executable(continuum_make_reference make_reference.cpp)
 target_link_libraries(continuum_make_reference PRIVATE gw_continuum gw_warnings)
+gw_add_gtest(test_continuum_dynamic_long LABEL long
+  SOURCES test_dynamic_long.cpp
+  LIBS gw_continuum)
