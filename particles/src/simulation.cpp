@@ -346,8 +346,8 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
 
   // Pair candidates of one cell; `gravity` is a compile-time flag so the gravity-free gas pays
   // nothing for the quadratic terms of the partner's prediction.
-  auto scan = [&](auto gravity, std::uint32_t cell, const Vec<D>& shift) {
-    for (std::uint32_t j = head_[cell]; j != kNil;) {
+  auto scan = [&](auto gravity, std::uint32_t first, const Vec<D>& shift) {
+    for (std::uint32_t j = first; j != kNil;) {
       const Particle& q = parts_[j];
       const std::uint32_t jn = q.next;
       if (j != i) {
@@ -376,22 +376,31 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
       j = jn;
     }
   };
-  auto all_cells = [&](auto gravity) {
-    Vec<D> shift{};
-    if constexpr (D == 2) {
-      for (int a = 0; a < cnt[0]; ++a)
-        for (int b = 0; b < cnt[1]; ++b) {
-          shift = {sh[0][a], sh[1][b]};
-          scan(gravity, nc[0][a] + nc[1][b], shift);
+  // Gather the list heads of all cells first and prefetch their first particles, so the
+  // cache misses of the different cells overlap instead of queueing behind each other.
+  constexpr int kMaxCells = D == 2 ? 9 : 27;
+  std::array<std::uint32_t, kMaxCells> heads;
+  std::array<Vec<D>, kMaxCells> shifts;
+  int ncell = 0;
+  if constexpr (D == 2) {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b) {
+        heads[ncell] = head_[nc[0][a] + nc[1][b]];
+        shifts[ncell] = {sh[0][a], sh[1][b]};
+        ncell += heads[ncell] != kNil;
+      }
+  } else {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int d = 0; d < cnt[2]; ++d) {
+          heads[ncell] = head_[nc[0][a] + nc[1][b] + nc[2][d]];
+          shifts[ncell] = {sh[0][a], sh[1][b], sh[2][d]};
+          ncell += heads[ncell] != kNil;
         }
-    } else {
-      for (int a = 0; a < cnt[0]; ++a)
-        for (int b = 0; b < cnt[1]; ++b)
-          for (int d = 0; d < cnt[2]; ++d) {
-            shift = {sh[0][a], sh[1][b], sh[2][d]};
-            scan(gravity, nc[0][a] + nc[1][b] + nc[2][d], shift);
-          }
-    }
+  }
+  for (int k = 0; k < ncell; ++k) __builtin_prefetch(&parts_[heads[k]]);
+  auto all_cells = [&](auto gravity) {
+    for (int k = 0; k < ncell; ++k) scan(gravity, heads[k], shifts[k]);
   };
   if (g_ != 0)
     all_cells(std::true_type{});

@@ -1,5 +1,5 @@
 #pragma once
-// Indexed binary min-heap of one next-event time per particle. Entries carry the time next to
+// Indexed 4-ary min-heap (half the depth of a binary heap, the four children share a cache line) of one next-event time per particle. Entries carry the time next to
 // the index so sifting touches only the heap array; pos_ maps particle -> heap slot so an
 // event time can be changed in O(log N). Ties are broken by particle index, which makes the
 // pop order a function of the contents only (needed for bit-exact checkpoint restarts).
@@ -45,7 +45,7 @@ class EventQueue {
 
   bool check() const {
     for (std::size_t k = 1; k < heap_.size(); ++k)
-      if (less(heap_[k], heap_[(k - 1) / 2])) return false;
+      if (less(heap_[k], heap_[(k - 1) / 4])) return false;
     for (std::size_t k = 0; k < heap_.size(); ++k)
       if (pos_[heap_[k].id] != k) return false;
     return true;
@@ -65,7 +65,7 @@ class EventQueue {
   void sift_up(std::uint32_t k) {
     const Entry e = heap_[k];
     while (k > 0) {
-      const std::uint32_t p = (k - 1) / 2;
+      const std::uint32_t p = (k - 1) / 4;
       if (!less(e, heap_[p])) break;
       place(k, heap_[p]);
       k = p;
@@ -76,9 +76,12 @@ class EventQueue {
     const Entry e = heap_[k];
     const std::uint32_t n = static_cast<std::uint32_t>(heap_.size());
     while (true) {
-      std::uint32_t c = 2 * k + 1;
-      if (c >= n) break;
-      if (c + 1 < n && less(heap_[c + 1], heap_[c])) ++c;
+      const std::uint32_t first = 4 * k + 1;
+      if (first >= n) break;
+      std::uint32_t c = first;
+      const std::uint32_t last = first + 4 < n ? first + 4 : n;
+      for (std::uint32_t q = first + 1; q < last; ++q)
+        if (less(heap_[q], heap_[c])) c = q;
       if (!less(heap_[c], e)) break;
       place(k, heap_[c]);
       k = c;
