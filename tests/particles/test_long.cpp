@@ -1,4 +1,5 @@
-// Full-length validation runs (ctest -L long).
+// Full-length validation runs (ctest -L long): larger systems and 4x the statistics of the CI
+// equation-of-state checks (finite-size effects and the EOS accuracy itself become visible).
 #include <gtest/gtest.h>
 
 #include "eos_runs.hpp"
@@ -6,8 +7,8 @@
 using namespace gw::particles::test;
 
 TEST(EquationOfStateLong, CarnahanStarling3D) {
-  for (double phi : {0.1, 0.3, 0.45}) check_eos<3>(phi, 2000, 2e6);
+  for (double phi : {0.1, 0.3, 0.45}) check_eos<3>(phi, 4000, 4e6);
 }
 TEST(EquationOfStateLong, Henderson2D) {
-  for (double phi : {0.1, 0.3, 0.45}) check_eos<2>(phi, 2000, 2e6);
+  for (double phi : {0.1, 0.3, 0.45}) check_eos<2>(phi, 4000, 4e6);
 }

@@ -13,8 +13,12 @@ using namespace gw::particles::test;
 
 // Virial pressure vs Henderson (2D) / Carnahan-Starling (3D). The statistical error is
 // estimated from 20 block averages; the run is sized so that it is below 0.3%.
+TEST(EquationOfState, CarnahanStarling3DAtPacking01) { check_eos<3>(0.1, 1000, 400000); }
 TEST(EquationOfState, CarnahanStarling3DAtPacking03) { check_eos<3>(0.3, 1000, 400000); }
+TEST(EquationOfState, CarnahanStarling3DAtPacking045) { check_eos<3>(0.45, 1000, 1000000); }
+TEST(EquationOfState, Henderson2DAtPacking01) { check_eos<2>(0.1, 1000, 400000); }
 TEST(EquationOfState, Henderson2DAtPacking03) { check_eos<2>(0.3, 1000, 400000); }
+TEST(EquationOfState, Henderson2DAtPacking045) { check_eos<2>(0.45, 1000, 1000000); }
 
 // A velocity distribution with unit kurtosis (every component +-1) relaxes to the Maxwellian
 // value <v^4>/<v^2>^2 = 3 within a few collisions per particle.
