@@ -171,8 +171,8 @@ TEST(DynamicSolver, MassAndEnergyConserved) {
     EXPECT_NEAR(s.total_energy, s.kinetic + s.internal + s.potential, 1e-12 * std::abs(s.total_energy));
   });
   EXPECT_EQ(samples, d.stats.steps + 1);
-  // Time integration error only: rtol = 1e-8 per step, accumulated over a few thousand steps.
-  EXPECT_LT(worst, 1e-5 * scale);
+  // Time integration error only (rtol = 1e-8 per step over ~2000 steps): observed 1.4e-9.
+  EXPECT_LT(worst, 1e-7 * scale);
   EXPECT_GT(d.final_sample.dissipated, 10.0 * std::abs(d.final_sample.total_energy - E0));  // a real test
 
   // Mass: sum of n dz over the Lagrangian cells and over an Eulerian z grid.
