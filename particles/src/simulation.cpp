@@ -75,6 +75,10 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     }
   }
   open_top_ = params_.walls[D - 1][1].kind == WallKind::Open;
+  if (params_.gravity > 0 && params_.walls[D - 1][0].kind == WallKind::Dissipative &&
+      params_.walls[D - 1][0].restitution < 1 && !(params_.wall_v_min > 0))
+    throw InputError("particles: a dissipative floor under gravity needs wall_v_min > 0 (e.g. 1e-3): "
+                     "otherwise a particle coming to rest on it bounces infinitely often (inelastic collapse)");
   if (g_ != 0 && periodic_[D - 1]) throw InputError("particles: gravity needs walls in z, not periodic");
   if (g_ < 0) throw InputError("particles: gravity must be >= 0 (it acts along -z)");
   if (!(params_.restitution > 0 && params_.restitution <= 1))

@@ -290,3 +290,28 @@ TEST(H5md, TrajectoryLayout) {
   EXPECT_EQ(lines, 12);
   std::filesystem::remove(csv);
 }
+
+// A ball dropped on a dissipative floor (r_w = 0.5) settles into elastic micro-bounces at the
+// wall cut-off speed instead of collapsing (which would stall the run); without a cut-off the
+// engine refuses the parameters.
+TEST(DissipativeFloor, RestingParticleNeitherStallsNorSinks) {
+  SystemParams<2> p;
+  p.hi[0] = 4;
+  p.walls[0] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  p.walls[1] = {WallSpec{WallKind::Dissipative, 0.5}, WallSpec{WallKind::Open}};
+  p.gravity = 1.0;
+  InitialState<2> s;
+  s.position = {{1.5, 3.0}};
+  s.velocity = {{0.0, 0.0}};
+  EXPECT_THROW(Simulation<2>(p, s), gw::InputError);
+  p.wall_v_min = 1e-3;
+  Simulation<2> sim(p, s);
+  sim.run_until(50.0);
+  const auto snap = sim.snapshot();
+  // Speed at the floor stays at most the cut-off (then elastic): height below v^2/2g = 5e-7.
+  EXPECT_GE(snap.position[0][1], 0.5 - 1e-12);
+  EXPECT_LE(snap.position[0][1], 0.5 + 1e-6);
+  // Elastic micro-bounces of period ~2 v/g: about 50 / 2e-3 collisions, not infinitely many.
+  EXPECT_LT(sim.stats().wall_collisions, 100000u);
+  EXPECT_EQ(sim.stats().wall_speed_floor, 0u);
+}
