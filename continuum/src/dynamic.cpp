@@ -20,6 +20,13 @@
 namespace gw::continuum {
 namespace {
 
+/// Shortest round-trip-ish text of a double (std::to_string prints fixed 6 decimals).
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 std::string cvode_flag_name(int flag) {
   char* name = CVodeGetReturnFlagName(flag);
   std::string out = name ? name : "?";
@@ -71,7 +78,7 @@ void validate(const DynamicParams& p) {
   if (p.max_order < 1 || p.max_order > 5) bad("max_order", p.max_order, "must be in [1, 5]");
   // At rest the unknowns are only known to ~rtol, which puts a floor of order 10 rtol under R.
   if (p.steady_tolerance < 10.0 * p.rtol)
-    bad("steady_tolerance", p.steady_tolerance, "must be at least 10 rtol (rtol = " + std::to_string(p.rtol) + ")");
+    bad("steady_tolerance", p.steady_tolerance, "must be at least 10 rtol (rtol = " + num(p.rtol) + ")");
   if (p.initial == InitialProfile::uniform) positive("initial_packing", p.initial_packing);
   if (!std::isfinite(p.initial_temperature)) bad("initial_temperature", p.initial_temperature, "must be finite");
   if (p.initial == InitialProfile::file && p.initial_file.empty())
@@ -416,7 +423,7 @@ void initial_from_file(const Problem& P, std::vector<Density>& rho, std::vector<
   for (std::size_t i = 0; i < nz; ++i) {
     if (!(fn[i] >= 0.0) || !std::isfinite(fn[i]))
       throw gw::InputError("dynamic solver: initial file " + path + ": number_density[" + std::to_string(i) +
-                           "] = " + std::to_string(fn[i]) + " is not a density");
+                           "] = " + num(fn[i]) + " is not a density");
     cum[i + 1] = cum[i] + fn[i] * (ze[i + 1] - ze[i]);
   }
   const double total = cum[nz];
@@ -588,7 +595,7 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
   DynamicSample sample;
   std::string rate_where;
   auto take_sample = [&](const double* y, double t, std::int64_t step) {
-    if (!P.evaluate(y)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + std::to_string(t));
+    if (!P.evaluate(y)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
     P.derivatives(y, ydot.data());
     sample.t = t;
     sample.step = step;
@@ -623,7 +630,7 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
     take_sample(cv.y(), t, steps);
     if (observer) observer(sample);
     if (sample.rate < prm.steady_tolerance) break;
-    if (t >= prm.t_max) fail("no steady state within t_max = " + std::to_string(prm.t_max));
+    if (t >= prm.t_max) fail("no steady state within t_max = " + num(prm.t_max));
     if (steps >= prm.max_steps) fail("no steady state within max_steps = " + std::to_string(prm.max_steps));
   }
   cv.fill(stats);
