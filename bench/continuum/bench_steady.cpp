@@ -1,7 +1,7 @@
 // Benchmark of the steady Leidenfrost solver: wall time, Newton iterations and residual
 // evaluations vs the number of cells. Default case: rivas2015, 2D, F = 12, r = 0.95, T0 = 30.
 // Usage: bench_continuum_steady [--closure NAME] [--T0 X] [--filling N] [--r R] [--dim D]
-//                               [--repeat K] [cells...]       (default cells 100 300 1000 3000 10000)
+//                               [--repeat K] [--dq] [cells...]   (--dq: difference-quotient Jacobian)       (default cells 100 300 1000 3000 10000)
 // Prints one JSON line per grid size (best of K repeats, default 5).
 #include <algorithm>
 #include <chrono>
@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     else if (a == "--r") p.restitution = std::atof(next());
     else if (a == "--dim") p.dimension = std::atoi(next());
     else if (a == "--repeat") repeat = std::max(1, std::atoi(next()));
+    else if (a == "--dq") p.analytic_jacobian = false;
     else cells.push_back(std::atoi(a.c_str()));
   }
   if (cells.empty()) cells = {100, 300, 1000, 3000, 10000};
@@ -47,10 +48,11 @@ int main(int argc, char** argv) {
       }
       std::printf(
           "{\"bench\":\"continuum_steady\",\"closure\":\"%s\",\"dimension\":%d,\"T0\":%g,\"filling\":%g,"
-          "\"restitution\":%g,\"cells\":%d,\"seconds\":%.6f,\"newton_iterations\":%lld,\"residual_evaluations\":%lld,"
+          "\"restitution\":%g,\"cells\":%d,\"seconds\":%.6f,\"newton_iterations\":%lld,\"residual_evaluations\":%lld,\"jacobian_evaluations\":%lld,"
           "\"continuation_steps\":%lld,\"residual_norm\":%.3e,\"wall_heat_flux\":%.10g}\n",
           p.closure.c_str(), p.dimension, p.T0, p.filling, p.restitution, M, best,
           static_cast<long long>(sol.stats.newton_iterations), static_cast<long long>(sol.stats.residual_evaluations),
+          static_cast<long long>(sol.stats.jacobian_evaluations),
           static_cast<long long>(sol.stats.continuation_steps), sol.stats.residual_norm, sol.wall_heat_flux);
       std::fflush(stdout);
     }

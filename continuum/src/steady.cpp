@@ -120,6 +120,10 @@ struct Problem {
     }
   }
 
+  std::int64_t jacobians = 0;
+  /// Analytic band Jacobian of residual() (thermal wall only).
+  bool jacobian(const double* u, SUNMatrix J) const;
+
   /// Scaled residuals: cell energy balance over (G_left + G_right) T, a relative temperature.
   bool residual(const double* u, double* R) {
     ++evaluations;
@@ -148,6 +152,75 @@ struct Problem {
   }
 };
 
+/// Analytic Jacobian of Problem::residual (thermal wall) in the tridiagonal band, from the
+/// closures' analytic derivatives; dn/dT at fixed p = -p_T/p_n.
+bool Problem::jacobian(const double* u, SUNMatrix J) const {
+  const Closure& c = *closure;
+  std::vector<double> T(M), q(M + 1, 0.0), G(M + 1, 0.0), dGdTb(M + 1, 0.0), dS(M, 0.0), S(M, 0.0);
+  std::vector<double> dqL(M + 1, 0.0), dqR(M + 1, 0.0);  // dq_k/dT_left, dq_k/dT_right
+  for (int i = 0; i < M; ++i) T[i] = temp(u[i]);
+  for (int k = 1; k <= M; ++k) {
+    const bool wall = k == M;
+    const double Tl = T[k - 1], Tr = wall ? prm.T0 : T[k];
+    const double Tf = wall ? Tr : 0.5 * (Tl + Tr);
+    const double h = (wall ? N : sc[k]) - sc[k - 1];
+    const Density rho = c.density_from_pressure(mg * sf[k], Tf);
+    const Deriv pr = c.pressure(rho, Tf);
+    const Deriv ka = c.conductivity(rho, Tf);
+    const double dndT = -pr.d_T / pr.d_n;
+    G[k] = rho.n * ka.value / h;
+    dGdTb[k] = wall ? 0.0 : (ka.value * dndT + rho.n * (ka.d_n * dndT + ka.d_T)) / h;
+    q[k] = G[k] * (Tr - Tl);
+    // Interior faces: dG/dT_left = dG/dT_right = dG/dTbar / 2.
+    dqL[k] = -G[k] + 0.5 * dGdTb[k] * (Tr - Tl);
+    dqR[k] = wall ? 0.0 : G[k] + 0.5 * dGdTb[k] * (Tr - Tl);
+  }
+  for (int i = 0; i < M; ++i) {
+    const Density rho = c.density_from_pressure(mg * sc[i], T[i]);
+    const Deriv pr = c.pressure(rho, T[i]);
+    const Deriv I = c.dissipation(rho, T[i]);
+    const double dndT = -pr.d_T / pr.d_n;
+    const double ds = sf[i + 1] - sf[i];
+    S[i] = I.value / rho.n * ds;
+    dS[i] = ((I.d_n * dndT + I.d_T) / rho.n - I.value * dndT / (rho.n * rho.n)) * ds;
+  }
+  SUNMatZero(J);
+  for (int i = 0; i < M; ++i) {
+    const double D = (G[i] + G[i + 1]) * T[i];
+    const double R = (q[i + 1] - q[i] - S[i]) / D;
+    const double gL_i = 0.5 * dGdTb[i];          // dG_i/dT_{i-1} = dG_i/dT_i (0 for i = 0)
+    const double gL_ip = 0.5 * dGdTb[i + 1];     // dG_{i+1}/dT_i = dG_{i+1}/dT_{i+1} (0 at the wall)
+    // d/dT_i
+    const double dN_ii = dqL[i + 1] - (i > 0 ? dqR[i] : 0.0) - dS[i];
+    const double dD_ii = (gL_i + gL_ip) * T[i] + (G[i] + G[i + 1]);
+    SM_ELEMENT_B(J, i, i) = (dN_ii - R * dD_ii) / D * T[i];
+    if (i > 0) {
+      const double dN = -dqL[i];
+      const double dD = gL_i * T[i];
+      SM_ELEMENT_B(J, i, i - 1) = (dN - R * dD) / D * T[i - 1];
+    }
+    if (i + 1 < M) {
+      const double dN = dqR[i + 1];
+      const double dD = gL_ip * T[i];
+      SM_ELEMENT_B(J, i, i + 1) = (dN - R * dD) / D * T[i + 1];
+    }
+  }
+  for (int i = 0; i < M; ++i)
+    for (int j = std::max(0, i - 1); j <= std::min(M - 1, i + 1); ++j)
+      if (!std::isfinite(SM_ELEMENT_B(J, i, j))) return false;
+  return true;
+}
+
+int kinsol_jacobian(N_Vector u, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector) {
+  auto* P = static_cast<Problem*>(data);
+  ++P->jacobians;
+  try {
+    return P->jacobian(N_VGetArrayPointer(u), J) ? 0 : 1;
+  } catch (const gw::Error&) {
+    return 1;
+  }
+}
+
 int kinsol_residual(N_Vector u, N_Vector f, void* data) {
   auto* P = static_cast<Problem*>(data);
   return P->residual(N_VGetArrayPointer(u), N_VGetArrayPointer(f)) ? 0 : 1;  // 1 = recoverable
@@ -175,6 +248,9 @@ class Kinsol {
     check(KINInit(mem_, kinsol_residual, u_), "KINInit");
     check(KINSetUserData(mem_, &P_), "KINSetUserData");
     check(KINSetLinearSolver(mem_, LS_, J_), "KINSetLinearSolver");
+    // Analytic Jacobian for the thermal wall; the coupled vibrating-wall polish keeps KINSOL's
+    // banded difference quotients.
+    if (!P.vibrating && P.prm.analytic_jacobian) check(KINSetJacFn(mem_, kinsol_jacobian), "KINSetJacFn");
     check(KINSetErrHandlerFn(mem_, kinsol_error_handler, &last_error_), "KINSetErrHandlerFn");
     check(KINSetFuncNormTol(mem_, P.prm.tolerance), "KINSetFuncNormTol");
     check(KINSetScaledStepTol(mem_, 1e-15), "KINSetScaledStepTol");
@@ -442,9 +518,10 @@ SteadySolution solve_steady(const SteadyParams& prm) {
     }
   }
   if (PV) {
-    const std::int64_t ev = P.evaluations;
+    const std::int64_t ev = P.evaluations, jv = P.jacobians;
     P = std::move(*PV);
     P.evaluations += ev;
+    P.jacobians += jv;
   }
   stats.residual_norm = max_abs_residual(P, u);
   if (!(stats.residual_norm <= prm.tolerance * 10.0)) {
@@ -463,6 +540,7 @@ SteadySolution solve_steady(const SteadyParams& prm) {
   std::vector<double> q, G, S;
   P.fluxes(u.data(), q, G, S);
   stats.residual_evaluations = P.evaluations;
+  stats.jacobian_evaluations = P.jacobians;
   sol.sigma_faces = P.sf;
   sol.heat_flux_faces = q;
   sol.wall_temperature = P.wall_T(u.data());
@@ -754,6 +832,7 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
   md["newton_iterations"] = stats.newton_iterations;
   md["residual_evaluations"] = stats.residual_evaluations;
+  md["jacobian_evaluations"] = stats.jacobian_evaluations;
   md["continuation_steps"] = stats.continuation_steps;
   md["failed_attempts"] = stats.failed_attempts;
   md["residual_norm"] = stats.residual_norm;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "gw/common/error.hpp"
 #include "gw/continuum/steady.hpp"
@@ -219,6 +220,28 @@ TEST(Steady, VibratingWallMatchesThermalWallAtItsOwnTemperature) {
   }
 }
 
+TEST(Steady, AnalyticJacobianMatchesDifferenceQuotients) {
+  // Same discrete problem, two Jacobians: identical solutions (to the Newton tolerance), and the
+  // analytic one needs fewer residual evaluations. Covers the hard continuation corner too.
+  for (const auto& s : kSets) {
+    for (const auto& [T0, F, r] : std::vector<std::tuple<double, double, double>>{{30.0, 12.0, 0.95}, {5.0, 100.0, 0.5}}) {
+      SteadyParams p = base(s);
+      p.T0 = T0;
+      p.filling = F;
+      p.restitution = r;
+      p.cells = 200;
+      p.analytic_jacobian = true;
+      const SteadySolution a = solve_steady(p);
+      p.analytic_jacobian = false;
+      const SteadySolution d = solve_steady(p);
+      EXPECT_GT(a.stats.jacobian_evaluations, 0);
+      EXPECT_EQ(d.stats.jacobian_evaluations, 0);
+      EXPECT_LT(a.stats.residual_evaluations, d.stats.residual_evaluations) << s.closure;
+      for (std::size_t i = 0; i < a.T.size(); ++i) ASSERT_NEAR(a.T[i], d.T[i], 1e-9 * d.T[i]) << s.closure << " i=" << i;
+    }
+  }
+}
+
 TEST(Steady, FailuresAreExplicit) {
   SteadyParams p;
   p.cells = 50;
@@ -248,9 +271,10 @@ TEST(Steady, FailuresAreExplicit) {
     EXPECT_NE(what.find("u=1"), std::string::npos) << what;
     EXPECT_NE(what.find("cannot fluidise"), std::string::npos) << what;
   }
-  // Newton budget exhausted: a single continuation step allowed for a hard case.
-  SteadyParams h;
-  h.T0 = 5.0;
+  // Continuation budget exhausted: one step allowed for a case that needs ~9 (a thick, strongly
+  // dissipative dilute 3D bed, where Newton from the elastic state fails).
+  SteadyParams h = base({"dilute", 3});
+  h.T0 = 500.0;
   h.filling = 100.0;
   h.restitution = 0.5;
   h.cells = 100;
@@ -261,7 +285,8 @@ TEST(Steady, FailuresAreExplicit) {
   } catch (const gw::Error& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("r=0.5"), std::string::npos) << what;
-    EXPECT_NE(what.find("T0=5"), std::string::npos) << what;
+    EXPECT_NE(what.find("T0=500"), std::string::npos) << what;
+    EXPECT_NE(what.find("continuation"), std::string::npos) << what;
   }
 }
 

@@ -49,11 +49,15 @@ struct SteadyParams {
   /// of G T in hot nearly isothermal gases and the global balance should hold to ~1e-10.
   double tolerance = 1e-13;
   int max_continuation_steps = 400;
+  /// Newton Jacobian from the closures' analytic derivatives (false: KINSOL banded difference
+  /// quotients; both give the same solution, the analytic one with ~3x fewer residual calls).
+  bool analytic_jacobian = true;
 };
 
 struct SteadyStats {
   std::int64_t newton_iterations = 0;      // summed over continuation steps
   std::int64_t residual_evaluations = 0;   // including Jacobian difference quotients
+  std::int64_t jacobian_evaluations = 0;   // analytic Jacobians (0 with difference quotients)
   std::int64_t continuation_steps = 0;     // 0 when the direct solve from the elastic guess worked
   std::int64_t failed_attempts = 0;        // KINSOL calls that failed (then step was halved)
   double residual_norm = 0.0;              // final max relative residual (see tolerance)
