@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "gw/common/error.hpp"
@@ -65,20 +66,28 @@ InitialState<D> perturbed_lattice(const SystemParams<D>& p, std::size_t N, doubl
     for (int k = 0; k < D; ++k) a[k] = (p.hi[k] - p.lo[k]) / static_cast<double>(n[k]);
   } else {
     if (!(packing > 0)) throw InputError("particles: bed packing must be positive");
+    // Lateral counts: round L/s down or up (same choice on every lateral axis), whichever
+    // leaves the larger smallest spacing once the vertical spacing fixes the packing.
     const double s = std::pow(v0 / packing, 1.0 / D);
-    double area = 1;
+    double best_min = -1;
     std::size_t per_layer = 1;
-    for (int k = 0; k < D - 1; ++k) {
-      // Lateral spacing at most s (so the vertical one is at least s) unless that packs too tight.
-      const double L = p.hi[k] - p.lo[k];
-      n[k] = static_cast<std::size_t>(std::ceil(L / s));
-      if (L / static_cast<double>(n[k]) < 1.02) n[k] = static_cast<std::size_t>(std::floor(L / s));
-      n[k] = std::max<std::size_t>(1, n[k]);
-      a[k] = L / static_cast<double>(n[k]);
-      area *= a[k];
-      per_layer *= n[k];
+    for (int round_up = 0; round_up < 2; ++round_up) {
+      std::array<std::size_t, D> nn{};
+      std::array<double, D> aa{};
+      double area = 1, smallest = std::numeric_limits<double>::infinity();
+      std::size_t layer = 1;
+      for (int k = 0; k < D - 1; ++k) {
+        const double L = p.hi[k] - p.lo[k];
+        nn[k] = std::max<std::size_t>(1, static_cast<std::size_t>(round_up ? std::ceil(L / s) : std::floor(L / s)));
+        aa[k] = L / static_cast<double>(nn[k]);
+        area *= aa[k];
+        layer *= nn[k];
+        smallest = std::min(smallest, aa[k]);
+      }
+      aa[D - 1] = v0 / (packing * area);
+      smallest = std::min(smallest, aa[D - 1]);
+      if (smallest > best_min) best_min = smallest, n = nn, a = aa, per_layer = layer;
     }
-    a[D - 1] = v0 / (packing * area);
     n[D - 1] = (N + per_layer - 1) / per_layer;
     if (p.walls[D - 1][1].kind != WallKind::Open &&
         p.lo[D - 1] + static_cast<double>(n[D - 1]) * a[D - 1] > p.hi[D - 1])

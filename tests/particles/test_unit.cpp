@@ -129,6 +129,13 @@ TEST(NoOverlap, InelasticBedOnThermalFloor2D) {
   no_overlaps<2>(p, perturbed_lattice(p, 60, 0.6, 1.0), 50000);
 }
 
+// Most particles fly above grid_top and live in the last, unbounded cell row.
+TEST(NoOverlap, GasAboveTheGridInTheUnboundedRow) {
+  auto p = bed<3>(4.0, WallSpec{WallKind::Thermal, 1.0, 10.0});
+  p.grid_top = 2.0;
+  no_overlaps<3>(p, perturbed_lattice(p, 40, 0.2, 10.0), 30000);
+}
+
 TEST(NoOverlap, DissipativeBoxWithLid3D) {
   SystemParams<3> p;
   for (int k = 0; k < 3; ++k) {
