@@ -1,3 +1,5 @@
 # Thin executables; all logic lives in the module libraries.
 add_executable(compare compare.cpp)
 target_link_libraries(compare PRIVATE gw_compare gw_config gw_common fmt::fmt gw_warnings)
+add_executable(solve solve.cpp)
+target_link_libraries(solve PRIVATE gw_compare gw_config gw_common fmt::fmt gw_warnings)

@@ -30,6 +30,7 @@ RegionRule region_rule(const config::Case& c) {
   RegionRule r;
   r.wall_layer = c.check.wall_layer;
   r.dense_threshold = c.check.dense_threshold;
+  r.min_packing = c.check.min_packing;
   return r;
 }
 
@@ -127,6 +128,7 @@ Report run_case(const config::Case& c, const PipelineOptions& o) {
     eos.push_back(continuum::make_closure(name, closure_params(c)));
   }
   const double z_max = grid_height(c, solutions.front());
+  log::debug("{}: coarse-graining grid [0, {}] in bins of {}", c.info.name, z_max, c.coarsegrain.bin_width);
 
   log::info("{}: simulating {} particles for {} + {} time units", c.info.name, c.system.n_particles,
             c.run.equilibration, c.run.duration);

@@ -100,7 +100,7 @@ continuum::ClosureParams closure_params(const config::Case& c) {
   cp.dimension = c.system.dimension;
   cp.diameter = c.system.diameter;
   cp.mass = c.system.mass;
-  cp.restitution = c.collision.restitution;
+  cp.restitution = c.continuum.restitution;
   cp.prandtl = c.continuum.prandtl;
   return cp;
 }
@@ -113,7 +113,7 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
   s.gravity = c.system.gravity;
   // N per unit base length (2D) or area (3D), from the actual particle count.
   s.filling = static_cast<double>(c.system.n_particles) / c.system.base_area();
-  s.restitution = c.collision.restitution;
+  s.restitution = c.continuum.restitution;
   s.closure = closure;
   s.prandtl = c.continuum.prandtl;
   s.cells = c.continuum.cells;
