@@ -95,7 +95,7 @@ Density HardCoreClosure::density_from_pressure(double p, double T) const {
       g = 1.0 / (1.0 + e);
     }
     const Shape s = shape(f, g);
-    F = std::log(f) + std::log(s.Z) - target;
+    F = std::log(f * s.Z) - target;
     // d ln(fZ)/dx = (1/f + Z'/Z) f g.
     dF = (1.0 + f * s.dZ_df / s.Z) * g;
   };

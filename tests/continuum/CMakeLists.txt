@@ -16,3 +16,6 @@ target_link_libraries(continuum_make_reference PRIVATE gw_continuum gw_warnings)
 gw_add_gtest(test_continuum_dynamic_long LABEL long
   SOURCES test_dynamic_long.cpp
   LIBS gw_continuum)
+gw_add_gtest(test_continuum_steady_long LABEL long
+  SOURCES test_steady_long.cpp
+  LIBS gw_continuum)
