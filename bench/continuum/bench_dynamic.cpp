@@ -26,14 +26,7 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto sol = gw::continuum::solve_dynamic(p);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    gw::continuum::SteadyParams sp;
-    sp.closure = p.closure;
-    sp.filling = p.filling;
-    sp.restitution = p.restitution;
-    sp.T0 = p.T0;
-    sp.cells = M;
-    sp.grid_stretch = p.grid_stretch;
-    const auto st = gw::continuum::solve_steady(sp);
+    const auto st = gw::continuum::solve_steady(gw::continuum::steady_params(p));
     double dn = 0.0, dT = 0.0;
     for (int j = 0; j < M; ++j) {
       const auto i = static_cast<std::size_t>(M - 1 - j);

@@ -489,7 +489,11 @@ void initial_from_file(const Problem& P, std::vector<Density>& rho, std::vector<
       const double zz = zf[k];
       const auto it = std::upper_bound(zc.begin(), zc.end(), zz);
       if (it == zc.begin()) u[k] = fu->value.front() * zz / zc.front();  // u = 0 at the wall
-      else if (it == zc.end()) u[k] = fu->value.back();
+      else if (it == zc.end()) {  // above the last centre (the free surface of a native grid): extrapolate
+        const std::size_t i = zc.size() - 1;
+        u[k] = zc.size() < 2 ? fu->value[i]
+                             : fu->value[i] + (fu->value[i] - fu->value[i - 1]) * (zz - zc[i]) / (zc[i] - zc[i - 1]);
+      }
       else {
         const std::size_t i = static_cast<std::size_t>(it - zc.begin()) - 1;
         const double w = (zz - zc[i]) / (zc[i + 1] - zc[i]);
@@ -673,6 +677,23 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   sol.stats = stats;
   return sol;
+}
+
+SteadyParams steady_params(const DynamicParams& p) {
+  SteadyParams s;
+  s.dimension = p.dimension;
+  s.diameter = p.diameter;
+  s.mass = p.mass;
+  s.gravity = p.gravity;
+  s.filling = p.filling;
+  s.restitution = p.restitution;
+  s.closure = p.closure;
+  s.prandtl = p.prandtl;
+  s.bottom = BottomWall::thermal;
+  s.T0 = p.T0;
+  s.cells = p.cells;
+  s.grid_stretch = p.grid_stretch;
+  return s;
 }
 
 // ========================================= field output ==========================================

@@ -30,21 +30,7 @@ gc::DynamicParams leidenfrost() {
   return p;
 }
 
-gc::SteadySolution steady_for(const gc::DynamicParams& p) {
-  gc::SteadyParams s;
-  s.closure = p.closure;
-  s.dimension = p.dimension;
-  s.diameter = p.diameter;
-  s.mass = p.mass;
-  s.gravity = p.gravity;
-  s.filling = p.filling;
-  s.restitution = p.restitution;
-  s.prandtl = p.prandtl;
-  s.T0 = p.T0;
-  s.cells = p.cells;
-  s.grid_stretch = p.grid_stretch;
-  return gc::solve_steady(s);
-}
+gc::SteadySolution steady_for(const gc::DynamicParams& p) { return gc::solve_steady(gc::steady_params(p)); }
 
 struct Deviation {
   double n = 0.0, T = 0.0;
@@ -238,6 +224,34 @@ TEST(DynamicSolver, StartsFromFieldFile) {
     ADD_FAILURE() << "expected gw::InputError";
   } catch (const gw::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(gw::fields::xdmf_path_for(path));
+}
+
+// Restart from the solver's own native output: the file mapping reproduces the Lagrangian cells
+// (same face masses -> same face heights), so the run is steady at once and nothing moves.
+TEST(DynamicSolver, RestartFromOwnOutputIsSteady) {
+  gc::DynamicParams p = leidenfrost();
+  const gc::DynamicSolution first = gc::solve_dynamic(p);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("gw_dynamic_restart_" + std::to_string(::getpid()) + ".h5")).string();
+  gw::fields::write(first.native_fields(), path);
+  p.initial = gc::InitialProfile::file;
+  p.initial_file = path;
+  double first_rate = -1.0;
+  const gc::DynamicSolution again = gc::solve_dynamic(p, [&](const gc::DynamicSample& s) {
+    if (s.step == 0) first_rate = s.rate;
+  });
+  // n, T and the face heights round-trip to ~1e-13; velocities are stored as cell averages and the
+  // face values are reconstructed linearly, which perturbs the residual creep of the top face
+  // (|u| ~ 3e-7): R = 1e-6 at the start, against 35 from the uniform start.
+  EXPECT_LT(first_rate, 1e-5);
+  EXPECT_LT(again.stats.steps, 200);
+  for (std::size_t j = 0; j < first.n.size(); ++j) {
+    EXPECT_NEAR(again.n[j], first.n[j], 1e-5 * first.n[j]);
+    EXPECT_NEAR(again.T[j], first.T[j], 1e-6 * first.T[j]);
+    EXPECT_NEAR(again.z_faces[j + 1], first.z_faces[j + 1], 1e-5 * first.z_faces[j + 1]);
   }
   std::filesystem::remove(path);
   std::filesystem::remove(gw::fields::xdmf_path_for(path));

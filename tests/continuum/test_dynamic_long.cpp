@@ -19,14 +19,7 @@ void expect_relaxes_to_steady(double T0, int cells) {
   p.T0 = T0;
   p.cells = cells;
   const gc::DynamicSolution d = gc::solve_dynamic(p);
-  gc::SteadyParams s;
-  s.closure = p.closure;
-  s.filling = p.filling;
-  s.restitution = p.restitution;
-  s.T0 = T0;
-  s.cells = cells;
-  s.grid_stretch = p.grid_stretch;
-  const gc::SteadySolution st = gc::solve_steady(s);
+  const gc::SteadySolution st = gc::solve_steady(gc::steady_params(p));
   double dn = 0.0, dT = 0.0;
   for (std::size_t j = 0; j < d.n.size(); ++j) {
     const std::size_t i = d.n.size() - 1 - j;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "gw/continuum/closure.hpp"
+#include "gw/continuum/steady.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::continuum {
@@ -128,6 +129,9 @@ class DynamicSolution {
 
   std::shared_ptr<const Closure> closure_;
 };
+
+/// The steady problem with the same physics and sigma grid (thermal wall), for comparisons.
+SteadyParams steady_params(const DynamicParams& params);
 
 /// Integrates from the initial profile to the steady state. Throws gw::InputError for invalid
 /// parameters or an unusable initial file, and gw::Error (naming the parameters, the time reached,
