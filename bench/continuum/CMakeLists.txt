@@ -1,2 +1,4 @@
+add_executable(bench_continuum_dynamic bench_dynamic.cpp)
+target_link_libraries(bench_continuum_dynamic PRIVATE gw_continuum gw_warnings)
 add_executable(bench_continuum_steady bench_steady.cpp)
 target_link_libraries(bench_continuum_steady PRIVATE gw_continuum gw_warnings)
