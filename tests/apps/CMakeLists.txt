@@ -1,0 +1,39 @@
+# Command-line behaviour of the executables: exit codes, messages, nothing half-written.
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+set(OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
+set(SHORT --set run.equilibration=1000 --set run.duration=20000)
+
+function(gw_cli_test name label code regex)
+  add_test(NAME ${name} COMMAND ${EXPECT} ${code} ${regex} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 600)
+endfunction()
+
+gw_cli_test(cli.compare.version unit 0 "^compare [0-9.]+ \\(" -- $<TARGET_FILE:compare> --version)
+gw_cli_test(cli.compare.help unit 0 "--case" -- $<TARGET_FILE:compare> --help)
+gw_cli_test(cli.compare.bad_option unit 2 "error" -- $<TARGET_FILE:compare> --no-such-option)
+gw_cli_test(cli.compare.unknown_case unit 2 "no-such-case.*leidenfrost" --absent ${OUT}/unknown
+  -- $<TARGET_FILE:compare> --case no-such-case --output ${OUT}/unknown)
+gw_cli_test(cli.compare.out_of_range unit 2 "collision.restitution' = 1.5" --absent ${OUT}/range
+  -- $<TARGET_FILE:compare> --set collision.restitution=1.5 --output ${OUT}/range)
+gw_cli_test(cli.compare.unknown_key unit 2 "collision.restitutoin" --absent ${OUT}/key
+  -- $<TARGET_FILE:compare> --set collision.restitutoin=0.9 --output ${OUT}/key)
+gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension" --absent ${OUT}/dim
+  -- $<TARGET_FILE:compare> --set system.dimension=3 --set system.lateral_size=[5.0,5.0]
+     --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)
+gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
+  $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
+gw_cli_test(cli.compare.unsupported_model unit 2 "collision.model" --absent ${OUT}/model/leidenfrost/report.json
+  -- $<TARGET_FILE:compare> --set collision.model=rough --set collision.tangential_restitution=0.5
+     --set collision.friction=0.3 --output ${OUT}/model)
+gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
+
+# Short versions of the automated agreement checks (full length: ctest -L long).
+gw_cli_test(check.all.short validation 0 "summary" --
+  $<TARGET_FILE:compare> --all --check ${SHORT} --output ${OUT}/all)
+gw_cli_test(check.wrong_model_fails validation 3 "temperature (dense|dilute)" --
+  $<TARGET_FILE:compare> --check ${SHORT} --set continuum.restitution=0.8 --output ${OUT}/wrong)
+gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --check --output ${OUT}/all-long)
+
+add_test(NAME cli.compare.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt --
+  $<TARGET_FILE:compare> --set run.duration=1e7 --output ${OUT}/interrupt)
+set_tests_properties(cli.compare.interrupt PROPERTIES LABELS unit TIMEOUT 120)
