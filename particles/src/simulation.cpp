@@ -373,6 +373,14 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
         }
         if (b < 0) {
           const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
+          // The contact time is at least gap / (2 |b|) (sqrt(disc) <= |b|): skip the root when
+          // that bound already exceeds the best pair or wall event (never the crossing, so the
+          // kept best stays exact across crossings).
+          const double gap = r2 - sigma * sigma;
+          if (gap > 0 && gap >= -2 * b * (ev.time - now_)) {
+            j = jn;
+            continue;
+          }
           const double t = now_ + flight::pair_time(b, r2, w2, sigma);
           if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
         }
