@@ -2,6 +2,7 @@
 //   bench_particles gas <N> <packing> [events]       3D elastic periodic gas
 //   bench_particles leidenfrost2d [time]             2D thermal-wall column, l_x = 5, 12 layers
 //   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
+//   bench_particles quasi2d [time]                   3D bed, 400 x 5 base, 24 000 spheres
 //   bench_particles all [events]                     the N x packing series and both beds
 #include <chrono>
 #include <ctime>
@@ -93,6 +94,25 @@ void bed3d(double T) {
   report("bed3d", sim, s0, t0, 10800, 0.45);
 }
 
+// Wide quasi-2D bed of the issue: l_x = 400, l_y = 5, 12 layers (N = 12 l_x l_y), r = 0.9,
+// TC model, thermal floor T0 = 50 as in bed3d.
+void quasi2d(double T) {
+  SystemParams<3> p;
+  p.hi[0] = 400;
+  p.hi[1] = 5;
+  for (int k = 0; k < 2; ++k) p.walls[k] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  p.walls[2] = {WallSpec{WallKind::Thermal, 1.0, 50.0}, WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.9;
+  p.tc = 1e-4;
+  Simulation<3> sim(p, perturbed_lattice(p, 24000, 0.35, 50.0));
+  sim.run_until(20.0);
+  const Statistics s0 = sim.stats();
+  const Clock t0;
+  sim.run_until(20.0 + T);
+  report("quasi2d", sim, s0, t0, 24000, 0.35);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,6 +121,8 @@ int main(int argc, char** argv) {
     gas(std::strtoull(argv[2], nullptr, 10), std::atof(argv[3]), argc > 4 ? std::atof(argv[4]) : 2e7);
   } else if (what == "leidenfrost2d") {
     leidenfrost2d(argc > 2 ? std::atof(argv[2]) : 200.0);
+  } else if (what == "quasi2d") {
+    quasi2d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else if (what == "bed3d") {
     bed3d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else {
@@ -109,6 +131,7 @@ int main(int argc, char** argv) {
       for (double phi : {0.1, 0.3, 0.5}) gas(N, phi, events);
     leidenfrost2d(200.0);
     bed3d(5.0);
+    quasi2d(5.0);
   }
   return 0;
 }

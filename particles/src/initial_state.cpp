@@ -66,19 +66,20 @@ InitialState<D> perturbed_lattice(const SystemParams<D>& p, std::size_t N, doubl
     for (int k = 0; k < D; ++k) a[k] = (p.hi[k] - p.lo[k]) / static_cast<double>(n[k]);
   } else {
     if (!(packing > 0)) throw InputError("particles: bed packing must be positive");
-    // Lateral counts: round L/s down or up (same choice on every lateral axis), whichever
-    // leaves the larger smallest spacing once the vertical spacing fixes the packing.
+    // Lateral counts: round each L/s down or up, whichever combination leaves the larger
+    // smallest spacing once the vertical spacing fixes the packing.
     const double s = std::pow(v0 / packing, 1.0 / D);
     double best_min = -1;
     std::size_t per_layer = 1;
-    for (int round_up = 0; round_up < 2; ++round_up) {
+    for (int mask = 0; mask < (1 << (D - 1)); ++mask) {
       std::array<std::size_t, D> nn{};
       std::array<double, D> aa{};
       double area = 1, smallest = std::numeric_limits<double>::infinity();
       std::size_t layer = 1;
       for (int k = 0; k < D - 1; ++k) {
         const double L = p.hi[k] - p.lo[k];
-        nn[k] = std::max<std::size_t>(1, static_cast<std::size_t>(round_up ? std::ceil(L / s) : std::floor(L / s)));
+        const bool up = (mask >> k) & 1;
+        nn[k] = std::max<std::size_t>(1, static_cast<std::size_t>(up ? std::ceil(L / s) : std::floor(L / s)));
         aa[k] = L / static_cast<double>(nn[k]);
         area *= aa[k];
         layer *= nn[k];
