@@ -628,3 +628,38 @@ TEST(CoarseGrainOutput, FieldFileRoundTrip) {
   std::remove(path.c_str());
   std::remove(gw::fields::xdmf_path_for(path).c_str());
 }
+
+TEST(CoarseGrainPhase, PhaseBinsSeparateTheDriveCycle) {
+  // Two configurations alternating with the drive phase: each phase bin sees only its own.
+  auto low = cgtest::random_state<2>(50, 4.0, 0.5, 3.0, 21);
+  auto high = cgtest::random_state<2>(50, 4.0, 5.0, 8.0, 22);
+  Options o = opts(Coordinates::Z, KernelType::Heaviside, 1.0, 0.0, 10.0);
+  o.phase_bins = 4;
+  CoarseGrainer<2> cg(o), only_low(opts(Coordinates::Z, KernelType::Heaviside, 1.0, 0.0, 10.0));
+  for (int s = 0; s < 40; ++s) {
+    auto& st = s % 2 == 0 ? low : high;
+    st.time = s;
+    st.phase = s % 2 == 0 ? 0.3 : 0.3 + std::numbers::pi;  // bins 0 and 2
+    cg.on_sample(st.snapshot());
+    if (s % 2 == 0) only_low.on_sample(st.snapshot());
+  }
+  EXPECT_THROW(cg.phase_results(), gw::Error);  // bins 1 and 3 are empty
+  o.phase_bins = 2;
+  CoarseGrainer<2> two(o);
+  for (int s = 0; s < 40; ++s) {
+    auto& st = s % 2 == 0 ? low : high;
+    st.time = s;
+    st.phase = s % 2 == 0 ? 0.3 : 0.3 + std::numbers::pi;
+    two.on_sample(st.snapshot());
+  }
+  const auto ph = two.phase_results();
+  ASSERT_EQ(ph.size(), 2u);
+  EXPECT_EQ(ph[0].at("number_density").value, only_low.result().at("number_density").value);
+  EXPECT_EQ(std::get<std::int64_t>(ph[1].metadata.at("phase.bin")), 1);
+  EXPECT_NEAR(std::get<double>(ph[1].metadata.at("phase.lo")), std::numbers::pi, 1e-15);
+  // the phase-averaged profile is the mean of the two
+  const auto all = two.result().at("number_density").value;
+  const auto hi = ph[1].at("number_density").value;
+  const auto lo = ph[0].at("number_density").value;
+  for (std::size_t k = 0; k < all.size(); ++k) EXPECT_NEAR(all[k], 0.5 * (lo[k] + hi[k]), 1e-14);
+}
