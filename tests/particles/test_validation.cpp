@@ -131,6 +131,51 @@ TEST(ThermalWall, IsothermalBarometricAndContactTheorem) {
   EXPECT_NEAR(T0 * n_contact / (1.0 * double(N) / lx), 1.0, 0.02);
 }
 
+// Denser elastic disks on a thermal floor: hydrostatic equilibrium with the Henderson equation
+// of state. The pressure at height z is m g sigma(z), sigma = particles above z per unit length
+// (measured), so the local density must satisfy n T0 Z(n) = m g sigma(z) away from the floor
+// (local density approximation; the gradient length T0/(m g) = 20 d is large). Floor packing
+// about 0.3. Statistical error of each 1-d-wide bin density: about 1% (2000 samples, ~15
+// particles per bin, correlated over a few samples); tolerance 4%.
+TEST(ThermalWall, HendersonHydrostaticProfile) {
+  const double lx = 20, T0 = 20;
+  const std::size_t N = 200;
+  auto p = bed<2>(lx, WallSpec{WallKind::Thermal, 1.0, T0});
+  p.grid_top = 80;
+  p.seed = 9;
+  Simulation<2> sim(p, perturbed_lattice(p, N, 0.4, T0));
+  sim.run_until(100.0);
+  const int nbins = 30;
+  const double dz = 1.0;
+  std::vector<double> count(nbins, 0.0), above(nbins, 0.0);
+  int samples = 0;
+  for (double t = 101; t <= 2100; t += 1, ++samples) {
+    sim.run_until(t);
+    const auto s = sim.snapshot();
+    for (const auto& x : s.position) {
+      const int b = static_cast<int>(x[1] / dz);
+      if (b < nbins) count[b] += 1;
+      for (int k = 0; k < nbins; ++k)
+        if (x[1] > (k + 0.5) * dz) above[k] += 1;
+    }
+  }
+  auto n_of_pressure = [&](double P) {  // invert n T0 Z(pi n / 4) = P by bisection
+    double lo = 0, hi = 4 / M_PI;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (mid * T0 * henderson_Z(M_PI * mid / 4) < P ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  for (int k = 3; k < 20; k += 2) {  // from 3 d above the floor to where the gas is dilute
+    const double n = count[k] / (samples * lx * dz);
+    const double sigma = above[k] / (samples * lx);
+    const double n_eos = n_of_pressure(1.0 * sigma);
+    EXPECT_NEAR(n / n_eos, 1.0, 0.04) << "z = " << (k + 0.5) * dz << ", packing " << M_PI * n / 4;
+  }
+  EXPECT_EQ(sim.stats().overlapped_pairs, 0u);
+}
+
 // Elastic periodic gas: the virial pressure tensor is isotropic with zero off-diagonal parts.
 TEST(EquationOfState, PressureTensorIsotropic) {
   const std::size_t N = 1000;
