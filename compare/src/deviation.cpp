@@ -46,6 +46,7 @@ Deviation deviation(const fields::Field& a, const fields::Field& b, const Region
   Deviation d;
   d.has_errors = !a.error.empty();
   double num = 0, den = 0, chi2 = 0;
+  std::size_t relative_cells = 0;
   for (std::size_t i = 0; i < a.value.size(); ++i) {
     if (!mask.in(region, i)) continue;
     const double diff = a.value[i] - b.value[i];
@@ -53,7 +54,11 @@ Deviation deviation(const fields::Field& a, const fields::Field& b, const Region
     num += diff * diff;
     den += b.value[i] * b.value[i];
     d.max_abs = std::max(d.max_abs, std::abs(diff));
-    d.max_relative = std::max(d.max_relative, std::abs(diff) / std::max(std::abs(b.value[i]), floor));
+    // Relative deviations only where the reference is not (numerically) zero.
+    if (std::abs(b.value[i]) > floor) {
+      d.max_relative = std::max(d.max_relative, std::abs(diff) / std::abs(b.value[i]));
+      ++relative_cells;
+    }
     if (d.has_errors) {
       // A cell with zero error but a real gap is infinitely significant; report it as such.
       const double e = a.error[i];
@@ -63,6 +68,7 @@ Deviation deviation(const fields::Field& a, const fields::Field& b, const Region
     }
   }
   if (d.cells == 0) return d;
+  if (relative_cells == 0) d.max_relative = NAN;
   d.relative_l2 = den > 0 ? std::sqrt(num / den) : (num > 0 ? INFINITY : 0.0);
   d.rms_sigma = d.has_errors ? std::sqrt(chi2 / static_cast<double>(d.cells)) : 0.0;
   return d;

@@ -31,15 +31,15 @@ RegionMask classify(const fields::Grid& grid, const std::vector<double>& particl
 struct Deviation {
   std::size_t cells = 0;          // cells in the region
   double relative_l2 = 0.0;       // ||a - b||_2 / ||b||_2 (b = continuum)
-  double max_relative = 0.0;      // max |a - b| / max(|b|, floor)
+  double max_relative = 0.0;      // max |a - b| / |b| over cells with |b| > floor (NaN if none)
   double max_abs = 0.0;           // max |a - b|
   double rms_sigma = 0.0;         // sqrt(mean(((a - b)/err)^2)): ~1 when the gap is noise
   double max_sigma = 0.0;         // max |a - b| / err
   bool has_errors = false;        // false when the particle field carries no error bars
 };
 
-/// Deviation of `particles` from `continuum` over the cells of `region`. `floor` guards relative
-/// deviations against division by a vanishing reference value (e.g. Mach number 0).
+/// Deviation of `particles` from `continuum` over the cells of `region`. Cells whose reference
+/// value is below `floor` (e.g. the static continuum's Mach number 0) have no relative deviation.
 Deviation deviation(const fields::Field& particles, const fields::Field& continuum,
                     const RegionMask& mask, Region region, double floor);
 
