@@ -129,6 +129,26 @@ TEST(NoOverlap, InelasticBedOnThermalFloor2D) {
   no_overlaps<2>(p, perturbed_lattice(p, 60, 0.6, 1.0), 50000);
 }
 
+// Binary mixture (diameters 1 and 0.7, masses ~ d^3): per-particle arrays, no overlaps, energy
+// and momentum conserved.
+TEST(NoOverlap, BinaryMixture3D) {
+  const std::size_t N = 150;
+  auto p = periodic_box<3>(periodic_box_side<3>(N, 0.35));
+  p.validate = Validation::Full;
+  auto s = perturbed_lattice(p, N, 0.35, 1.0);
+  for (std::size_t i = 0; i < N; ++i) {
+    s.diameter.push_back(i % 2 ? 0.7 : 1.0);
+    s.mass.push_back(i % 2 ? 0.343 : 1.0);
+  }
+  Simulation<3> sim(p, s);
+  const auto r0 = sim.measure();
+  sim.run_for_events(10000);
+  const auto r1 = sim.measure();
+  EXPECT_NEAR(r1.kinetic_energy / r0.kinetic_energy, 1.0, 1e-12);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(r1.momentum[k], r0.momentum[k], 1e-12 * std::sqrt(double(N)));
+  EXPECT_GT(sim.stats().pair_collisions, 2500u);
+}
+
 // Most particles fly above grid_top and live in the last, unbounded cell row.
 TEST(NoOverlap, GasAboveTheGridInTheUnboundedRow) {
   auto p = bed<3>(4.0, WallSpec{WallKind::Thermal, 1.0, 10.0});
