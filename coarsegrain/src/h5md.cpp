@@ -182,10 +182,13 @@ std::int64_t feed_h5md(const std::string& path, particles::Observer<D>& obs, con
   const std::vector<double> edges = r.double_attr_or_dataset(box.get(), "edges", base + "/box");
   if (edges.size() != static_cast<std::size_t>(D)) r.fail(base + "/box/edges must have D entries");
   std::vector<double> offset(D, 0.0);
-  if (H5Aexists(box.get(), "offset") > 0 || H5Lexists(box.get(), "offset", H5P_DEFAULT) > 0) {
-    offset = r.double_attr_or_dataset(box.get(), "offset", base + "/box");
-    if (offset.size() != static_cast<std::size_t>(D)) r.fail(base + "/box/offset must have D entries");
-  }
+  for (const char* name : {"offset", "lo"})  // lower corner: H5MD "offset" or the engine's "lo"
+    if (H5Aexists(box.get(), name) > 0 || H5Lexists(box.get(), name, H5P_DEFAULT) > 0) {
+      offset = r.double_attr_or_dataset(box.get(), name, base + "/box");
+      if (offset.size() != static_cast<std::size_t>(D))
+        r.fail(base + "/box/" + name + " must have D entries");
+      break;
+    }
   const std::vector<std::string> boundary = r.string_array_attr(box.get(), "boundary", base + "/box");
   if (boundary.size() != static_cast<std::size_t>(D)) r.fail(base + "/box@boundary must have D entries");
 

@@ -9,6 +9,8 @@
 #include <cstdio>
 
 #include "gw/coarsegrain/coarse_grainer.hpp"
+#include "gw/coarsegrain/h5md.hpp"
+#include "gw/particles/h5md.hpp"
 #include "gw/particles/initial_state.hpp"
 #include "gw/particles/simulation.hpp"
 
@@ -137,4 +139,58 @@ TEST(CoarseGrainEngine, ElasticBedOnThermalWallIsHydrostatic) {
   // Wall force per base = total weight per base (steady state).
   const auto wf = std::get<std::vector<double>>(fs.metadata.at("wall.force_per_base"));
   EXPECT_NEAR(wf[1], g * static_cast<double>(N) / lx, 0.01 * g * static_cast<double>(N) / lx);
+}
+
+TEST(CoarseGrainEngine, OfflineFromTheEngineTrajectoryEqualsRunningMode) {
+  // The engine's own H5MD writer and a running-mode coarse-grainer watch the same run; the file
+  // fed offline must give the same kinetic fields (trajectories carry no collisions).
+  const double lx = 8.0, T0 = 2.0;
+  gp::SystemParams<3> p;
+  p.lo = {0.0, 0.0, 0.0};
+  p.hi = {lx, lx, 0.0};
+  p.walls[0] = {gp::WallSpec{gp::WallKind::Periodic}, gp::WallSpec{gp::WallKind::Periodic}};
+  p.walls[1] = p.walls[0];
+  p.walls[2] = {gp::WallSpec{gp::WallKind::Thermal, 1.0, T0}, gp::WallSpec{gp::WallKind::Open}};
+  p.gravity = 1.0;
+  p.seed = 8;
+  p.first_sample = 5.0;
+  p.sample_interval = 0.5;
+  gp::Simulation<3> sim(p, gp::perturbed_lattice(p, 300, 0.3, T0));
+  Options o;
+  o.coordinates = Coordinates::XZ;
+  o.kernel = KernelType::Lucy;
+  o.width = 1.0;
+  o.bin = 1.0;
+  o.z_min = 0.0;
+  o.z_max = 20.0;
+  o.block_length = 10;  // fixed blocks: offline has no collision series for tau_int
+  CoarseGrainer<3> running(o), offline(o);
+  const std::string path = std::string(GW_BINARY_DIR) + "/cg_engine_traj.h5";
+  gp::H5mdOptions ho;
+  ho.path = path;
+  gp::H5mdWriter<3> writer(ho, sim.box(), sim.size());
+  sim.add_observer(&running);
+  sim.add_observer(&writer);
+  sim.run_until(5.0 + 0.5 * 59);
+  writer.close();
+  ASSERT_EQ(writer.frames(), 60u);
+  EXPECT_EQ(feed_h5md<3>(path, offline), 60);
+  const auto a = running.result(), b = offline.result();
+  int compared = 0;
+  for (const auto& f : a.fields) {
+    const bool kinetic = f.name.find("collisional") == std::string::npos && f.name != "dissipation" &&
+                         f.name.rfind("stress_", 0) != 0 && f.name != "pressure" &&
+                         f.name.rfind("heat_flux", 0) != 0;
+    if (!kinetic) continue;
+    const auto& g = b.at(f.name);
+    for (std::size_t i = 0; i < f.value.size(); ++i) {
+      if (std::isnan(f.value[i])) continue;
+      EXPECT_EQ(f.value[i], g.value[i]) << f.name << " cell " << i;
+      EXPECT_EQ(f.error[i], g.error[i]) << f.name << " cell " << i;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(a.at("collisional_pressure").value[8], 0.0);  // running mode did see collisions
+  std::remove(path.c_str());
 }

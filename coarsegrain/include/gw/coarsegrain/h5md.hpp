@@ -7,7 +7,8 @@
 //   /particles/<g>/velocity/{step,time,value}   same shape and times
 //   /particles/<g>/box                           attributes: dimension (int), boundary (strings
 //                                                "periodic"/"none"); edges [D] as attribute or
-//                                                dataset; optional offset [D] (lower corner, default 0)
+//                                                dataset; optional offset or lo [D] (lower corner,
+//                                                default 0), as written by particles::H5mdWriter
 //   /particles/<g>/mass, /particles/<g>/diameter optional, dataset [N] or scalar (default below)
 //   /observables/drive_phase/value, /observables/floor_z/value  optional [frames]
 // Collisions are not read: offline fields have zero collisional parts (metadata says so).
