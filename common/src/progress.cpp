@@ -42,12 +42,12 @@ Progress::~Progress() { finish(); }
 
 void Progress::update(double done, std::uint64_t events) {
   if (!enabled_ || finished_) return;
+  last_done_ = done;  // the final line reports the latest state, not the last drawn one
+  last_events_ = events;
   auto now = std::chrono::steady_clock::now();
   if (now - last_draw_ < std::chrono::milliseconds(250)) return;
   draw(done, events, false);
   last_draw_ = now;
-  last_done_ = done;
-  last_events_ = events;
 }
 
 void Progress::finish() {
