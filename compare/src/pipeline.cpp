@@ -13,6 +13,7 @@
 #include "gw/common/progress.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
+#include "gw/compare/units.hpp"
 #include "gw/continuum/steady.hpp"
 #include "gw/fields/field_set.hpp"
 #include "gw/particles/simulation.hpp"
@@ -72,7 +73,8 @@ ParticleResult simulate(const config::Case& c, const std::vector<std::unique_ptr
   particles::Simulation<D> sim(params, initial_state<D>(c, params));
   const auto t0 = std::chrono::steady_clock::now();
   const bool show = o.progress && Progress::terminal_wanted();
-  advance(sim, c.run.equilibration, c.info.name + " equilibration", show);
+  const ParticleTimes times = particle_times(c);  // the engine runs in particle units
+  advance(sim, times.equilibration, c.info.name + " equilibration", show);
 
   std::vector<std::unique_ptr<coarsegrain::CoarseGrainer<D>>> cg;
   for (const auto& e : eos) {
@@ -80,7 +82,7 @@ ParticleResult simulate(const config::Case& c, const std::vector<std::unique_ptr
     sim.add_observer(cg.back().get());
   }
   const std::uint64_t events0 = sim.stats().events;
-  advance(sim, c.run.equilibration + c.run.duration, c.info.name + " averaging", show);
+  advance(sim, times.end, c.info.name + " averaging", show);
 
   ParticleResult r;
   const auto& st = sim.stats();
@@ -92,7 +94,7 @@ ParticleResult simulate(const config::Case& c, const std::vector<std::unique_ptr
   r.run.numerical_repairs = st.overlapped_pairs + st.receding_pairs + st.receding_walls + st.wall_speed_floor;
   const Provenance prov = provenance_for(c, o, "particles");
   for (auto& g : cg) {
-    auto f = g->result(prov);
+    auto f = units::to_case_units(g->result(prov), units::scale_of(c));
     f.metadata["events"] = static_cast<std::int64_t>(r.run.events);
     f.metadata["pair_collisions"] = static_cast<std::int64_t>(st.pair_collisions);
     f.metadata["wall_collisions"] = static_cast<std::int64_t>(st.wall_collisions);

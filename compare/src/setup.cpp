@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "gw/common/error.hpp"
+#include "gw/compare/units.hpp"
 #include "gw/particles/initial_state.hpp"
 
 namespace gw::compare {
@@ -34,7 +35,7 @@ particles::WallSpec floor_wall(const config::Case& c) {
   switch (c.drive.type) {
     case config::DriveType::thermal:
       w.kind = particles::WallKind::Thermal;
-      w.temperature = c.drive.temperature;
+      w.temperature = units::scale_of(c).to_particle(c.drive.temperature, units::energy);
       break;
     case config::DriveType::none:
       w.kind = c.collision.wall_restitution_floor < 1.0 ? particles::WallKind::Dissipative
@@ -57,14 +58,12 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     unsupported(c, "collision.model", config::to_string(c.collision.model),
                 "only the constant-restitution model is implemented in the particle engine yet (issue 4)");
   }
-  if (c.system.diameter != 1.0 || c.system.mass != 1.0) {
-    unsupported(c, "system.diameter", std::to_string(c.system.diameter),
-                "the particle side runs in particle units (d = m = 1); rescale the case instead");
-  }
+  // The engine runs in the particle's own units (d = m = g = 1); the case is in reference units.
+  const units::Scale u = units::scale_of(c);
   particles::SystemParams<D> p;
   for (int a = 0; a < D - 1; ++a) {
     p.lo[a] = 0.0;
-    p.hi[a] = c.system.lateral_size.at(a);
+    p.hi[a] = u.to_particle(c.system.lateral_size.at(a), units::length);
     p.walls[a][0] = p.walls[a][1] = lateral_wall(c, a);
   }
   p.lo[D - 1] = 0.0;
@@ -73,15 +72,15 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.hi[D - 1] = std::numeric_limits<double>::infinity();
     p.walls[D - 1][1].kind = particles::WallKind::Open;
   } else {
-    p.hi[D - 1] = c.system.height;
+    p.hi[D - 1] = u.to_particle(c.system.height, units::length);
     p.walls[D - 1][1].kind = particles::WallKind::Elastic;
   }
-  p.gravity = c.system.gravity;
+  p.gravity = 1.0;  // g in its own units (exactly; g / (d / time^2) would be 1 up to round-off)
   p.restitution = c.collision.restitution;
-  p.tc = c.collision.tc;
-  p.v_min = c.collision.v_min;
-  p.wall_v_min = c.collision.v_min;
-  p.sample_interval = c.run.sample_interval;
+  p.tc = u.to_particle(c.collision.tc, units::time);
+  p.v_min = u.to_particle(c.collision.v_min, units::velocity);
+  p.wall_v_min = p.v_min;
+  p.sample_interval = u.to_particle(c.run.sample_interval, units::time);
   p.seed = c.run.seed;
   return p;
 }
@@ -92,7 +91,7 @@ particles::InitialState<D> initial_state(const config::Case& c, const particles:
     unsupported(c, "initial.type", "file", "reading an initial state from H5MD is not implemented yet");
   }
   return particles::perturbed_lattice<D>(p, static_cast<std::size_t>(c.system.n_particles), c.initial.packing,
-                                         c.initial.temperature);
+                                         units::scale_of(c).to_particle(c.initial.temperature, units::energy));
 }
 
 continuum::ClosureParams closure_params(const config::Case& c) {
@@ -140,23 +139,38 @@ coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max, co
     case config::Kernel::lucy: o.kernel = coarsegrain::KernelType::Lucy; break;
     case config::Kernel::gauss: o.kernel = coarsegrain::KernelType::Gauss; break;
   }
-  o.bin = c.coarsegrain.bin_width;
-  o.width = c.coarsegrain.width;
+  // The coarse-grainer sees the engine's particle units; its FieldSet goes back through
+  // units::to_case_units.
+  const units::Scale u = units::scale_of(c);
+  o.bin = u.to_particle(c.coarsegrain.bin_width, units::length);
+  o.width = u.to_particle(c.coarsegrain.width, units::length);
   o.z_min = 0.0;
-  o.z_max = z_max;
+  o.z_max = u.to_particle(z_max, units::length);
   if (c.coarsegrain.blocks > 0) {
     // A fixed number of blocks over the averaging window instead of the autocorrelation rule.
     const double samples = c.run.duration / c.run.sample_interval;
     o.block_length = std::max<std::int64_t>(1, static_cast<std::int64_t>(samples / c.coarsegrain.blocks));
   }
   if (eos) {
-    o.sound_speed_squared = [eos](double n, double T) {
+    // The closure is in case units (closure_params), the coarse-grainer asks in particle units.
+    const int D = c.system.dimension;
+    o.sound_speed_squared = [eos, u, D](double n_p, double T_p) {
+      const double n = u.to_case(n_p, {-D, 0, 0});
+      const double T = u.to_case(T_p, units::energy);
       if (!(n > 0) || !(T > 0) || n >= eos->n_max()) return std::numeric_limits<double>::quiet_NaN();
-      return eos->sound_speed_squared(n, T).value;
+      return u.to_particle(eos->sound_speed_squared(n, T).value, {2, 0, -2});
     };
     o.eos_name = eos->name();
   }
   return o;
+}
+
+ParticleTimes particle_times(const config::Case& c) {
+  const units::Scale u = units::scale_of(c);
+  ParticleTimes t;
+  t.equilibration = u.to_particle(c.run.equilibration, units::time);
+  t.end = u.to_particle(c.run.equilibration + c.run.duration, units::time);
+  return t;
 }
 
 template particles::SystemParams<2> particle_params<2>(const config::Case&);

@@ -11,7 +11,11 @@
 
 namespace gw::compare {
 
-/// Engine parameters for the case. Throws gw::InputError for settings the engine does not
+// Units: the case is in reference units (diameter d, mass m, gravity g); the engine and the
+// coarse-grainer run in particle units (d = m = g = 1). Every parameter below is converted through
+// gw/compare/units.hpp; the continuum side stays in case units.
+
+/// Engine parameters for the case, in particle units. Throws gw::InputError for settings the engine does not
 /// support yet (naming the key), e.g. a vibrated floor or rough particles.
 template <int D>
 particles::SystemParams<D> particle_params(const config::Case& c);
@@ -20,13 +24,21 @@ particles::SystemParams<D> particle_params(const config::Case& c);
 template <int D>
 particles::InitialState<D> initial_state(const config::Case& c, const particles::SystemParams<D>& p);
 
+/// The engine's end of equilibration and end of averaging, in particle time units sqrt(d/g).
+struct ParticleTimes {
+  double equilibration = 0.0;
+  double end = 0.0;
+};
+ParticleTimes particle_times(const config::Case& c);
+
 /// Continuum steady-state parameters for one closure set.
 continuum::SteadyParams steady_params(const config::Case& c, const std::string& closure);
 
 /// Closure parameters (for equations of state used on the particle side too).
 continuum::ClosureParams closure_params(const config::Case& c);
 
-/// Coarse-graining onto a z profile [0, z_max] with the case's kernel, sound speed from `eos`.
+/// Coarse-graining onto a z profile [0, z_max] (z_max in case units) with the case's kernel, sound
+/// speed from `eos` (a case-unit closure), all converted to particle units.
 coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max, const continuum::Closure* eos);
 
 }  // namespace gw::compare

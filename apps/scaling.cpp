@@ -1,0 +1,73 @@
+// scaling: a study of macroscopically equivalent systems with different particle sizes (issue 8).
+//
+//   scaling --case column-quasielastic --d 1,1/2,1/4          # generate, run (all cores), report
+//   scaling --case leidenfrost --d 1,1/2 --dry-run             # only print the table, write the cases
+//   scaling --case X --d 1,1/2,1/4 --jobs 2 --study my-study   # output/my-study/...
+//
+// Every member runs as a separate process (the HDF5 library is not thread-safe): this program
+// with --member; a member whose outputs exist is skipped, so an interrupted study resumes.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+#include "gw/compare/scaling.hpp"
+#include "gw/compare/study.hpp"
+#include "gw/config/cli.hpp"
+
+namespace {
+
+std::string self_executable(const char* argv0) {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : p.string();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Generate the macroscopically equivalent systems S_d of a case (thesis ch. 5), run them in "
+               "parallel and report their convergence to each other and to the continuum model.",
+               "scaling"};
+  gw::config::CommonOptions common;
+  common.case_name = "column-quasielastic";
+  gw::config::add_common_options(app, common);
+  std::string d_list = "1,1/2,1/4", study_name, member_case, member_output;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool dry_run = false;
+  app.add_option("--d", d_list, "particle diameters in units of the reference diameter, e.g. 1,1/2,1/4");
+  app.add_option("--jobs", jobs, "member runs at once (default: number of cores)")->check(CLI::PositiveNumber);
+  app.add_option("--study", study_name, "study name (output subdirectory); default <case>-scaling");
+  app.add_flag("--dry-run", dry_run, "print the table and write the member cases, run nothing");
+  app.add_option("--member", member_case, "internal: run one member case file (worker process)");
+  app.add_option("--member-output", member_output, "internal: output directory of --member");
+
+  return gw::config::run_main(app, argc, argv, [&]() -> int {
+    if (!member_case.empty()) {
+      if (member_output.empty()) throw gw::InputError("--member needs --member-output");
+      gw::compare::study::run_member(member_case, member_output);
+      return 0;
+    }
+    const auto reference = common.load_case();
+    const auto ds = gw::compare::scaling::parse_d_list(d_list);
+    if (study_name.empty()) study_name = reference.info.name + "-scaling";
+    const auto plan = gw::compare::study::make_plan(reference, ds, common.output, study_name);
+    std::cout << gw::compare::study::table(plan) << std::flush;
+    gw::compare::study::write_cases(plan);
+    std::cout << "cases written to " << (plan.dir / "cases").string() << "\n" << std::flush;
+    if (dry_run) return 0;
+
+    gw::compare::study::RunOptions ro;
+    ro.command = {self_executable(argv[0])};
+    if (common.log_level != "info") ro.command.insert(ro.command.end(), {"--log-level", common.log_level});
+    ro.jobs = jobs;
+    gw::compare::study::run_members(plan, ro);
+    const auto report = gw::compare::study::analyse(plan);
+    std::cout << gw::compare::study::to_markdown(report) << "report: " << (plan.dir / "report.md").string()
+              << "\n";
+    return 0;
+  });
+}

@@ -1,0 +1,145 @@
+#pragma once
+// Scaling studies (issue 8, thesis ch. 5 and Fig. 6.3): a reference case, the macroscopically
+// equivalent family S_d from gw/compare/scaling.hpp, one separate process per member, and a report
+// on a common grid in reference units. `scaling --case X --d 1,1/2,1/4` is the front end
+// (apps/scaling.cpp); docs/scaling.md describes the mapping and the report.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gw/compare/scaling.hpp"
+#include "gw/config/case.hpp"
+#include "gw/fields/field_set.hpp"
+
+namespace gw::compare::study {
+
+// ---- Case <-> scaling::System --------------------------------------------------------------
+
+/// The reference System of a case: a thermal-wall column (lateral boundaries periodic, open top,
+/// constant restitution). T0 = k_B T0 / m (drive.temperature / system.mass). Throws
+/// gw::InputError naming the key for anything else (vibrated cases: drive.type, they need the
+/// vibrating engine; closed tops; side walls; other collision models).
+scaling::System system_of(const config::Case& c);
+
+/// Particle mass of a member with diameter d: m_ref (d / d_ref)^D (same material density, (5.5)).
+double member_mass(const config::Case& reference, double d);
+
+/// The resolved case of S_d in the reference's units: diameter, mass, lateral sizes, N, r, T0
+/// (k_B T0 = m_d T0), v_min from `s`; also initial temperature (k_B T / m invariant), continuum
+/// restitution (eps law), and the TC time t_c ~ d (a microscopic time, mean free path / speed).
+/// Times, bins, kernel width, z_max and the check section stay as in the reference (they are
+/// hydrodynamic, invariant). Throws gw::InputError if the continuum restitution has no S_d.
+config::Case case_of(const config::Case& reference, const scaling::System& s, const std::string& name);
+
+// ---- The plan -----------------------------------------------------------------------------
+
+struct Member {
+  std::string label;  // e.g. "d-0.25"
+  scaling::System system;
+  config::Case resolved;
+  std::filesystem::path case_file;   // <study>/cases/<label>.toml
+  std::filesystem::path output_dir;  // <study>/runs/<label>
+};
+
+struct Plan {
+  std::string name;               // study name
+  std::filesystem::path dir;      // <output>/<name>
+  config::Case reference;         // with coarsegrain.z_max fixed to the common grid height
+  scaling::System reference_system;
+  std::vector<Member> members;    // in the order of the d list
+  double z_max = 0.0;             // common grid [0, z_max] in bins of reference.coarsegrain.bin_width
+};
+
+/// Builds the family for diameters `ds` (units of the reference diameter), fixes the common grid
+/// height (the reference's z_max, else from its continuum solution like `compare`) and names
+/// every member. Throws gw::InputError for invalid d (the generator's message).
+Plan make_plan(const config::Case& reference, const std::vector<double>& ds, const std::filesystem::path& output,
+               const std::string& name);
+
+/// The generator's table (every parameter, N, cost) for the plan.
+std::string table(const Plan& plan);
+
+/// Writes every member's resolved case (config::to_toml, full precision) into <study>/cases/.
+void write_cases(const Plan& plan);
+
+/// A member is complete when its marker file exists (written after all its outputs).
+bool member_done(const Member& m);
+std::filesystem::path done_marker(const Member& m);
+
+/// Runs one member in this process (what a worker process does): run_case into its output
+/// directory, then the marker. Used by `scaling --member`.
+void run_member(const std::filesystem::path& case_file, const std::filesystem::path& output_dir);
+
+struct RunOptions {
+  std::vector<std::string> command;  // worker command; "--member <case> --member-output <dir>" is appended
+  int jobs = 1;                      // at most this many worker processes at once
+  bool progress = true;              // progress line on a terminal (silent in CI)
+};
+
+/// Runs every member not yet done as a separate process (posix_spawn + waitpid), at most
+/// options.jobs at once; each worker's stdout/stderr go to <output_dir>/log.txt. Returns the
+/// number of members run (skipped ones excluded). Throws gw::Error naming the failed members and
+/// their logs; on Ctrl-C the workers are stopped (they write nothing half-done) and it throws.
+std::size_t run_members(const Plan& plan, const RunOptions& options);
+
+// ---- Analysis -------------------------------------------------------------------------------
+
+/// y = a x^b fitted by least squares in log-log; exponent_error is the standard error of b from
+/// the residuals (NaN with two points, 0 for exact data).
+struct PowerLawFit {
+  double prefactor = 0.0;
+  double exponent = 0.0;
+  double exponent_error = 0.0;
+  std::size_t points = 0;
+};
+/// Throws gw::Error for fewer than two points or non-positive values.
+PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
+
+/// ||a - b||_2 / ||b||_2 over the cells where mask is true (NaN cells excluded).
+double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask);
+
+/// Cells of the bed: centre at or above wall_layer and reference packing >= min_packing.
+std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& reference_packing,
+                           double wall_layer, double min_packing);
+
+/// Thesis Fig. 5.3 quantities of one profile (case units): total dissipation I_d = integral of
+/// the dissipation density over z (per unit base), and total temperature per mass k_B T_t / m =
+/// integral n T dz / (m integral n dz), the mean kinetic temperature per particle.
+double total_dissipation(const fields::FieldSet& fs);
+double total_temperature_per_mass(const fields::FieldSet& fs, double mass);
+
+struct MemberResult {
+  double d = 0.0;
+  std::int64_t N = 0;
+  double r = 0.0;
+  double mass = 0.0;
+  double phi_vs_continuum = 0.0;  // relative L2 of packing fraction, bed without wall layer
+  double T_vs_continuum = 0.0;    // same for k_B T / m
+  double phi_vs_finest = 0.0;     // against the smallest d of the study (0 for itself)
+  double T_vs_finest = 0.0;
+  double phi_error = 0.0;         // relative L2 norm of the standard errors (statistical size)
+  double total_dissipation = 0.0; // I_d
+  double total_temperature = 0.0; // k_B T_t / m
+  std::uint64_t events = 0;
+  double wall_seconds = 0.0;
+};
+
+struct StudyReport {
+  std::string name, reference_case, closure;
+  std::vector<MemberResult> members;
+  std::optional<PowerLawFit> phi_convergence, T_convergence;  // deviation from continuum vs d
+  double continuum_total_temperature = 0.0;
+  std::vector<std::filesystem::path> plots;
+};
+
+/// Reads every member's particle field file (checks the common grid), solves the continuum once
+/// for the reference (first closure), computes the report and writes report.json, report.md and
+/// profiles.{png,svg} (if gnuplot is there) into the study directory.
+StudyReport analyse(const Plan& plan);
+
+std::string to_json(const StudyReport& r);
+std::string to_markdown(const StudyReport& r);
+
+}  // namespace gw::compare::study

@@ -1,0 +1,608 @@
+#include "gw/compare/study.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+#include "gw/common/progress.hpp"
+#include "gw/compare/pipeline.hpp"
+#include "gw/compare/plot.hpp"
+#include "gw/compare/setup.hpp"
+#include "gw/continuum/steady.hpp"
+
+extern char** environ;
+
+namespace gw::compare::study {
+namespace fs = std::filesystem;
+namespace sc = gw::compare::scaling;
+
+namespace {
+
+[[noreturn]] void refuse(const config::Case& c, const std::string& key, std::string_view value,
+                         const std::string& why) {
+  throw InputError(fmt::format("case '{}': key '{}' = \"{}\": {}", c.info.name, key, value, why));
+}
+
+std::string label_of(double d) { return fmt::format("d-{:.6g}", d); }
+
+}  // namespace
+
+// ---- Case <-> scaling::System --------------------------------------------------------------
+
+sc::System system_of(const config::Case& c) {
+  if (c.drive.type == config::DriveType::vibration) {
+    refuse(c, "drive.type", "vibration",
+           "vibrated scaling studies (LFO amplitude, convection C vs S) need the vibrating particle engine, "
+           "which does not exist yet (issue 4); use a thermal-wall case");
+  }
+  if (c.drive.type != config::DriveType::thermal) {
+    refuse(c, "drive.type", config::to_string(c.drive.type), "a scaling study needs a thermal wall at the floor");
+  }
+  for (std::size_t a = 0; a < c.system.lateral_boundary.size(); ++a) {
+    if (c.system.lateral_boundary[a] != config::Boundary::periodic) {
+      refuse(c, "system.lateral_boundary", config::to_string(c.system.lateral_boundary[a]),
+             "the thermal-wall column of a scaling study has periodic lateral boundaries (scaling::Container::column)");
+    }
+  }
+  if (c.system.top != config::Top::open) {
+    refuse(c, "system.top", config::to_string(c.system.top), "a scaling study needs an open top");
+  }
+  if (c.collision.model != config::CollisionModel::constant) {
+    refuse(c, "collision.model", config::to_string(c.collision.model),
+           "the scaling laws are implemented for constant restitution only");
+  }
+  sc::System s;
+  s.dimension = c.system.dimension;
+  s.d = c.system.diameter;
+  s.N = c.system.n_particles;
+  s.lx = c.system.lateral_size.at(0);
+  s.ly = c.system.dimension == 3 ? c.system.lateral_size.at(1) : 0.0;
+  s.r = c.collision.restitution;
+  s.container = sc::Container::column;
+  s.drive = sc::Drive::thermal_wall;
+  s.T0 = c.drive.temperature / c.system.mass;  // k_B T0 / m, the invariant
+  s.v_min = c.collision.v_min;
+  s.N_exact = static_cast<double>(s.N);
+  sc::validate(s);
+  return s;
+}
+
+double member_mass(const config::Case& reference, double d) {
+  const double s = d / reference.system.diameter;
+  return reference.system.mass * std::pow(s, reference.system.dimension);
+}
+
+config::Case case_of(const config::Case& ref, const sc::System& s, const std::string& name) {
+  config::Case c = ref;
+  const double ratio = s.d / ref.system.diameter;
+  const double m = member_mass(ref, s.d);
+  c.info.name = name;
+  c.info.description = fmt::format("{} scaled to d = {:.6g} (scaling study member, docs/scaling.md)",
+                                   ref.info.name, s.d);
+  c.info.check = false;
+  c.system.diameter = s.d;
+  c.system.mass = m;
+  c.system.lateral_size = s.dimension == 2 ? std::vector<double>{s.lx} : std::vector<double>{s.lx, s.ly};
+  c.system.n_particles = s.N;
+  c.system.filling_layers = static_cast<double>(s.N) / c.system.base_area();
+  c.collision.restitution = s.r;
+  c.collision.v_min = s.v_min;
+  c.collision.tc = ref.collision.tc * ratio;  // microscopic time: mean free path ~ d over invariant speed
+  c.drive.temperature = m * s.T0;             // k_B T0 = m (k_B T0 / m)
+  c.initial.temperature = ref.initial.temperature * m / ref.system.mass;
+  // The continuum model's restitution follows the same eps law (5.24).
+  const double eps_c = (1.0 - ref.continuum.restitution) * (1.0 + ref.continuum.restitution) * ratio * ratio;
+  if (eps_c > 1.0) {
+    throw InputError(fmt::format("case '{}': continuum.restitution = {} has no equivalent at d = {} "
+                                 "(1 - r^2 would exceed 1)",
+                                 ref.info.name, ref.continuum.restitution, s.d));
+  }
+  c.continuum.restitution = std::sqrt(1.0 - eps_c);
+  // Resolve through the parser so the member is exactly what its file will load as.
+  return config::parse_case(config::to_toml(c), name + ".toml");
+}
+
+// ---- The plan -----------------------------------------------------------------------------
+
+namespace {
+
+/// Like compare's grid height: where the continuum bed holds all but 1e-5 of its mass, rounded up to
+/// whole bins plus two bins of margin.
+double common_height(const config::Case& ref) {
+  if (ref.coarsegrain.z_max > 0) return ref.coarsegrain.z_max;
+  const auto sol = continuum::solve_steady(steady_params(ref, ref.continuum.closures.front()));
+  const double N = sol.sigma_faces.back();
+  const double z = sol.z_of_sigma(1e-5 * N);
+  const double bin = ref.coarsegrain.bin_width;
+  return (std::ceil(z / bin) + 2.0) * bin;
+}
+
+}  // namespace
+
+Plan make_plan(const config::Case& reference, const std::vector<double>& ds, const fs::path& output,
+               const std::string& name) {
+  Plan p;
+  p.name = name;
+  p.dir = output / name;
+  p.reference = reference;
+  p.reference_system = system_of(reference);
+  const auto family = sc::equivalent_systems(p.reference_system, ds);
+  p.z_max = common_height(reference);
+  p.reference.coarsegrain.z_max = p.z_max;
+  for (const auto& s : family) {
+    Member m;
+    m.label = label_of(s.d);
+    m.system = s;
+    m.resolved = case_of(p.reference, s, reference.info.name + "-" + m.label);
+    m.case_file = p.dir / "cases" / (m.label + ".toml");
+    m.output_dir = p.dir / "runs" / m.label;
+    p.members.push_back(std::move(m));
+  }
+  return p;
+}
+
+std::string table(const Plan& plan) {
+  std::vector<sc::System> family;
+  for (const auto& m : plan.members) family.push_back(m.system);
+  return sc::format_table(plan.reference_system, family);
+}
+
+void write_cases(const Plan& plan) {
+  fs::create_directories(plan.dir / "cases");
+  for (const auto& m : plan.members) write_text_atomically(m.case_file, config::to_toml(m.resolved));
+}
+
+fs::path done_marker(const Member& m) { return m.output_dir / "done"; }
+bool member_done(const Member& m) { return fs::exists(done_marker(m)) && fs::exists(m.output_dir / "particles.h5"); }
+
+void run_member(const fs::path& case_file, const fs::path& output_dir) {
+  const config::Case c = config::load_case_file(case_file);
+  PipelineOptions o;
+  o.output_dir = output_dir;
+  o.program = "scaling";
+  o.command_line = "scaling --member " + case_file.string() + " --member-output " + output_dir.string();
+  o.check = false;
+  o.progress = false;
+  run_case(c, o);
+  write_text_atomically(output_dir / "done", "complete\n");
+}
+
+// ---- Worker processes ---------------------------------------------------------------------------
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw Error(fmt::format("scaling: cannot start worker '{}': {}", argv[0], std::strerror(rc)));
+  return pid;
+}
+
+}  // namespace
+
+std::size_t run_members(const Plan& plan, const RunOptions& options) {
+  if (options.command.empty()) throw Error("run_members: no worker command");
+  install_interrupt_handler();
+  std::vector<const Member*> todo;
+  for (const auto& m : plan.members) {
+    if (member_done(m)) {
+      log::info("scaling: {} already complete, skipped ({})", m.label, m.output_dir.string());
+    } else {
+      todo.push_back(&m);
+    }
+  }
+  const std::size_t total = todo.size();
+  const int jobs = std::max(1, options.jobs);
+  const bool show = options.progress && Progress::terminal_wanted();
+  std::map<pid_t, const Member*> running;
+  std::vector<std::string> failed;
+  std::size_t next = 0, finished = 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto status_line = [&] {
+    if (!show) return;
+    std::string names;
+    for (const auto& [pid, m] : running) names += (names.empty() ? "" : ", ") + m->label;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "\rscaling: %zu/%zu members done, running: %s, %.0f s   ", finished, total,
+                 names.empty() ? "-" : names.c_str(), s);
+    std::fflush(stderr);
+  };
+  while (next < todo.size() || !running.empty()) {
+    while (!interrupted() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
+      const Member& m = *todo[next++];
+      fs::create_directories(m.output_dir);
+      std::vector<std::string> argv = options.command;
+      argv.insert(argv.end(), {"--member", m.case_file.string(), "--member-output", m.output_dir.string()});
+      running[spawn(argv, m.output_dir / "log.txt")] = &m;
+      log::info("scaling: started {} (N = {})", m.label, m.system.N);
+    }
+    if (interrupted()) {
+      for (const auto& [pid, m] : running) kill(pid, SIGTERM);  // only our own workers
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      const Member* m = running[pid];
+      running.erase(pid);
+      ++finished;
+      const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && member_done(*m);
+      if (ok) {
+        log::info("scaling: {} complete", m->label);
+      } else {
+        failed.push_back(fmt::format("{} (see {})", m->label, (m->output_dir / "log.txt").string()));
+      }
+      status_line();
+      continue;
+    }
+    status_line();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (show) std::fprintf(stderr, "\n");
+  if (interrupted()) throw Error("scaling: interrupted; completed members are kept, rerun to resume");
+  if (!failed.empty()) {
+    std::string list;
+    for (const auto& f : failed) list += "\n  " + f;
+    throw Error("scaling: members failed:" + list);
+  }
+  return total;
+}
+
+// ---- Analysis -------------------------------------------------------------------------------
+
+PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() != y.size() || x.size() < 2) throw Error("fit_power_law: need at least two (x, y) pairs");
+  const std::size_t n = x.size();
+  std::vector<double> lx(n), ly(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(x[i] > 0) || !(y[i] > 0)) throw Error("fit_power_law: values must be positive");
+    lx[i] = std::log(x[i]);
+    ly[i] = std::log(y[i]);
+  }
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mx += lx[i];
+    my += ly[i];
+  }
+  mx /= static_cast<double>(n);
+  my /= static_cast<double>(n);
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sxx += (lx[i] - mx) * (lx[i] - mx);
+    sxy += (lx[i] - mx) * (ly[i] - my);
+  }
+  if (!(sxx > 0)) throw Error("fit_power_law: all x are equal");
+  PowerLawFit f;
+  f.points = n;
+  f.exponent = sxy / sxx;
+  f.prefactor = std::exp(my - f.exponent * mx);
+  if (n > 2) {
+    double ssr = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = ly[i] - (my + f.exponent * (lx[i] - mx));
+      ssr += r * r;
+    }
+    f.exponent_error = std::sqrt(ssr / static_cast<double>(n - 2) / sxx);
+  } else {
+    f.exponent_error = std::numeric_limits<double>::quiet_NaN();
+  }
+  return f;
+}
+
+double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size() && i < mask.size(); ++i) {
+    if (!mask[i] || !std::isfinite(a[i]) || !std::isfinite(b[i])) continue;
+    num += (a[i] - b[i]) * (a[i] - b[i]);
+    den += b[i] * b[i];
+  }
+  return den > 0 ? std::sqrt(num / den) : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& phi, double wall_layer,
+                           double min_packing) {
+  const auto zc = grid.z_centres();
+  std::vector<bool> m(zc.size(), false);
+  for (std::size_t i = 0; i < zc.size() && i < phi.size(); ++i)
+    m[i] = zc[i] >= wall_layer && std::isfinite(phi[i]) && phi[i] >= min_packing;
+  return m;
+}
+
+double total_dissipation(const fields::FieldSet& fs) {
+  const auto& I = fs.at(fields::names::dissipation).value;
+  double s = 0;
+  for (std::size_t i = 0; i < I.size(); ++i)
+    if (std::isfinite(I[i])) s += I[i] * (fs.grid.z_edges[i + 1] - fs.grid.z_edges[i]);
+  return s;
+}
+
+double total_temperature_per_mass(const fields::FieldSet& fs, double mass) {
+  const auto& n = fs.at(fields::names::number_density).value;
+  const auto& T = fs.at(fields::names::temperature).value;
+  double nT = 0, nn = 0;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const double dz = fs.grid.z_edges[i + 1] - fs.grid.z_edges[i];
+    if (!(n[i] > 0) || !std::isfinite(T[i])) continue;  // empty bins carry no kinetic energy
+    nT += n[i] * T[i] * dz;
+    nn += n[i] * dz;
+  }
+  return nn > 0 ? nT / (mass * nn) : std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+std::vector<double> per_mass(std::vector<double> T, double m) {
+  for (double& t : T) t /= m;
+  return T;
+}
+
+/// Relative L2 norm of the standard errors against the values: the statistical size of a
+/// deviation between two profiles (about sqrt(2) times this for two independent runs).
+double relative_error_norm(const fields::Field& f, const std::vector<bool>& mask) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < f.value.size(); ++i) {
+    if (!mask[i] || f.error.empty() || !std::isfinite(f.error[i])) continue;
+    num += f.error[i] * f.error[i];
+    den += f.value[i] * f.value[i];
+  }
+  return den > 0 ? std::sqrt(num / den) : std::numeric_limits<double>::quiet_NaN();
+}
+
+void check_common_grid(const fields::Grid& a, const fields::Grid& b, const std::string& what) {
+  bool same = a.z_edges.size() == b.z_edges.size();
+  for (std::size_t i = 0; same && i < a.z_edges.size(); ++i)
+    same = std::abs(a.z_edges[i] - b.z_edges[i]) <= 1e-9 * std::max(1.0, std::abs(b.z_edges[i]));
+  if (!same) throw Error("scaling: " + what + " is not on the study's common grid");
+}
+
+struct RunInfo {
+  std::uint64_t events = 0;
+  double wall_seconds = 0;
+};
+
+RunInfo read_run_info(const fs::path& report_json) {
+  std::ifstream in(report_json);
+  if (!in) return {};
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("run")) return {};
+  return {j["run"].value("events", std::uint64_t{0}), j["run"].value("wall_seconds", 0.0)};
+}
+
+std::string json_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "n/a"; }
+
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json fit_json(const std::optional<PowerLawFit>& f) {
+  if (!f) return nullptr;
+  return {{"prefactor", jnum(f->prefactor)},
+          {"exponent", jnum(f->exponent)},
+          {"exponent_error", jnum(f->exponent_error)},
+          {"points", f->points}};
+}
+
+/// One table per field: z, then one column per member, then the continuum.
+std::string plot_table(const std::vector<double>& z, const std::vector<std::vector<double>>& cols) {
+  std::ostringstream o;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    o << fmt::format("{:.9g}", z[i]);
+    for (const auto& c : cols) o << fmt::format(" {:.9g}", i < c.size() ? c[i] : NAN);
+    o << '\n';
+  }
+  return o.str();
+}
+
+std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& title,
+                                        const std::vector<std::string>& labels, const std::vector<double>& z,
+                                        const std::vector<std::vector<double>>& phi,
+                                        const std::vector<std::vector<double>>& T, const std::string& closure) {
+  const fs::path work = dir / "plot-data";
+  fs::create_directories(work);
+  write_text_atomically(work / "packing_fraction.dat", plot_table(z, phi));
+  write_text_atomically(work / "temperature_per_mass.dat", plot_table(z, T));
+  std::vector<fs::path> images;
+  for (auto [ext, term] : {std::pair{"png", "pngcairo size 1400,600 font ',11'"},
+                           std::pair{"svg", "svg size 1400,600 dynamic font ',11'"}}) {
+    const fs::path target = dir / (std::string("profiles.") + ext);
+    const fs::path tmp = temporary_path_for(target);
+    std::ostringstream s;
+    s << "set terminal " << term << " noenhanced\nset output '" << fs::absolute(tmp).string() << "'\n";
+    s << "set multiplot layout 1,2 title '" << title << "'\nset key top right\nset xlabel 'z / d_ref'\n";
+    const std::pair<const char*, const char*> panels[] = {{"packing_fraction.dat", "packing fraction"},
+                                                          {"temperature_per_mass.dat", "k_B T / m"}};
+    for (const auto& [file, ylabel] : panels) {
+      s << "set title '" << ylabel << "'\nset ylabel '" << ylabel << "'\nplot ";
+      for (std::size_t k = 0; k < labels.size(); ++k)
+        s << fmt::format("'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}', ", file, 2 + k, labels[k]);
+      s << fmt::format("'{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'\n", file,
+                       2 + labels.size(), closure);
+    }
+    s << "unset multiplot\n";
+    const std::string gp = std::string("profiles-") + ext + ".gp";
+    write_text_atomically(work / gp, s.str());
+    const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
+    }
+    fs::rename(tmp, target);
+    images.push_back(target);
+  }
+  return images;
+}
+
+}  // namespace
+
+StudyReport analyse(const Plan& plan) {
+  if (plan.members.empty()) throw Error("scaling: empty study");
+  StudyReport rep;
+  rep.name = plan.name;
+  rep.reference_case = plan.reference.info.name;
+  rep.closure = plan.reference.continuum.closures.front();
+
+  std::vector<fields::FieldSet> sets;
+  for (const auto& m : plan.members) {
+    if (!member_done(m)) throw Error("scaling: member " + m.label + " has no complete run in " + m.output_dir.string());
+    sets.push_back(fields::read((m.output_dir / "particles.h5").string()));
+  }
+  const fields::Grid& grid = sets.front().grid;
+  for (std::size_t k = 1; k < sets.size(); ++k) check_common_grid(sets[k].grid, grid, plan.members[k].label);
+
+  // The continuum once, for the reference, on the common grid (reference units).
+  const auto sol = continuum::solve_steady(steady_params(plan.reference, rep.closure));
+  const fields::FieldSet cont = sol.fields(grid);
+  const auto& phi_c = cont.at(fields::names::packing_fraction).value;
+  const auto T_c = per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass);
+  rep.continuum_total_temperature = total_temperature_per_mass(cont, plan.reference.system.mass);
+
+  const double wall = plan.reference.check.wall_layer, min_phi = plan.reference.check.min_packing;
+  const auto mask_c = bed_mask(grid, phi_c, wall, min_phi);
+  // The finest member: smallest d.
+  std::size_t finest = 0;
+  for (std::size_t k = 1; k < plan.members.size(); ++k)
+    if (plan.members[k].system.d < plan.members[finest].system.d) finest = k;
+  const double m_f = plan.members[finest].resolved.system.mass;
+  const auto& phi_f = sets[finest].at(fields::names::packing_fraction).value;
+  const auto T_f = per_mass(sets[finest].at(fields::names::temperature).value, m_f);
+  const auto mask_f = bed_mask(grid, phi_f, wall, min_phi);
+
+  std::vector<std::vector<double>> phi_cols, T_cols;
+  std::vector<std::string> labels;
+  for (std::size_t k = 0; k < plan.members.size(); ++k) {
+    const auto& m = plan.members[k];
+    const double mass = m.resolved.system.mass;
+    const auto& phi = sets[k].at(fields::names::packing_fraction).value;
+    const auto T = per_mass(sets[k].at(fields::names::temperature).value, mass);
+    MemberResult r;
+    r.d = m.system.d;
+    r.N = m.system.N;
+    r.r = m.system.r;
+    r.mass = mass;
+    r.phi_vs_continuum = relative_l2(phi, phi_c, mask_c);
+    r.T_vs_continuum = relative_l2(T, T_c, mask_c);
+    r.phi_vs_finest = relative_l2(phi, phi_f, mask_f);
+    r.T_vs_finest = relative_l2(T, T_f, mask_f);
+    r.phi_error = relative_error_norm(sets[k].at(fields::names::packing_fraction), mask_c);
+    r.total_dissipation = total_dissipation(sets[k]);
+    r.total_temperature = total_temperature_per_mass(sets[k], mass);
+    const RunInfo info = read_run_info(m.output_dir / "report.json");
+    r.events = info.events;
+    r.wall_seconds = info.wall_seconds;
+    rep.members.push_back(r);
+    phi_cols.push_back(phi);
+    T_cols.push_back(T);
+    labels.push_back(fmt::format("d = {:.6g} (N = {})", m.system.d, m.system.N));
+  }
+  if (rep.members.size() >= 2) {
+    std::vector<double> d, dphi, dT;
+    for (const auto& r : rep.members) {
+      d.push_back(r.d);
+      dphi.push_back(r.phi_vs_continuum);
+      dT.push_back(r.T_vs_continuum);
+    }
+    try {
+      rep.phi_convergence = fit_power_law(d, dphi);
+      rep.T_convergence = fit_power_law(d, dT);
+    } catch (const Error& e) {
+      log::warn("scaling: no convergence fit: {}", e.what());
+    }
+  }
+  phi_cols.push_back(phi_c);
+  T_cols.push_back(T_c);
+
+  write_text_atomically(plan.dir / "report.json", to_json(rep));
+  write_text_atomically(plan.dir / "report.md", to_markdown(rep));
+  if (plotting_available()) {
+    rep.plots = write_study_plots(plan.dir, plan.name, labels, grid.z_centres(), phi_cols, T_cols, rep.closure);
+    write_text_atomically(plan.dir / "report.json", to_json(rep));
+  } else {
+    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
+  }
+  return rep;
+}
+
+std::string to_json(const StudyReport& r) {
+  nlohmann::json j;
+  j["study"] = r.name;
+  j["reference_case"] = r.reference_case;
+  j["closure"] = r.closure;
+  j["units"] = "reference units (d_ref, m_ref, g); deviations are relative L2 over the bed above the wall layer";
+  j["members"] = nlohmann::json::array();
+  for (const auto& m : r.members) {
+    j["members"].push_back({{"d", m.d},
+                            {"N", m.N},
+                            {"r", m.r},
+                            {"mass", m.mass},
+                            {"packing_fraction_vs_continuum", jnum(m.phi_vs_continuum)},
+                            {"temperature_vs_continuum", jnum(m.T_vs_continuum)},
+                            {"packing_fraction_vs_finest", jnum(m.phi_vs_finest)},
+                            {"temperature_vs_finest", jnum(m.T_vs_finest)},
+                            {"packing_fraction_relative_error", jnum(m.phi_error)},
+                            {"total_dissipation", jnum(m.total_dissipation)},
+                            {"total_dissipation_over_d", jnum(m.total_dissipation / m.d)},
+                            {"total_temperature_per_mass", jnum(m.total_temperature)},
+                            {"events", m.events},
+                            {"wall_seconds", m.wall_seconds}});
+  }
+  j["convergence"] = {{"packing_fraction", fit_json(r.phi_convergence)},
+                      {"temperature", fit_json(r.T_convergence)}};
+  j["continuum_total_temperature_per_mass"] = jnum(r.continuum_total_temperature);
+  j["plots"] = nlohmann::json::array();
+  for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  return j.dump(2) + "\n";
+}
+
+std::string to_markdown(const StudyReport& r) {
+  std::ostringstream o;
+  o << "# Scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, continuum closure `"
+    << r.closure << "`. Reference units (d_ref, m_ref, g). Deviations: relative L2 over the bed "
+    << "(above the wall layer, packing >= min_packing), k_B T / m for the temperature.\n\n";
+  o << "| d | N | r | phi vs continuum | T/m vs continuum | phi vs finest | T/m vs finest | phi s.e. (rel.) | "
+       "I_d / d | k_B T_t / m | events | wall s |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.members) {
+    o << fmt::format("| {:.6g} | {} | {:.6g} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", m.d, m.N, m.r,
+                     json_num(m.phi_vs_continuum), json_num(m.T_vs_continuum), json_num(m.phi_vs_finest),
+                     json_num(m.T_vs_finest), json_num(m.phi_error), json_num(m.total_dissipation / m.d),
+                     json_num(m.total_temperature), m.events, m.wall_seconds);
+  }
+  o << fmt::format("\nContinuum k_B T_t / m = {}.\n", json_num(r.continuum_total_temperature));
+  auto fit_line = [&](const char* what, const std::optional<PowerLawFit>& f) {
+    if (!f) return;
+    o << fmt::format("\nConvergence of {} to the continuum: deviation = {} d^({} ± {}) ({} points).\n", what,
+                     json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points);
+  };
+  fit_line("the packing fraction", r.phi_convergence);
+  fit_line("k_B T / m", r.T_convergence);
+  if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n";
+  return o.str();
+}
+
+}  // namespace gw::compare::study
