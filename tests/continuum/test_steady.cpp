@@ -220,6 +220,39 @@ TEST(Steady, VibratingWallMatchesThermalWallAtItsOwnTemperature) {
   }
 }
 
+TEST(Steady, VibratingWallSweep) {
+  // Every set, weak to strong drive, thin to thick beds: either a steady state whose wall flux
+  // equals the injected power (5.29), or the explicit "cannot fluidise" error (dissipation beats
+  // injection at every wall temperature). Nothing else.
+  int solved = 0;
+  for (const auto& s : kSets) {
+    for (double u : {3.0, 30.0}) {
+      for (double F : {1.0, 100.0}) {
+        for (double r : {0.5, 0.99}) {
+          SteadyParams p = base(s);
+          p.bottom = BottomWall::vibrating;
+          p.wall_velocity = u;
+          p.filling = F;
+          p.restitution = r;
+          p.cells = 100;
+          const std::string tag = s.closure + " D=" + std::to_string(s.D) + " u=" + std::to_string(u) +
+                                  " F=" + std::to_string(F) + " r=" + std::to_string(r);
+          try {
+            const SteadySolution v = solve_steady(p);
+            const double J = v.wall_density * u * u * std::sqrt(2.0 * p.mass * v.wall_temperature);
+            EXPECT_NEAR(v.wall_heat_flux, J, 1e-9 * J) << tag;
+            EXPECT_NEAR(v.wall_heat_flux, v.total_dissipation, 1e-8 * J) << tag;
+            ++solved;
+          } catch (const gw::Error& e) {
+            EXPECT_NE(std::string(e.what()).find("cannot fluidise"), std::string::npos) << tag << ": " << e.what();
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GE(solved, 30);
+}
+
 TEST(Steady, AnalyticJacobianMatchesDifferenceQuotients) {
   // Same discrete problem, two Jacobians: identical solutions (to the Newton tolerance), and the
   // analytic one needs fewer residual evaluations. Covers the hard continuation corner too.
