@@ -352,6 +352,13 @@ TEST(Steady, FieldSetOnGivenGridAndNative) {
   }
   // Bottom cell: T close to T0, pressure close to m g N (first cell is 2 d high).
   EXPECT_NEAR(T.front(), p.T0, 0.2 * p.T0);
+  // The field file round-trips (metadata types are writable).
+  const std::string path = std::string(GW_BINARY_DIR) + "/test_continuum_steady_fields.h5";
+  gw::fields::write(fs, path);
+  const auto back = gw::fields::read(path);
+  EXPECT_EQ(back.at(fn::temperature).value, T);
+  EXPECT_EQ(std::get<std::int64_t>(back.metadata.at("newton_iterations")), sol.stats.newton_iterations);
+  EXPECT_EQ(std::get<double>(back.metadata.at("wall_heat_flux")), sol.wall_heat_flux);
   // Native grid: one cell per solver cell, density equal to the native one to second order.
   const auto nf = sol.native_fields();
   nf.validate();
