@@ -234,6 +234,7 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
   double duration = 0.0;
   if (!have_sample_) {
     initialise(s);
+    first_box_ = s.box;
     have_sample_ = true;
     t_first_ = s.time;
   } else {

@@ -47,6 +47,7 @@ class Stream {
   std::vector<Block> blocks(const Options& opt, BlockInfo& info) const;
 
  private:
+  friend struct StreamIO;  // state save/load (state.cpp)
   Block empty_block() const;
   std::size_t nk_, nc_, nw_;
   std::size_t cap_;                 // maximum number of stored micro-blocks (even)

@@ -6,3 +6,4 @@ if(TARGET gw_particles)
   gw_add_gtest(test_coarsegrain_engine LABEL validation SOURCES test_engine.cpp
     LIBS gw_coarsegrain gw_particles)
 endif()
+gw_add_gtest(test_coarsegrain_state LABEL unit SOURCES test_state.cpp LIBS gw_coarsegrain gw_hdf5)

@@ -15,6 +15,7 @@
 // and J_i the impulse on i. Temperature is per degree of freedom: T = m <|v - u|^2> / D.
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -128,6 +129,16 @@ class CoarseGrainer final : public particles::Observer<D> {
   /// Phase-resolved fields, one set per drive-phase bin (empty if phase_bins == 0).
   std::vector<fields::FieldSet> phase_results(const Provenance& provenance = {}) const;
 
+  /// Writes everything accumulated so far (micro-blocks, the block being filled, the global
+  /// series, merged runs, collision sums pending since the last sample, times, the box the grid
+  /// was built from, and the options) to an HDF5 file, atomically. Same binary/platform only.
+  void save_state(const std::filesystem::path& path) const;
+  /// Continues from save_state: accumulating the remaining samples and collisions gives a
+  /// result() identical bit for bit to an uninterrupted accumulation. `options` supplies the
+  /// sound-speed function (not storable); every stored option must equal it, else gw::InputError
+  /// names the first difference.
+  static CoarseGrainer load_state(const std::filesystem::path& path, Options options);
+
   std::int64_t samples() const;
   const Options& options() const { return opt_; }
   /// The grid (valid after the first sample).
@@ -151,6 +162,7 @@ class CoarseGrainer final : public particles::Observer<D> {
   int phase_of_pending_ = 0;
   std::vector<double> kin_, col_, wall_;  // per-sample scratch and pending collision sums
   std::vector<double> diameter_;          // from the last sample (contact points)
+  particles::BoxView<D> first_box_{};     // box of the first sample (re-creates the geometry)
   std::vector<CellWeight> wz_, wx_, wv_;  // weight scratch
 };
 
