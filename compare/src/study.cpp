@@ -225,6 +225,7 @@ std::size_t run_members(const Plan& plan, const RunOptions& options) {
   std::map<pid_t, const Member*> running;
   std::vector<std::string> failed;
   std::size_t next = 0, finished = 0;
+  bool stopping = false;
   const auto start = std::chrono::steady_clock::now();
   auto status_line = [&] {
     if (!show) return;
@@ -245,7 +246,11 @@ std::size_t run_members(const Plan& plan, const RunOptions& options) {
       log::info("scaling: started {} (N = {})", m.label, m.system.N);
     }
     if (interrupted()) {
-      for (const auto& [pid, m] : running) kill(pid, SIGTERM);  // only our own workers
+      if (running.empty()) break;  // nothing more is started after Ctrl-C
+      if (!stopping) {
+        for (const auto& [pid, m] : running) kill(pid, SIGTERM);  // only our own workers
+        stopping = true;
+      }
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
