@@ -42,7 +42,7 @@ TEST(ShippedCases, LeidenfrostIsThesisChapter6) {
   EXPECT_EQ(c.drive.type, DriveType::thermal);
   EXPECT_EQ(c.drive.temperature, 30.0);
   EXPECT_EQ(c.run.equilibration, 2000.0);
-  EXPECT_EQ(c.run.duration, 40000.0);
+  EXPECT_EQ(c.run.duration, 1e5);  // the thesis averages over 1e5 sqrt(d/g)
   EXPECT_EQ(c.run.sample_interval, 0.5);
   EXPECT_EQ(c.continuum.closures, std::vector<std::string>{"rivas2015"});
   EXPECT_TRUE(c.info.check);
