@@ -173,7 +173,15 @@ void write_cases(const Plan& plan) {
 }
 
 fs::path done_marker(const Member& m) { return m.output_dir / "done"; }
-bool member_done(const Member& m) { return fs::exists(done_marker(m)) && fs::exists(m.output_dir / "particles.h5"); }
+bool member_done(const Member& m) {
+  // The marker holds the resolved case it was run with: outputs of other parameters (an earlier
+  // study in the same directory) do not count as done.
+  std::ifstream in(done_marker(m));
+  if (!in || !fs::exists(m.output_dir / "particles.h5")) return false;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str() == config::to_toml(m.resolved);
+}
 
 void run_member(const fs::path& case_file, const fs::path& output_dir) {
   const config::Case c = config::load_case_file(case_file);
@@ -184,7 +192,7 @@ void run_member(const fs::path& case_file, const fs::path& output_dir) {
   o.check = false;
   o.progress = false;
   run_case(c, o);
-  write_text_atomically(output_dir / "done", "complete\n");
+  write_text_atomically(output_dir / "done", config::to_toml(c));
 }
 
 // ---- Worker processes ---------------------------------------------------------------------------
@@ -423,6 +431,52 @@ std::string plot_table(const std::vector<double>& z, const std::vector<std::vect
   return o.str();
 }
 
+/// Runs one gnuplot script per terminal (PNG, SVG) for dir/<stem>.<ext>; `body` is the plot part.
+std::vector<fs::path> run_gnuplot(const fs::path& dir, const std::string& stem, const std::string& size,
+                                  const std::string& body) {
+  const fs::path work = dir / "plot-data";
+  std::vector<fs::path> images;
+  for (auto [ext, term] : {std::pair{"png", "pngcairo size " + size + " font ',11'"},
+                           std::pair{"svg", "svg size " + size + " dynamic font ',11'"}}) {
+    const fs::path target = dir / (stem + "." + ext);
+    const fs::path tmp = temporary_path_for(target);
+    const std::string gp = stem + "-" + ext + ".gp";
+    write_text_atomically(work / gp, "set terminal " + term + " noenhanced\nset output '" +
+                                         fs::absolute(tmp).string() + "'\n" + body);
+    const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
+    }
+    fs::rename(tmp, target);
+    images.push_back(target);
+  }
+  return images;
+}
+
+/// Thesis Fig. 5.3: I_d / d, k_B T_t / m and their ratio d k_B T_t / (m I_d) against d.
+std::vector<fs::path> write_totals_plot(const fs::path& dir, const std::string& title,
+                                        const std::vector<MemberResult>& members, double continuum_T) {
+  const fs::path work = dir / "plot-data";
+  fs::create_directories(work);
+  std::ostringstream t;
+  t << "# d I_d/d kT_t/m d*kT_t/(m*I_d)\n";
+  for (const auto& m : members)
+    t << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}\n", m.d, m.total_dissipation / m.d, m.total_temperature,
+                     m.d * m.total_temperature / m.total_dissipation);
+  write_text_atomically(work / "totals.dat", t.str());
+  std::ostringstream s;
+  s << "set multiplot layout 1,3 title '" << title << " (thesis Fig. 5.3)'\nset logscale x 2\nset xlabel 'd / d_ref'\n"
+    << "set title 'I_d / d'\nplot 'totals.dat' using 1:2 with linespoints pt 7 notitle\n"
+    << fmt::format("set title 'k_B T_t / m'\nplot 'totals.dat' using 1:3 with linespoints pt 7 notitle, {:.9g} "
+                   "with lines lc 'black' title 'continuum'\n",
+                   continuum_T)
+    << "set title 'd k_B T_t / (m I_d)'\nplot 'totals.dat' using 1:4 with linespoints pt 7 notitle\n"
+    << "unset multiplot\n";
+  return run_gnuplot(dir, "totals", "1500,500", s.str());
+}
+
 std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& title,
                                         const std::vector<std::string>& labels, const std::vector<double>& z,
                                         const std::vector<std::vector<double>>& phi,
@@ -546,6 +600,8 @@ StudyReport analyse(const Plan& plan) {
   write_text_atomically(plan.dir / "report.md", to_markdown(rep));
   if (plotting_available()) {
     rep.plots = write_study_plots(plan.dir, plan.name, labels, grid.z_centres(), phi_cols, T_cols, rep.closure);
+    for (auto& p : write_totals_plot(plan.dir, plan.name, rep.members, rep.continuum_total_temperature))
+      rep.plots.push_back(std::move(p));
     write_text_atomically(plan.dir / "report.json", to_json(rep));
   } else {
     log::warn("gnuplot with pngcairo/svg not found: plots skipped");
@@ -606,7 +662,7 @@ std::string to_markdown(const StudyReport& r) {
   };
   fit_line("the packing fraction", r.phi_convergence);
   fit_line("k_B T / m", r.T_convergence);
-  if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n";
+  if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n\n![totals vs d](totals.png)\n";
   return o.str();
 }
 

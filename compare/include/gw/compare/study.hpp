@@ -64,7 +64,8 @@ std::string table(const Plan& plan);
 /// Writes every member's resolved case (config::to_toml, full precision) into <study>/cases/.
 void write_cases(const Plan& plan);
 
-/// A member is complete when its marker file exists (written after all its outputs).
+/// A member is complete when its marker file exists (written after all its outputs) and holds the
+/// member's resolved case (so a rerun with other parameters does not reuse old outputs).
 bool member_done(const Member& m);
 std::filesystem::path done_marker(const Member& m);
 
