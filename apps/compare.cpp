@@ -7,6 +7,7 @@
 //   compare --closure rivas2015,kinetic --long
 #include <cstdio>
 #include <iostream>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -34,13 +35,17 @@ int main(int argc, char** argv) {
   gw::config::CommonOptions common;
   common.case_name = "leidenfrost";
   gw::config::add_common_options(app, common);
-  bool long_run = false, check = false, all = false;
+  bool long_run = false, check = false, all = false, resume = false;
+  double stop_at = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> closures, t0_list;
   app.add_flag("--long", long_run, "average over run.long_duration (the thesis uses 1e5 sqrt(d/g))");
   app.add_flag("--check", check, "evaluate the case's tolerances; exit 3 if any deviation exceeds them");
   app.add_flag("--all", all, "run every shipped case marked check = true (ignores --case)");
   app.add_option("--closure", closures, "closure sets to compare with (overrides continuum.closures)")
       ->delimiter(',');
+  app.add_flag("--resume", resume, "continue from <output>/<case>/checkpoint/ (saved on Ctrl-C and every "
+                                   "run.checkpoint_interval s) if there is one");
+  app.add_option("--stop-at", stop_at, "for tests: save a checkpoint and stop as if interrupted at this time");
   app.add_option("--T0", t0_list, "run once per base temperature, e.g. 15,30,50,60")->delimiter(',');
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
@@ -87,6 +92,8 @@ int main(int argc, char** argv) {
         opt.output_dir = std::filesystem::path(common.output) / run.label;
         opt.command_line = gw::join_command_line(argc, argv);
         opt.check = check;
+        opt.resume = resume;
+        opt.stop_at = stop_at;
         auto report = gw::compare::run_case(c, opt);
         std::cout << "== " << run.label << " (" << opt.output_dir.string() << ")\n"
                   << gw::compare::terminal_table(report) << std::flush;

@@ -6,6 +6,7 @@
 
 #include "gw/common/error.hpp"
 #include "gw/compare/units.hpp"
+#include "gw/particles/h5md.hpp"
 #include "gw/particles/initial_state.hpp"
 
 namespace gw::compare {
@@ -88,7 +89,13 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
 template <int D>
 particles::InitialState<D> initial_state(const config::Case& c, const particles::SystemParams<D>& p) {
   if (c.initial.type == config::InitialType::file) {
-    unsupported(c, "initial.type", "file", "reading an initial state from H5MD is not implemented yet");
+    // The last frame of an H5MD trajectory (as written by `simulate`: engine particle units).
+    auto s = particles::read_h5md_frame<D>(c.initial.file, -1);
+    if (s.size() != static_cast<std::size_t>(c.system.n_particles))
+      unsupported(c, "initial.file", c.initial.file,
+                  "holds " + std::to_string(s.size()) + " particles, system.n_particles = " +
+                      std::to_string(c.system.n_particles));
+    return s;
   }
   return particles::perturbed_lattice<D>(p, static_cast<std::size_t>(c.system.n_particles), c.initial.packing,
                                          units::scale_of(c).to_particle(c.initial.temperature, units::energy));

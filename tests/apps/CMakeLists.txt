@@ -37,3 +37,18 @@ gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --ch
 add_test(NAME cli.compare.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt --
   $<TARGET_FILE:compare> --set run.duration=1e7 --output ${OUT}/interrupt)
 set_tests_properties(cli.compare.interrupt PROPERTIES LABELS unit TIMEOUT 120)
+
+# Checkpoints and resume (compare, simulate), the simulate executable, initial state from a trajectory.
+set(TINY --set run.equilibration=100 --set run.duration=900)
+foreach(prog compare simulate)
+  add_test(NAME cli.${prog}.resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${OUT}/resume-${prog} ${prog} --
+    $<TARGET_FILE:${prog}> ${TINY})
+  set_tests_properties(cli.${prog}.resume PROPERTIES LABELS unit TIMEOUT 300)
+endforeach()
+add_test(NAME cli.simulate.files COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simulate_files.sh ${OUT}/simulate-files --
+  $<TARGET_FILE:simulate> ${TINY})
+set_tests_properties(cli.simulate.files PROPERTIES LABELS unit TIMEOUT 300)
+gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --help)
+add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
+  $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
+set_tests_properties(cli.simulate.interrupt PROPERTIES LABELS unit TIMEOUT 120)

@@ -1,12 +1,18 @@
 #pragma once
 // `compare --case X`: solve the continuum model for every closure the case names, simulate the
 // particles, coarse-grain them onto the same grid, and report the deviations.
+#include <cstdint>
 #include <filesystem>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "gw/compare/report.hpp"
 #include "gw/config/case.hpp"
+#include "gw/continuum/closure.hpp"
+#include "gw/continuum/steady.hpp"
+#include "gw/fields/field_set.hpp"
 
 namespace gw::compare {
 
@@ -16,7 +22,46 @@ struct PipelineOptions {
   std::string command_line;
   bool check = false;       // evaluate the case's tolerances
   bool progress = true;     // progress line on a terminal (never in CI)
+  // Checkpoints (<output_dir>/checkpoint/): saved every run.checkpoint_interval wall seconds
+  // (0 = only on Ctrl-C) during equilibration and averaging, removed after a successful run.
+  bool resume = false;      // continue from the checkpoint if there is one (same resolved case only)
+  /// For tests: once the simulated time (case units) reaches stop_at, save a checkpoint and stop
+  /// exactly as for Ctrl-C. NaN = never; ignored if the run resumes beyond it.
+  double stop_at = std::numeric_limits<double>::quiet_NaN();
+  bool time_series = false; // also write timeseries.csv (the engine's built-in series)
+  bool trajectory = false;  // also write trajectory.h5 (H5MD) when run.trajectory_interval > 0
 };
+
+/// The particle side of a case: coarse-grained fields (one set per equation of state, same
+/// samples) in case units, and what the run cost.
+struct ParticleResult {
+  std::vector<fields::FieldSet> per_closure;
+  RunSummary run;                       // events = events of the averaging phase
+  std::uint64_t total_events = 0;       // whole run (equilibration included)
+  std::uint64_t pair_collisions = 0, wall_collisions = 0;
+  std::uint64_t events_this_process = 0;  // excludes the part before a resumed checkpoint
+  double wall_seconds_this_process = 0.0;
+  bool resumed = false;
+};
+
+/// Height (case units) of the coarse-graining grid: the case's z_max, else where the continuum
+/// bed `sol` holds all but 1e-5 of its mass (rounded up to whole bins, plus two bins of margin).
+double grid_height(const config::Case& c, const continuum::SteadySolution& sol);
+/// Same, solving the first closure's steady state only when the case leaves z_max open.
+double grid_height(const config::Case& c);
+
+/// Equilibration, then averaging with one coarse-grainer per equation of state (eos in case
+/// units), with checkpoints and resume as described in PipelineOptions. Writes only
+/// timeseries.csv / trajectory.h5 if asked; the fields are returned. Ctrl-C (or stop_at): saves
+/// a checkpoint and throws gw::Error saying "interrupted" and how to resume.
+ParticleResult simulate_particles(const config::Case& c,
+                                  const std::vector<std::unique_ptr<continuum::Closure>>& eos,
+                                  double z_max, const PipelineOptions& options);
+
+/// <output_dir>/checkpoint
+std::filesystem::path checkpoint_dir(const PipelineOptions& options);
+/// Removes the checkpoint directory (after a successful run).
+void remove_checkpoint(const PipelineOptions& options);
 
 /// Tolerances of a case in the report's terms.
 Tolerances tolerances(const config::Case& c);
@@ -25,7 +70,7 @@ RegionRule region_rule(const config::Case& c);
 /// Runs the whole comparison and writes into options.output_dir: particles.h5, continuum-<closure>.h5
 /// (each with an .xmf sidecar), report.json, report.md, profiles.{png,svg}, deviations.{png,svg}.
 /// Every file is written atomically. Throws gw::Error (or gw::InputError) on failure; on Ctrl-C the
-/// run stops, nothing is written, and the error says so.
+/// run stops, nothing but the checkpoint is written, and the error says so (and how to resume).
 Report run_case(const config::Case& c, const PipelineOptions& options);
 
 }  // namespace gw::compare
