@@ -197,8 +197,9 @@ TEST(StudyAnalysis, RelativeL2MaskAndTotals) {
 // 20-50 % a broken scaling law gives (e.g. T0 not rescaled changes the bed height by ~d^-1).
 TEST(StudyValidation, QuasiElasticColumnProfilesAgreeAcrossSizes) {
 #ifdef GW_STUDY_LONG
+  // 14x the statistics: the noise level drops to ~0.1 %, the systematic differences stay.
   const std::vector<std::string> sets{"run.equilibration=2000", "run.duration=100000"};
-  const double tol_half = 0.03, tol_one = 0.07;
+  const double tol_half = 0.04, tol_one = 0.08;
 #else
   const std::vector<std::string> sets{"run.equilibration=1000", "run.duration=6000"};
   const double tol_half = 0.04, tol_one = 0.08;
