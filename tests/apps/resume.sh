@@ -45,6 +45,14 @@ grep -q "resuming averaging" "$out/final.log" || fail "did not resume averaging"
 [ -e "$out/parts/$case_dir/checkpoint" ] && fail "checkpoint left behind after success"
 h5diff -r "$fields" "$out/parts/$case_dir/particles.h5" /fields /fields >"$out/h5diff.log" 2>&1 ||
   { grep -v "0 differences" "$out/h5diff.log" | head -20; fail "resumed fields differ from the uninterrupted run"; }
+# Periodic checkpoints (here after every chunk of the run) change nothing either.
+run 1 "$out/periodic1.log" "$@" --set run.checkpoint_interval=1e-9 --output "$out/periodic" --stop-at 500
+gen=$(grep '"generation"' "$out/periodic/$case_dir/checkpoint/manifest.json" | tr -dc 0-9)
+[ "$gen" -ge 3 ] || fail "expected several periodic checkpoints before t = 500, generation $gen"
+[ "$(ls "$out/periodic/$case_dir/checkpoint" | grep -c '^engine-')" = 1 ] || fail "old checkpoint generations left"
+run 0 "$out/periodic2.log" "$@" --set run.checkpoint_interval=1e-9 --output "$out/periodic" --resume
+h5diff -r "$fields" "$out/periodic/$case_dir/particles.h5" /fields /fields >/dev/null 2>&1 ||
+  fail "fields with periodic checkpoints differ from the uninterrupted run"
 # The comparison can see a difference: another seed gives other fields.
 run 0 "$out/seed.log" "$@" --output "$out/seed" --seed 2
 h5diff "$fields" "$out/seed/$case_dir/particles.h5" /fields /fields >/dev/null 2>&1 && fail "h5diff sees no difference between seeds"
