@@ -191,6 +191,7 @@ void run_member(const fs::path& case_file, const fs::path& output_dir) {
   o.command_line = "scaling --member " + case_file.string() + " --member-output " + output_dir.string();
   o.check = false;
   o.progress = false;
+  o.resume = true;  // a member interrupted mid-run continues from its checkpoint (same case only)
   run_case(c, o);
   write_text_atomically(output_dir / "done", config::to_toml(c));
 }
