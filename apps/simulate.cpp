@@ -1,11 +1,11 @@
 // simulate: the particle side of a case alone (equilibration, then averaging with coarse-graining).
 //
-//   simulate --case leidenfrost                 # output/leidenfrost/{particles.h5, timeseries.csv}
+//   simulate --case leidenfrost                 # output/leidenfrost/{particles.h5, timeseries.csv, run.json}
 //   simulate --case leidenfrost --long          # average over run.long_duration
 //   simulate --case leidenfrost --resume        # continue after Ctrl-C from output/leidenfrost/checkpoint
 //   simulate --set run.trajectory_interval=10   # also output/leidenfrost/trajectory.h5 (H5MD)
 //
-// particles.h5 carries the sound speed and Mach number from the first closure's equation of state;
+// run.json holds the provenance and the summary. particles.h5 carries the sound speed and Mach number from the first closure's equation of state;
 // the grid height is the case's coarsegrain.z_max, else from the first closure's steady state.
 #include <chrono>
 #include <cstdio>
@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
                   c.run.equilibration, c.run.duration);
     const auto r = gw::compare::simulate_particles(c, eos, z_max, opt);
     gw::fields::write(r.per_closure.front(), (opt.output_dir / "particles.h5").string());
+    std::vector<std::string> files{"particles.h5", "timeseries.csv"};
+    for (const auto& e : std::filesystem::directory_iterator(opt.output_dir))
+      if (e.path().filename().string().rfind("trajectory", 0) == 0) files.push_back(e.path().filename().string());
+    gw::compare::write_run_json(c, opt, r, files);
     gw::compare::remove_checkpoint(opt);
 
     const double rate = r.wall_seconds_this_process > 0

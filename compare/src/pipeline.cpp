@@ -343,6 +343,30 @@ double grid_height(const config::Case& c) {
   return grid_height(c, continuum::solve_steady(steady_params(c, c.continuum.closures.front())));
 }
 
+void write_run_json(const config::Case& c, const PipelineOptions& o, const ParticleResult& r,
+                    const std::vector<std::string>& files) {
+  const Provenance p = provenance_for(c, o, "particles");
+  nlohmann::json j;
+  j["provenance"] = {{"source", p.source},   {"program", p.program},           {"version", p.version},
+                     {"git_commit", p.git_commit}, {"created", p.created},   {"seed", p.seed},
+                     {"command_line", p.command_line}, {"case_name", p.case_name}, {"case_toml", p.case_toml}};
+  j["run"] = {{"equilibration", r.run.equilibration},
+              {"duration", r.run.duration},
+              {"events", r.total_events},
+              {"events_averaging", r.run.events},
+              {"samples", r.run.samples},
+              {"pair_collisions", r.pair_collisions},
+              {"wall_collisions", r.wall_collisions},
+              {"numerical_repairs", r.run.numerical_repairs},
+              {"wall_seconds", r.run.wall_seconds},
+              {"events_per_second", r.wall_seconds_this_process > 0
+                                        ? static_cast<double>(r.events_this_process) / r.wall_seconds_this_process
+                                        : 0.0},
+              {"resumed", r.resumed}};
+  j["files"] = files;
+  write_text_atomically(o.output_dir / "run.json", j.dump(2) + "\n");
+}
+
 fs::path checkpoint_dir(const PipelineOptions& o) { return o.output_dir / "checkpoint"; }
 
 void remove_checkpoint(const PipelineOptions& o) {

@@ -14,11 +14,14 @@ fail() { echo "FAIL: $*"; exit 1; }
 cat "$out/first.log"
 dir=$out/first/leidenfrost
 grep -Eq "^leidenfrost: [0-9]+ events \([0-9.e+]+ events/s\), [0-9]+ pair \+ [0-9]+ wall collisions, [0-9]+ numerical repairs, wall time" "$out/first.log" || fail "no summary line"
-for f in particles.h5 timeseries.csv trajectory.h5; do [ -s "$dir/$f" ] || fail "no $f"; done
+for f in particles.h5 timeseries.csv trajectory.h5 run.json; do [ -s "$dir/$f" ] || fail "no $f"; done
 [ -e "$dir/checkpoint" ] && fail "checkpoint left behind"
 h5dump -A -g /provenance "$dir/particles.h5" >"$out/prov.txt" || fail "no /provenance in particles.h5"
 grep -A10 '"program"' "$out/prov.txt" | grep -q '"simulate"' || fail "provenance program is not simulate"
 grep -A10 '"case_toml"' "$out/prov.txt" | grep -q 'Resolved case' || fail "no resolved case in the provenance"
+grep -q '"program": "simulate"' "$dir/run.json" || fail "run.json lacks the provenance"
+grep -q '"case_toml": "# Resolved case' "$dir/run.json" || fail "run.json lacks the resolved case"
+grep -q '"trajectory.h5"' "$dir/run.json" || fail "run.json does not list the trajectory"
 h5dump -A -g /parameters "$dir/trajectory.h5" | grep -q 'Resolved case' || fail "no case in the trajectory"
 grep -q "sound_speed" <(h5ls "$dir/particles.h5/fields") || fail "no sound speed field"
 # 100 + 900 time units, frames every 10 (every 20th sample): 101 frames (t = 0, 10, ..., 1000)

@@ -58,6 +58,12 @@ ParticleResult simulate_particles(const config::Case& c,
                                   const std::vector<std::unique_ptr<continuum::Closure>>& eos,
                                   double z_max, const PipelineOptions& options);
 
+/// Writes <output_dir>/run.json (atomically): provenance of the run (program, version, commit,
+/// seed, command line, resolved case) and its summary (events, collisions, repairs, wall time,
+/// the files written). The provenance sidecar of timeseries.csv and trajectory.h5.
+void write_run_json(const config::Case& c, const PipelineOptions& options, const ParticleResult& result,
+                    const std::vector<std::string>& files);
+
 /// <output_dir>/checkpoint
 std::filesystem::path checkpoint_dir(const PipelineOptions& options);
 /// Removes the checkpoint directory (after a successful run).
