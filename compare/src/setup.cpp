@@ -44,8 +44,11 @@ particles::WallSpec floor_wall(const config::Case& c) {
       w.restitution = c.collision.wall_restitution_floor;
       break;
     case config::DriveType::vibration:
-      unsupported(c, "drive.type", "vibration",
-                  "vibrated floors are not implemented in the particle engine yet (issue 4)");
+      // The floor moves with the box; its restitution acts on the velocity relative to it.
+      w.kind = c.collision.wall_restitution_floor < 1.0 ? particles::WallKind::Dissipative
+                                                        : particles::WallKind::Elastic;
+      w.restitution = c.collision.wall_restitution_floor;
+      break;
   }
   return w;
 }
@@ -55,9 +58,9 @@ particles::WallSpec floor_wall(const config::Case& c) {
 template <int D>
 particles::SystemParams<D> particle_params(const config::Case& c) {
   if (c.system.dimension != D) throw Error("particle_params: case dimension does not match the engine");
-  if (c.collision.model != config::CollisionModel::constant) {
+  if (c.collision.model == config::CollisionModel::rough) {
     unsupported(c, "collision.model", config::to_string(c.collision.model),
-                "only the constant-restitution model is implemented in the particle engine yet (issue 4)");
+                "rough particles are not implemented in the particle engine yet (issue 4)");
   }
   // The engine runs in the particle's own units (d = m = g = 1); the case is in reference units.
   const units::Scale u = units::scale_of(c);
@@ -81,6 +84,17 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
   p.tc = u.to_particle(c.collision.tc, units::time);
   p.v_min = u.to_particle(c.collision.v_min, units::velocity);
   p.wall_v_min = p.v_min;
+  if (c.collision.model == config::CollisionModel::velocity_dependent) {
+    p.restitution_model = particles::RestitutionModel::VelocityDependent;
+    p.r0 = c.collision.r0;
+    p.v0 = u.to_particle(c.collision.v0, units::velocity);
+  }
+  if (c.drive.type == config::DriveType::vibration) {
+    p.drive.shape = c.drive.shape == config::VibrationShape::sine ? particles::DriveShape::Sine
+                                                                  : particles::DriveShape::Biparabolic;
+    p.drive.amplitude = u.to_particle(c.drive.amplitude, units::length);
+    p.drive.frequency = u.to_particle(c.drive.frequency, units::Dimensions{0, 0, -1});
+  }
   p.sample_interval = u.to_particle(c.run.sample_interval, units::time);
   p.seed = c.run.seed;
   return p;

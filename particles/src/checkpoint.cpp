@@ -187,6 +187,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
   setup_laws();
+  setup_drive();
   check_state(1e-9);
 }
 

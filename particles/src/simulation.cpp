@@ -23,6 +23,8 @@ constexpr std::uint64_t kWallStream = 0x57414c4cull;
 constexpr double kOverlapRepairTol = 1e-10;
 // Interrupt flag and progress line are checked every this many events.
 constexpr std::uint64_t kCheckEvery = 10000;
+// Penetration of a vibrated floor (in d) beyond which a floor collision counts as a repair.
+constexpr double kFloorRepairTol = 1e-9;
 
 std::string axis_name(int k) { return std::string(1, "xyz"[k]); }
 
@@ -83,6 +85,17 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   if (g_ < 0) throw InputError("particles: gravity must be >= 0 (it acts along -z)");
   if (!(params_.restitution > 0 && params_.restitution <= 1))
     throw InputError("particles: restitution must lie in (0, 1]");
+  if (params_.restitution_model == RestitutionModel::VelocityDependent &&
+      !(params_.r0 > 0 && params_.r0 <= 1 && params_.v0 > 0 && std::isfinite(params_.v0)))
+    throw InputError("particles: velocity-dependent restitution needs r0 in (0, 1] and v0 > 0");
+  if (params_.drive.shape != DriveShape::None) {
+    if (!open_top_)
+      throw InputError("particles: a vibrated box needs an open top (a lid moving with the box is not "
+                       "implemented)");
+    const WallKind f = params_.walls[D - 1][0].kind;
+    if (f != WallKind::Elastic && f != WallKind::Dissipative)
+      throw InputError("particles: the floor of a vibrated box must be elastic or dissipative");
+  }
 
   parts_.resize(N);
   events_.assign(N, Event{flight::kNever, 0, 0, kNone, 0, 0});
@@ -97,8 +110,17 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   }
   setup_laws();
   setup_cells(init);
+  setup_drive();
   check_state(1e-12);  // initial overlaps are user errors; check_state throws gw::Error
   now_ = 0;
+  if (floor_.active() && params_.sample_phase >= 0) {
+    // Stroboscopic sampling: move the first sample to the requested drive phase.
+    if (!(params_.sample_phase < vibration::kTwoPi))
+      throw InputError("particles: sample_phase must lie in [0, 2 pi)");
+    const double w = floor_.frequency();
+    const double n = std::ceil((w * params_.first_sample - params_.sample_phase) / vibration::kTwoPi);
+    params_.first_sample = (vibration::kTwoPi * n + params_.sample_phase) / w;
+  }
   next_sample_ = params_.sample_interval > 0 ? params_.first_sample : flight::kNever;
   next_reorder_ = params_.reorder_interval < 0 ? ~0ull
                   : params_.reorder_interval == 0
@@ -112,8 +134,23 @@ template <int D>
 Simulation<D>::~Simulation() = default;
 
 template <int D>
+void Simulation<D>::setup_drive() {
+  floor_ = vibration::FloorMotion(params_.drive.shape, params_.drive.amplitude, params_.drive.frequency);
+  floor_rows_ = 1;
+  if (floor_.active()) {
+    // A particle centre can reach the floor (at most A above its rest level) only from the rows
+    // whose lower face lies below A + d_max / 2.
+    const double rows = std::ceil((floor_.amplitude() + dmax_ / 2) / h_[D - 1]);
+    floor_rows_ = static_cast<std::uint32_t>(std::clamp(rows, 1.0, static_cast<double>(n_[D - 1])));
+  }
+}
+
+template <int D>
 void Simulation<D>::setup_laws() {
-  pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
+  if (params_.restitution_model == RestitutionModel::VelocityDependent)
+    pair_law_ = std::make_unique<VelocityDependentPairLaw<D>>(params_.r0, params_.v0, params_.tc, params_.v_min);
+  else
+    pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
       const WallSpec& w = params_.walls[k][s];
@@ -312,7 +349,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
     if (c[k] > 0 || periodic_[k]) {
       const double t = now_ + flight::time_down(xi[k] - lo, vi[k], a);
       if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k);
-    } else {
+    } else if (!(k == D - 1 && floor_.active())) {  // a vibrated floor is scheduled below
       const double t = now_ + flight::time_down(xi[k] - ri - params_.lo[k], vi[k], a);
       if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * k);
     }
@@ -419,6 +456,14 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   else
     all_cells(std::false_type{});
 
+  if (floor_.active() && c[D - 1] < floor_rows_) {
+    // Vibrated floor, searched only up to the earliest other event: any later contact is found
+    // again when that event reschedules this particle (walls are rescheduled at every call).
+    const double horizon = std::min(ev.time, cross_t);
+    const double t = floor_.first_contact(now_, xi[D - 1] - ri - params_.lo[D - 1], vi[D - 1], g_, horizon,
+                                          &root_stats_);
+    if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * (D - 1));
+  }
   ev.cross = cross;
   ev.crossing_first = cross_t < ev.time;
   events_[i] = ev;
@@ -440,6 +485,8 @@ void Simulation<D>::execute(std::uint32_t i) {
     } else {
       execute_pair(i, ev.partner);
     }
+  } else if (ev.type == kWallEvent && ev.partner == 2 * (D - 1) && floor_.active()) {
+    execute_floor(i);
   } else if (ev.type == kWallEvent) {
     execute_wall(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
   } else {
@@ -504,6 +551,14 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
   ++pj.count;
   t_last_[i] = t_last_[j] = now_;
   ++stats_.pair_collisions;
+  {
+    double ei = 0, ej = 0;
+    for (int k = 0; k < D; ++k) {
+      ei += pi.v[k] * pi.v[k] - vi0[k] * vi0[k];
+      ej += pj.v[k] * pj.v[k] - vj0[k] * vj0[k];
+    }
+    stats_.pair_energy_loss -= 0.5 * (mi * ei + mj * ej);
+  }
   if (collision_observers_) {
     CollisionRecord<D> rec;
     rec.time = now_;
@@ -564,6 +619,11 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
   ++p.count;
   t_last_[i] = now_;
   ++stats_.wall_collisions;
+  {
+    double e = 0;
+    for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
+    stats_.wall_energy_input += 0.5 * c.m * e;
+  }
   if (collision_observers_) {
     CollisionRecord<D> rec;
     rec.time = now_;
@@ -577,6 +637,74 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
       e += p.v[k] * p.v[k] - v0[k] * v0[k];
     }
     rec.energy_change_i = 0.5 * c.m * e;
+    for (auto* o : observers_)
+      if (o->wants_collisions()) o->on_collision(rec);
+  }
+  schedule(i);
+  if (params_.validate != Validation::Off) validate_after_event(i, kNil);
+}
+
+// Collision with the vibrated floor: the wall law acts on the velocity relative to the floor
+// (infinitely massive), v_n' = u_w - r_w (v_n - u_w).
+template <int D>
+void Simulation<D>::execute_floor(std::uint32_t i) {
+  constexpr int z = D - 1;
+  advance(i);
+  Particle& p = parts_[i];
+  const double u_w = floor_.velocity(now_);
+  const double v_rel = p.v[z] - u_w;
+  if (v_rel > 0) {
+    ++stats_.receding_walls;
+    schedule(i);
+    return;
+  }
+  const double m = mass(i), r = diam(i) / 2;
+  const double gap = p.x[z] - r - (params_.lo[z] + floor_.position(now_));
+  // Times are absolute, so a contact is only resolved to ulp(now) times the speeds involved.
+  // The sine search accepts contacts with gaps in [-tol, tol] (see vibration.cpp).
+  const double allowed = kFloorRepairTol + 2 * floor_.contact_tolerance(now_, v_rel);
+  if (gap < -allowed) {
+    // Found below the floor (never expected): lift to contact, book the potential energy
+    // gained as floor input so the energy balance stays exact, and count it.
+    ++stats_.floor_repairs;
+    stats_.max_floor_penetration = std::max(stats_.max_floor_penetration, -gap);
+    p.x[z] -= gap;
+    stats_.wall_energy_input += m * g_ * -gap;
+    const std::uint32_t cell = cell_of(p.x);
+    if (cell != cell_[i]) {
+      cell_remove(i);
+      cell_insert(i, cell);
+    }
+  }
+  const Vec<D> v0 = p.v;
+  WallContact<D> c;
+  c.axis = z;
+  c.sign = 1;
+  c.v = &p.v;
+  c.m = m;
+  p.v[z] = v_rel;  // the law acts in the floor's frame
+  wall_law_[z][0]->collide(c);
+  if (!(p.v[z] > 0)) {
+    // Leaving with the floor's velocity would make the particle hit it again at once, forever.
+    p.v[z] = 1e-12;
+    ++stats_.wall_speed_floor;
+  }
+  p.v[z] += u_w;
+  ++p.count;
+  t_last_[i] = now_;
+  ++stats_.wall_collisions;
+  double e = 0;
+  for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
+  stats_.wall_energy_input += 0.5 * m * e;
+  if (collision_observers_) {
+    CollisionRecord<D> rec;
+    rec.time = now_;
+    rec.i = ids_[i];
+    rec.j = kWall;
+    rec.position_i = p.x;
+    rec.branch[z] = r;
+    for (int k = 0; k < D; ++k) rec.impulse[k] = m * (p.v[k] - v0[k]);
+    rec.energy_change_i = 0.5 * m * e;  // energy injected by the floor in this collision
     for (auto* o : observers_)
       if (o->wants_collisions()) o->on_collision(rec);
   }
@@ -669,7 +797,7 @@ BoxView<D> Simulation<D>::box() const {
   b.hi = params_.hi;
   if (open_top_) b.hi[D - 1] = std::numeric_limits<double>::infinity();
   b.periodic = periodic_;
-  b.floor_z = params_.lo[D - 1];
+  b.floor_z = params_.lo[D - 1] + floor_.position(now_);
   b.gravity = g_;
   return b;
 }
@@ -710,6 +838,7 @@ Snapshot<D> Simulation<D>::snapshot() {
   s.velocity = snap_v_;
   s.diameter = snap_d_;
   s.mass = snap_m_;
+  s.drive_phase = floor_.phase(now_);
   return s;
 }
 
@@ -752,6 +881,7 @@ void Simulation<D>::sample(double t) {
     s.velocity = snap_v_;
     s.diameter = snap_d_;
     s.mass = snap_m_;
+    s.drive_phase = floor_.phase(t);
     for (auto* o : observers_) o->on_sample(s);
   }
   next_sample_ = params_.first_sample + static_cast<double>(stats_.samples) * params_.sample_interval;
@@ -876,10 +1006,18 @@ void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
   for (int k = 0; k < D; ++k) {
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
+    const bool below_ok = k == D - 1 && floor_.active() && c[k] == 0;  // the floor moves below lo
     const double slack = 1e-9 * h_[k];
-    if (xi[k] < lo - slack || (!unbounded && xi[k] > lo + h_[k] + slack))
+    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && xi[k] > lo + h_[k] + slack))
       throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
                   axis_name(k) + " at t = " + std::to_string(now_));
+  }
+  if (floor_.active()) {
+    const double gap = xi[D - 1] - diam(i) / 2 - (params_.lo[D - 1] + floor_.position(now_));
+    const double u = vi[D - 1] - floor_.velocity(now_);
+    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " below the vibrated floor by " +
+                  std::to_string(-gap) + " at t = " + std::to_string(now_));
   }
   // Neighbour cells (all images).
   std::array<int, D> o{};

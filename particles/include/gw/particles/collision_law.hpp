@@ -31,37 +31,69 @@ class PairLaw {
   virtual void collide(PairContact<D>& c) const = 0;
 };
 
+namespace detail {
+/// Smooth collision with normal restitution r_of(|v_n|), after the collapse guards: elastic if
+/// either partner collided less than tc ago (TC model) or |v_n| < v_min (cut-off).
+template <int D, class RestitutionOf>
+void collide_smooth(PairContact<D>& c, double tc, double v_min, RestitutionOf r_of) {
+  Vec<D>& vi = *c.v_i;
+  Vec<D>& vj = *c.v_j;
+  double vn = 0;
+  for (int a = 0; a < D; ++a) vn += (vi[a] - vj[a]) * c.n[a];
+  double r = 1.0;
+  if (tc > 0 && (c.since_i < tc || c.since_j < tc)) {
+    c.elastic_by_tc = r_of(-vn) != 1.0;
+  } else if (v_min > 0 && -vn < v_min) {
+    c.elastic_by_vmin = r_of(-vn) != 1.0;
+  } else {
+    r = r_of(-vn);
+  }
+  // Impulse on i: -(1 + r) mu vn n, mu the reduced mass.
+  const double mu = c.m_i * c.m_j / (c.m_i + c.m_j);
+  const double J = -(1.0 + r) * mu * vn;
+  for (int a = 0; a < D; ++a) {
+    vi[a] += J / c.m_i * c.n[a];
+    vj[a] -= J / c.m_j * c.n[a];
+  }
+}
+}  // namespace detail
+
 /// Constant normal restitution r, eq. (1.1), with the TC model and the velocity cut-off.
 template <int D>
 class SmoothPairLaw final : public PairLaw<D> {
  public:
   SmoothPairLaw(double r, double tc, double v_min) : r_(r), tc_(tc), v_min_(v_min) {}
   void collide(PairContact<D>& c) const override {
-    Vec<D>& vi = *c.v_i;
-    Vec<D>& vj = *c.v_j;
-    double vn = 0;
-    for (int a = 0; a < D; ++a) vn += (vi[a] - vj[a]) * c.n[a];
-    double r = r_;
-    if (r != 1.0) {
-      if (tc_ > 0 && (c.since_i < tc_ || c.since_j < tc_)) {
-        r = 1.0;
-        c.elastic_by_tc = true;
-      } else if (v_min_ > 0 && -vn < v_min_) {
-        r = 1.0;
-        c.elastic_by_vmin = true;
-      }
-    }
-    // Impulse on i: -(1 + r) mu vn n, mu the reduced mass.
-    const double mu = c.m_i * c.m_j / (c.m_i + c.m_j);
-    const double J = -(1.0 + r) * mu * vn;
-    for (int a = 0; a < D; ++a) {
-      vi[a] += J / c.m_i * c.n[a];
-      vj[a] -= J / c.m_j * c.n[a];
-    }
+    const double r = r_;
+    detail::collide_smooth(c, tc_, v_min_, [r](double) { return r; });
   }
 
  private:
   double r_, tc_, v_min_;
+};
+
+/// Velocity-dependent normal restitution of thesis ch. 3, v the relative normal speed:
+///   r(v) = 1 - (1 - r0) (v/v0)^(1/5)  for v <= v0,
+///   r(v) = r0 (v/v0)^(-1/4)           for v >= v0,
+/// continuous at v0 (r = r0), r -> 1 for v -> 0. The TC model and the cut-off apply as for the
+/// constant law (they make a collision elastic).
+template <int D>
+class VelocityDependentPairLaw final : public PairLaw<D> {
+ public:
+  VelocityDependentPairLaw(double r0, double v0, double tc, double v_min)
+      : r0_(r0), v0_(v0), tc_(tc), v_min_(v_min) {}
+  static double restitution(double v, double r0, double v0) {
+    const double x = v / v0;
+    return x <= 1.0 ? 1.0 - (1.0 - r0) * std::pow(x, 0.2) : r0 * std::pow(x, -0.25);
+  }
+  double restitution(double v) const { return restitution(v, r0_, v0_); }
+  void collide(PairContact<D>& c) const override {
+    const double r0 = r0_, v0 = v0_;
+    detail::collide_smooth(c, tc_, v_min_, [r0, v0](double v) { return restitution(v, r0, v0); });
+  }
+
+ private:
+  double r0_, v0_, tc_, v_min_;
 };
 
 /// Four uniform numbers in (0, 1) from philox keyed on (seed, particle id, particle counter).

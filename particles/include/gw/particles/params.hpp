@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gw/particles/observer.hpp"
+#include "gw/particles/vibration.hpp"
 
 namespace gw::particles {
 
@@ -33,6 +34,12 @@ enum class Validation : std::uint8_t {
   Full,      // after every event: all pairs (via cells) and cell membership; O(N) per event
 };
 
+/// Normal restitution law of pair collisions.
+enum class RestitutionModel : std::uint8_t {
+  Constant,           // r (eq. 1.1)
+  VelocityDependent,  // ch. 3: r(v) = 1 - (1 - r0)(v/v0)^(1/5) for v <= v0, r0 (v/v0)^(-1/4) above
+};
+
 template <int D>
 struct SystemParams {
   Vec<D> lo{};  // lower corner; lo[D-1] is the floor
@@ -45,6 +52,17 @@ struct SystemParams {
   double tc = 0.0;           // TC model: elastic if either partner collided less than tc ago
   double v_min = 0.0;        // elastic when the relative normal speed is below v_min
   double wall_v_min = 0.0;   // dissipative walls: elastic when the normal speed is below this
+  RestitutionModel restitution_model = RestitutionModel::Constant;
+  double r0 = 1.0;  // velocity-dependent: restitution at v = v0
+  double v0 = 1.0;  // velocity-dependent: crossover speed
+
+  // Vibrated box (docs/particles.md, "Vibrated containers"): the whole box moves vertically; the
+  // floor (lower z wall, Elastic or Dissipative, restitution relative to the floor velocity) is
+  // at lo[D-1] + z_w(t). Requires an open top.
+  DriveSpec drive{};
+  // With a drive and sample_phase >= 0, the first sample is moved to the first time >= first_sample
+  // at which w t mod 2 pi = sample_phase (stroboscopic series with sample_interval = k T).
+  double sample_phase = -1.0;
 
   double sample_interval = 0.0;  // scheduled sampling events (0 = none)
   double first_sample = 0.0;     // time of the first sampling event
@@ -89,6 +107,12 @@ struct Statistics {
   std::uint64_t receding_pairs = 0;     // valid pair event found non-approaching (grazing)
   std::uint64_t receding_walls = 0;     // valid wall event with the particle moving away
   std::uint64_t wall_speed_floor = 0;   // outgoing wall speed raised to avoid a stalled particle
+  std::uint64_t floor_repairs = 0;      // vibrated floor: particle found below it, lifted to contact
+  double max_floor_penetration = 0.0;   // largest such penetration (d units)
+  std::uint64_t floor_root_capped = 0;  // sine search stopped by its iteration cap
+  // Energy bookkeeping (kinetic energy changes at collisions, exact at each event):
+  double wall_energy_input = 0.0;  // sum over wall collisions of the particle's energy change
+  double pair_energy_loss = 0.0;   // sum over pair collisions of the kinetic energy lost
 };
 
 /// Global pressure tensor from the collision virial, P_ab = (K_ab + W_ab) / (V t), with

@@ -19,6 +19,7 @@
 #include "gw/particles/event_queue.hpp"
 #include "gw/particles/observer.hpp"
 #include "gw/particles/params.hpp"
+#include "gw/particles/vibration.hpp"
 
 namespace gw {
 class Progress;
@@ -53,6 +54,11 @@ class Simulation {
   const SystemParams<D>& params() const { return params_; }
   const Statistics& stats() const { return stats_; }
   BoxView<D> box() const;
+  /// Vibrated box: the floor motion (inactive without a drive) and the floor height now.
+  const vibration::FloorMotion& floor_motion() const { return floor_; }
+  double floor_height() const { return params_.lo[D - 1] + floor_.position(now_); }
+  /// Work of the sine floor root finder so far (not checkpointed).
+  const vibration::RootStats& floor_root_stats() const { return root_stats_; }
 
   /// All particles predicted to time(), in the original particle order (ids 0..N-1). The spans
   /// stay valid until the next call of snapshot() or the next sampling event.
@@ -118,6 +124,9 @@ class Simulation {
   std::vector<std::uint32_t> head_, prev_, cell_;  // cell_: linear cell index of each particle
 
   std::unique_ptr<PairLaw<D>> pair_law_;
+  vibration::FloorMotion floor_;
+  std::uint32_t floor_rows_ = 1;  // z rows whose particles can reach the vibrated floor
+  vibration::RootStats root_stats_;
   std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
 
   double now_ = 0;
@@ -141,6 +150,7 @@ class Simulation {
   double mass(std::uint32_t i) const { return poly_m_ ? mass_[i] : m0_; }
 
   void setup_laws();
+  void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
   void setup_cells(const InitialState<D>& init);
   std::uint32_t cell_of(const Vec<D>& x) const;
   std::array<std::uint32_t, D> coords(std::uint32_t cell) const;
@@ -153,6 +163,7 @@ class Simulation {
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
+  void execute_floor(std::uint32_t i);  // vibrated floor
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
   void reorder();

@@ -1,0 +1,91 @@
+#pragma once
+// Vibrated containers: motion of the floor z_w(t) and the root finders for a free-flying particle
+// meeting it (docs/particles.md, "Vibrated containers"). The whole box moves rigidly and
+// vertically; smooth side walls only see the vertical motion tangentially, so only the floor
+// enters the dynamics. Walls are infinitely massive.
+//
+//   sine:         z_w(t) = A sin(w t)
+//   biparabolic:  thesis sec. 2.2, piecewise quadratic in t with the phase of A sin(w t):
+//                 z_w = s (8A/T) tau (1 - 2 tau/T) on each half period, tau the time since the
+//                 start of the half period, s = +1 on the first half, -1 on the second, T = 2 pi/w.
+//                 (The printed formula is the same curve shifted by T/2, i.e. -A at t = T/4; we
+//                 shift it so that both shapes have the same drive phase.)
+//
+// All heights passed to the root finders are measured from the floor's rest level.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace gw::particles {
+
+enum class DriveShape : std::uint8_t { None, Sine, Biparabolic };
+
+/// Vertical vibration of the whole box (amplitude A in d, angular frequency w in sqrt(g/d)).
+struct DriveSpec {
+  DriveShape shape = DriveShape::None;
+  double amplitude = 0.0;
+  double frequency = 0.0;
+};
+
+namespace vibration {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+inline constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+/// Work counters of the sine root finder (for tests and benchmarks).
+struct RootStats {
+  std::uint64_t calls = 0;
+  std::uint64_t steps = 0;     // safe steps taken in the band |z| <= A
+  std::uint64_t capped = 0;    // searches stopped by the iteration cap (accepted as contact)
+};
+
+class FloorMotion {
+ public:
+  FloorMotion() = default;
+  FloorMotion(DriveShape shape, double amplitude, double frequency);
+
+  bool active() const { return shape_ != DriveShape::None; }
+  DriveShape shape() const { return shape_; }
+  double amplitude() const { return A_; }
+  double frequency() const { return w_; }
+  double period() const { return T_; }
+  /// z_w(t) relative to the rest level.
+  double position(double t) const;
+  double velocity(double t) const;
+  double acceleration(double t) const;
+  /// w t mod 2 pi, in [0, 2 pi).
+  double phase(double t) const;
+
+  /// First time t in [t0, t_max] at which a particle whose lower surface is at height h above
+  /// the rest level at t0, with vertical velocity v and gravity g (z = h + v s - g s^2/2), meets
+  /// the floor while approaching it. kNever if there is none up to t_max. A slightly negative
+  /// gap (round-off after a collision) is treated as contact: caught at once if approaching,
+  /// otherwise the search continues.
+  double first_contact(double t0, double h, double v, double g, double t_max,
+                       RootStats* stats = nullptr) const;
+
+  /// The sine's first root, for tests: same as first_contact for a sine drive.
+  double first_contact_sine(double t0, double h, double v, double g, double t_max, RootStats* stats) const;
+  double first_contact_biparabolic(double t0, double h, double v, double g, double t_max) const;
+
+  /// Gap below which the sine search accepts a contact at time t with relative normal speed u:
+  /// 1e-12 (1 + A) plus the resolution of the gap at that time. Times are absolute, so the floor
+  /// is evaluated at t rounded to ulp(t) and the particle advanced by a difference of such times:
+  /// the gap is known to ~ulp(t) (A w + |u|), which grows in long runs (1e-7 d at t = 1e7, S = 100).
+  double contact_tolerance(double t, double relative_speed) const;
+
+ private:
+  DriveShape shape_ = DriveShape::None;
+  double A_ = 0, w_ = 0, T_ = 0, half_ = 0;
+  double c1_ = 0, c2_ = 0;  // biparabolic: z = s (c1 tau - c2 tau^2), c1 = 8A/T, c2 = 16A/T^2
+  double tol_ = 0;
+  // Biparabolic: index of the half period containing t (t in [k half, (k+1) half)).
+  double piece_of(double t) const;
+};
+
+/// First tau in [0, L] at which F(tau) = F0 + F1 tau + c tau^2 reaches 0 from above (F0 < 0 is
+/// treated as 0, i.e. in contact); kNever if none. A double root (tangency) is not a contact.
+double first_down_root(double F0, double F1, double c, double L);
+
+}  // namespace vibration
+}  // namespace gw::particles

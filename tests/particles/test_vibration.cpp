@@ -1,0 +1,432 @@
+// Vibrated containers and velocity-dependent restitution (docs/particles.md, "Vibrated containers").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "gw/common/error.hpp"
+#include "gw/compare/setup.hpp"
+#include "gw/config/case.hpp"
+#include "gw/particles/initial_state.hpp"
+#include "gw/particles/lfo.hpp"
+#include "gw/particles/simulation.hpp"
+#include "gw/particles/vibration.hpp"
+#include "helpers.hpp"
+
+namespace gw::particles {
+namespace {
+
+using vibration::FloorMotion;
+constexpr double kPi = std::numbers::pi;
+
+// ------------------------------------------------------------------ root finders
+
+// The gap particle - floor at time t0 + s, for a particle at height h with velocity v at t0.
+double gap(const FloorMotion& f, double t0, double h, double v, double g, double s) {
+  return h + v * s - 0.5 * g * s * s - f.position(t0 + s);
+}
+
+// Dense brute-force scan: the first grid time at which the gap is <= -depth (a penetration the
+// finder must have caught before). Returns infinity if none.
+double first_penetration(const FloorMotion& f, double t0, double h, double v, double g, double span,
+                         double depth, int n) {
+  for (int k = 0; k <= n; ++k) {
+    const double s = span * k / n;
+    if (gap(f, t0, h, v, g, s) <= -depth) return t0 + s;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+struct Case1 {
+  double t0, h, v;
+};
+
+// Adversarial start states: ordinary drops, starts in the band moving up and down, near-tangent
+// paths that dip by 1e-9 below the floor or pass 1e-9 above it, grazing exactly.
+std::vector<Case1> adversarial_cases(const FloorMotion& f, double g, unsigned seed) {
+  std::vector<Case1> out;
+  std::uint64_t state = seed;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53;
+  };
+  const double A = f.amplitude(), T = f.period();
+  for (int k = 0; k < 300; ++k) {
+    const double t0 = 100 * uniform();
+    out.push_back({t0, f.position(t0) + 3 * A * uniform() * uniform(), 4 * (uniform() - 0.5)});
+  }
+  for (int k = 0; k < 300; ++k) {
+    // Tangent to the floor at t* = t0 + s*, offset by delta: h(t*) = z_w(t*) + delta, v(t*) = u_w(t*).
+    const double t0 = 100 * uniform(), s_star = T * (0.05 + 2 * uniform());
+    const double ts = t0 + s_star;
+    const double delta = (k % 3 == 0) ? -1e-9 : (k % 3 == 1) ? 1e-9 : 0.0;
+    const double vs = f.velocity(ts), hs = f.position(ts) + delta;
+    // Back-propagate the free flight to t0.
+    const double v0 = vs + g * s_star, h0 = hs - v0 * s_star + 0.5 * g * s_star * s_star;
+    if (gap(f, t0, h0, v0, g, 0) > 0) out.push_back({t0, h0, v0});
+  }
+  return out;
+}
+
+void check_root_finder(DriveShape shape, double A, double w) {
+  const double g = 1.0;
+  const FloorMotion f(shape, A, w);
+  int checked = 0;
+  for (const auto& c : adversarial_cases(f, g, 7u + static_cast<unsigned>(w))) {
+    const double t = f.first_contact(c.t0, c.h, c.v, g, std::numeric_limits<double>::infinity());
+    ASSERT_TRUE(std::isfinite(t));
+    const double s = t - c.t0;
+    // At the returned time the particle touches the floor (to the finder's tolerance) and
+    // approaches it (relative velocity <= 0).
+    EXPECT_NEAR(gap(f, c.t0, c.h, c.v, g, s), 0.0, 1e-10) << c.t0 << " " << c.h << " " << c.v;
+    EXPECT_LE(c.v - g * s - f.velocity(t), 1e-9);
+    // No earlier penetration deeper than 1e-10 on a dense grid (200 points per period, and
+    // 10^5 points in total at least).
+    const int n = std::max(20000, static_cast<int>(200 * s / f.period()));
+    const double tp = first_penetration(f, c.t0, c.h, c.v, g, s, 1e-10, n);
+    EXPECT_FALSE(tp < t) << "missed root before " << t << ": penetration at " << tp;
+    ++checked;
+  }
+  EXPECT_GT(checked, 350);
+}
+
+TEST(VibrationRoots, SineNeverMissesFirstRoot) {
+  check_root_finder(DriveShape::Sine, 0.1, 2 * kPi);
+  check_root_finder(DriveShape::Sine, 0.1, 100.0);   // S = 100, high frequency
+  check_root_finder(DriveShape::Sine, 1.0, 12.0);    // S = 144, A = 1 (LFO case)
+}
+
+TEST(VibrationRoots, BiparabolicNeverMissesFirstRoot) {
+  check_root_finder(DriveShape::Biparabolic, 0.1, 2 * kPi);
+  check_root_finder(DriveShape::Biparabolic, 0.1, 100.0);
+  check_root_finder(DriveShape::Biparabolic, 1.0, 12.0);
+}
+
+TEST(VibrationRoots, GrazingDipIsCaughtAndTouchIsNot) {
+  // A path dipping 1e-9 below the floor around t* must be caught before t*; one passing 1e-9
+  // above must not be caught near t*.
+  const double g = 1, t0 = 3.3, s_star = 0.7;
+  for (auto shape : {DriveShape::Sine, DriveShape::Biparabolic}) {
+    const FloorMotion f(shape, 0.1, 40.0);
+    for (double delta : {-1e-9, 1e-9}) {
+      const double ts = t0 + s_star, vs = f.velocity(ts), hs = f.position(ts) + delta;
+      const double v0 = vs + g * s_star, h0 = hs - v0 * s_star + 0.5 * g * s_star * s_star;
+      if (gap(f, t0, h0, v0, g, 0) <= 0) continue;
+      const double t = f.first_contact(t0, h0, v0, g, std::numeric_limits<double>::infinity());
+      if (delta < 0)
+        EXPECT_LE(t, ts + 1e-9);
+      else
+        EXPECT_FALSE(std::fabs(t - ts) < 1e-6);
+    }
+  }
+}
+
+TEST(VibrationRoots, BiparabolicShape) {
+  // Quasi-sine of sec. 2.2 (phase of A sin): z(0) = 0, z(T/4) = A, z(T/2) = 0, z(3T/4) = -A,
+  // velocity continuous, |acceleration| = 32 A / T^2.
+  const double A = 0.3, w = 5.0, T = 2 * kPi / w;
+  const FloorMotion f(DriveShape::Biparabolic, A, w);
+  EXPECT_NEAR(f.position(0), 0, 1e-15);
+  EXPECT_NEAR(f.position(T / 4), A, 1e-14);
+  EXPECT_NEAR(f.position(T / 2), 0, 1e-14);
+  EXPECT_NEAR(f.position(3 * T / 4), -A, 1e-14);
+  EXPECT_NEAR(f.position(7 * T + T / 4), A, 1e-13);
+  EXPECT_NEAR(f.velocity(T / 2 - 1e-12), f.velocity(T / 2 + 1e-12), 1e-9);
+  EXPECT_NEAR(f.velocity(0), 8 * A / T, 1e-14);
+  EXPECT_NEAR(f.acceleration(0.1 * T), -32 * A / (T * T), 1e-12);
+  EXPECT_NEAR(f.phase(3 * T + 0.25 * T), kPi / 2, 1e-12);
+}
+
+// ------------------------------------------------------------------ single ball
+
+// Collects the floor collisions of particle 0: time and outgoing vertical velocity.
+template <int D>
+struct FloorHits : Observer<D> {
+  const Simulation<D>* sim = nullptr;
+  std::vector<double> t, v_out;
+  std::uint64_t below = 0;
+  bool wants_collisions() const override { return true; }
+  void on_collision(const CollisionRecord<D>& c) override {
+    if (c.j != kWall || c.branch[D - 1] <= 0) return;
+    const double dv = c.impulse[D - 1];  // m = 1
+    // v_out^2 - v_in^2 = 2 dE and v_out - v_in = dv give v_out.
+    t.push_back(c.time);
+    v_out.push_back(0.5 * (dv + 2 * c.energy_change_i / dv));
+    const double floor = sim->floor_motion().position(c.time);
+    // Contacts are resolved to the engine's time resolution: 1e-9 plus the gap tolerance at
+    // c.time (it grows with ulp(t); |v_rel| <= |dv|).
+    const double tiny = 1e-9 + 2 * sim->floor_motion().contact_tolerance(c.time, std::fabs(dv));
+    if (c.position_i[D - 1] - 0.5 < floor - tiny) ++below;
+  }
+};
+
+SystemParams<2> plate(DriveShape shape, double A, double w, double r_w) {
+  WallSpec floor{r_w < 1 ? WallKind::Dissipative : WallKind::Elastic, r_w};
+  SystemParams<2> p = test::bed<2>(4.0, floor);
+  p.drive = {shape, A, w};
+  p.wall_v_min = 1e-6;
+  return p;
+}
+
+// Period-1 orbit of a ball on a plate (one impact per drive period T): it leaves with
+// V = g T / 2 and returns at -V, so u_w = V (1 - r) / (1 + r) at the impact phase.
+void check_period_one(DriveShape shape) {
+  const double g = 1, w = 2 * kPi, T = 1, r = 0.9, A = 0.5 * g / (w * w);  // A w^2 / g = 0.5
+  const FloorMotion f(shape, A, w);
+  const double V = g * T / 2, u = V * (1 - r) / (1 + r);
+  // Impact phase on the branch where the plate moves up and decelerates (the stable orbit).
+  double phi;
+  if (shape == DriveShape::Sine) {
+    phi = std::acos(u / (A * w));
+  } else {
+    const double c1 = 8 * A / T, c2 = 16 * A / (T * T);
+    phi = w * (c1 - u) / (2 * c2);
+  }
+  ASSERT_NEAR(f.velocity(phi / w), u, 1e-14);
+  // Start on the flight that ends at the impact at t = phi / w, with a perturbed velocity.
+  const double t_imp = phi / w, s = T - t_imp;
+  InitialState<2> init;
+  const double z_floor = f.position(t_imp);
+  init.position = {{1.5, 0.5 + z_floor + V * s - 0.5 * g * s * s + 1e-3}};
+  init.velocity = {{0.0, V - g * s + 2e-3}};
+  Simulation<2> sim(plate(shape, A, w, r), init);
+  FloorHits<2> hits;
+  hits.sim = &sim;
+  sim.add_observer(&hits);
+  sim.run_until(500 * T);
+  ASSERT_GT(hits.t.size(), 400u);
+  // Perturbations decay like r^n (|eigenvalues| = r): after 400 impacts they are ~1e-18.
+  for (std::size_t k = hits.t.size() - 20; k < hits.t.size(); ++k) {
+    const double ph = f.phase(hits.t[k]);
+    EXPECT_NEAR(ph, phi, 1e-9) << k;
+    EXPECT_NEAR(hits.v_out[k], V, 1e-9) << k;
+    EXPECT_NEAR(hits.t[k] - hits.t[k - 1], T, 1e-9) << k;
+  }
+  // Energy just after an impact: kinetic V^2/2 + potential of the ball's centre.
+  const auto row = sim.measure();
+  (void)row;
+  const double E = 0.5 * V * V + g * (z_floor + 0.5);
+  const double E_sim = 0.5 * hits.v_out.back() * hits.v_out.back() + g * (f.position(hits.t.back()) + 0.5);
+  EXPECT_NEAR(E_sim, E, 1e-9);
+  EXPECT_EQ(hits.below, 0u);
+  EXPECT_EQ(sim.stats().floor_repairs, 0u);
+}
+
+TEST(VibratedBall, PeriodOneOrbitSine) { check_period_one(DriveShape::Sine); }
+TEST(VibratedBall, PeriodOneOrbitBiparabolic) { check_period_one(DriveShape::Biparabolic); }
+
+// 10^6 impacts at S = 100 (A = 0.1, w = 100): after every event the ball is above the plate.
+void check_no_tunnelling(DriveShape shape) {
+  const double A = 0.1, w = 100;
+  SystemParams<2> p = plate(shape, A, w, 0.9);
+  p.grid_top = 2.0;  // the ball flies ~S d high: keep it in the unbounded top row
+  p.wall_v_min = 1e-3;
+  p.validate = Validation::Partners;  // throws if the ball is below the floor after any event
+  InitialState<2> init;
+  init.position = {{1.5, 1.0}};
+  init.velocity = {{0.0, 0.0}};
+  Simulation<2> sim(p, init);
+  FloorHits<2> hits;
+  hits.sim = &sim;
+  sim.add_observer(&hits);
+  std::uint64_t events = 0;
+  while (sim.stats().wall_collisions < 1000000) {
+    sim.run_for_events(10000);
+    ASSERT_GT(sim.stats().events, events) << "stalled";
+    events = sim.stats().events;
+  }
+  EXPECT_EQ(hits.below, 0u);
+  EXPECT_EQ(sim.stats().floor_repairs, 0u);
+  EXPECT_EQ(sim.floor_root_stats().capped, 0u);
+  EXPECT_GT(sim.time(), 0.0);
+  const auto s = sim.snapshot();
+  EXPECT_GE(s.position[0][1] - 0.5,
+            s.box.floor_z - 1e-9 - 2 * sim.floor_motion().contact_tolerance(sim.time(), 100.0));
+}
+
+TEST(VibratedBall, NoTunnellingSine) { check_no_tunnelling(DriveShape::Sine); }
+TEST(VibratedBall, NoTunnellingBiparabolic) { check_no_tunnelling(DriveShape::Biparabolic); }
+
+// A dissipative ball on a weak plate (A w^2 < g) comes to rest on it and moves with it: the run
+// must keep going (no stall), stay above the plate and need no repair.
+TEST(VibratedBall, RestingOnPlate) {
+  for (auto shape : {DriveShape::Sine, DriveShape::Biparabolic}) {
+    SystemParams<2> p = plate(shape, 0.01, 5.0, 0.5);  // A w^2 = 0.25 g
+    p.wall_v_min = 1e-3;
+    p.validate = Validation::Partners;
+    InitialState<2> init;
+    init.position = {{1.5, 2.0}};
+    init.velocity = {{0.0, 0.0}};
+    Simulation<2> sim(p, init);
+    sim.run_until(200.0);
+    EXPECT_DOUBLE_EQ(sim.time(), 200.0);
+    EXPECT_EQ(sim.stats().floor_repairs, 0u);
+    const auto s = sim.snapshot();
+    const double gap_now = s.position[0][1] - 0.5 - s.box.floor_z;
+    EXPECT_GE(gap_now, -1e-9);
+    EXPECT_LT(gap_now, 1e-3);  // resting: within the chatter height set by wall_v_min
+  }
+}
+
+// ------------------------------------------------------------------ energy balance
+
+double total_energy(Simulation<3>& sim) {
+  const auto s = sim.snapshot();
+  double e = 0;
+  for (std::size_t i = 0; i < s.position.size(); ++i) {
+    const auto& v = s.velocity[i];
+    e += 0.5 * s.mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + s.mass[i] * s.position[i][2];
+  }
+  return e;
+}
+
+// Energy injected by the floor = energy dissipated in pair collisions + change of total energy.
+void check_energy_balance(DriveShape shape) {
+  SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Dissipative, 0.9});
+  p.drive = {shape, 0.1, 40.0};  // S = 16
+  p.restitution = 0.9;
+  p.tc = 1e-5;
+  p.v_min = 1e-4;
+  p.wall_v_min = 1e-4;
+  Simulation<3> sim(p, perturbed_lattice(p, 150, 0.3, 2.0));
+  double in_floor = 0;
+  struct Sum : Observer<3> {
+    double* acc;
+    bool wants_collisions() const override { return true; }
+    void on_collision(const CollisionRecord<3>& c) override {
+      if (c.j == kWall) *acc += c.energy_change_i;
+    }
+  } sum;
+  sum.acc = &in_floor;
+  sim.add_observer(&sum);
+  const double E0 = total_energy(sim);
+  sim.run_until(40.0);
+  const double E1 = total_energy(sim);
+  const auto& st = sim.stats();
+  ASSERT_GT(st.wall_collisions, 500u);
+  ASSERT_GT(st.pair_collisions, 20000u);
+  EXPECT_EQ(st.floor_repairs, 0u);
+  // Round-off: each collision contributes ~1e-16 relative of its energy; the throughput is
+  // ~1e3-1e4, so the balance closes to ~1e-10 absolute.
+  const double scale = std::fabs(st.wall_energy_input) + st.pair_energy_loss + std::fabs(E0);
+  EXPECT_NEAR(st.wall_energy_input, st.pair_energy_loss + (E1 - E0), 1e-12 * scale)
+      << "in " << st.wall_energy_input << " loss " << st.pair_energy_loss << " dE " << E1 - E0;
+  EXPECT_NEAR(in_floor, st.wall_energy_input, 1e-12 * scale);  // the records say the same
+}
+
+TEST(VibratedBed, EnergyBalanceSine) { check_energy_balance(DriveShape::Sine); }
+TEST(VibratedBed, EnergyBalanceBiparabolic) { check_energy_balance(DriveShape::Biparabolic); }
+
+TEST(VibratedBed, DrivePhaseAndStroboscopicSampling) {
+  SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Elastic});
+  const double w = 20.0, T = 2 * kPi / w;
+  p.drive = {DriveShape::Sine, 0.1, w};
+  p.sample_interval = T;
+  p.sample_phase = 1.0;
+  p.first_sample = 0.3;
+  struct Phases : Observer<3> {
+    std::vector<double> phase, floor, t;
+    void on_sample(const Snapshot<3>& s) override {
+      phase.push_back(s.drive_phase);
+      floor.push_back(s.box.floor_z);
+      t.push_back(s.time);
+    }
+  } obs;
+  Simulation<3> sim(p, perturbed_lattice(p, 50, 0.2, 2.0));
+  sim.add_observer(&obs);
+  sim.run_until(10.0);
+  ASSERT_GT(obs.phase.size(), 20u);
+  EXPECT_GE(obs.t[0], 0.3);
+  EXPECT_LT(obs.t[0], 0.3 + T);
+  for (std::size_t k = 0; k < obs.phase.size(); ++k) {
+    EXPECT_NEAR(obs.phase[k], 1.0, 1e-9);
+    EXPECT_NEAR(obs.floor[k], 0.1 * std::sin(1.0), 1e-9);
+  }
+}
+
+// ------------------------------------------------------------------ r(v)
+
+TEST(VelocityDependentRestitution, ValuesAndContinuity) {
+  const double r0 = 0.9, v0 = 0.3;
+  auto r = [&](double v) { return VelocityDependentPairLaw<3>::restitution(v, r0, v0); };
+  EXPECT_DOUBLE_EQ(r(v0), r0);
+  EXPECT_DOUBLE_EQ(r(0.0), 1.0);
+  EXPECT_NEAR(r(v0 / 32), 1 - (1 - r0) / 2, 1e-15);  // 32^(1/5) = 2
+  EXPECT_NEAR(r(16 * v0), r0 / 2, 1e-15);            // 16^(-1/4) = 1/2
+  EXPECT_NEAR(r(v0 * (1 - 1e-12)), r0, 1e-12);
+  EXPECT_NEAR(r(v0 * (1 + 1e-12)), r0, 1e-12);
+  // Slopes on both sides: -(1 - r0)/(5 v0) below, -r0/(4 v0) above.
+  const double h = 1e-7;
+  EXPECT_NEAR((r(v0) - r(v0 - h)) / h, -(1 - r0) / (5 * v0), 1e-5);
+  EXPECT_NEAR((r(v0 + h) - r(v0)) / h, -r0 / (4 * v0), 1e-5);
+  for (double v = 1e-3; v < 10; v *= 1.1) EXPECT_GE(r(v), r(v * 1.1));  // monotone
+}
+
+// A head-on collision of two unit spheres at relative speed v loses (1 - r(v)^2) mu v^2 / 2.
+TEST(VelocityDependentRestitution, EnergyLossOfOneCollision) {
+  const double r0 = 0.8, v0 = 1.0;
+  for (double v : {0.1, 1.0, 5.0}) {
+    SystemParams<3> p = test::periodic_box<3>(10.0);
+    p.restitution_model = RestitutionModel::VelocityDependent;
+    p.r0 = r0;
+    p.v0 = v0;
+    InitialState<3> init;
+    init.position = {{3.0, 5.0, 5.0}, {6.0, 5.0, 5.0}};
+    init.velocity = {{v / 2, 0, 0}, {-v / 2, 0, 0}};
+    Simulation<3> sim(p, init);
+    sim.run_for_events(1);
+    while (sim.stats().pair_collisions == 0) sim.run_for_events(1);
+    const double rv = VelocityDependentPairLaw<3>::restitution(v, r0, v0);
+    EXPECT_NEAR(sim.stats().pair_energy_loss, (1 - rv * rv) * 0.5 * v * v / 2, 1e-14);
+    const auto s = sim.snapshot();
+    EXPECT_NEAR(s.velocity[1][0] - s.velocity[0][0], rv * v, 1e-14);
+  }
+}
+
+// ------------------------------------------------------------------ case file
+
+// data/cases/column-lfo.toml through compare's setup with both shapes, short: the z_cm series
+// gives a finite LFO peak (smoke level; the physics of the peak needs long runs).
+TEST(VibratedCase, ColumnLfoBothShapes) {
+  for (const char* shape : {"biparabolic", "sine"}) {
+    const auto c = config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml",
+                                          {std::string("drive.shape=") + shape});
+    const auto p = compare::particle_params<3>(c);
+    ASSERT_EQ(p.drive.shape, std::string(shape) == "sine" ? DriveShape::Sine : DriveShape::Biparabolic);
+    ASSERT_NEAR(p.drive.frequency, 12.0, 1e-12);
+    ASSERT_NEAR(p.drive.amplitude, 1.0, 1e-15);
+    Simulation<3> sim(p, compare::initial_state<3>(c, p));
+    const double T = 2 * kPi / p.drive.frequency;
+    sim.run_until(60 * T);
+    lfo::Series z;
+    z.t0 = sim.time_series().front().time;
+    z.dt = p.sample_interval;
+    for (const auto& row : sim.time_series()) z.value.push_back(row.centre_of_mass[2]);
+    lfo::AnalysisOptions opt;
+    opt.t_transient = 20 * T;
+    opt.peak.omega_drive = p.drive.frequency;
+    const auto a = lfo::analyse({z}, opt);
+    EXPECT_TRUE(std::isfinite(a.omega0)) << shape;
+    EXPECT_GT(a.omega0, 0.0) << shape;
+    EXPECT_LT(a.omega0, p.drive.frequency) << shape;
+    EXPECT_GT(a.A0, 0.0) << shape;
+    EXPECT_EQ(sim.stats().floor_repairs, 0u) << shape;
+  }
+}
+
+TEST(VibratedCase, RoughIsStillRefused) {
+  auto c = config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml");
+  c.collision.model = config::CollisionModel::rough;
+  EXPECT_THROW(compare::particle_params<3>(c), gw::InputError);
+  c.collision.model = config::CollisionModel::velocity_dependent;
+  c.collision.r0 = 0.85;
+  c.collision.v0 = 0.5;
+  const auto p = compare::particle_params<3>(c);
+  EXPECT_EQ(p.restitution_model, RestitutionModel::VelocityDependent);
+  EXPECT_DOUBLE_EQ(p.r0, 0.85);
+  EXPECT_DOUBLE_EQ(p.v0, 0.5);
+}
+
+}  // namespace
+}  // namespace gw::particles
