@@ -238,6 +238,17 @@ void CoarseGrainer<D>::on_sample(const Snapshot<D>& s) {
     have_sample_ = true;
     t_first_ = s.time;
   } else {
+    if (check_box_) {
+      // A loaded state continues only on the box its grid was built for.
+      for (std::size_t a = 0; a < D; ++a)
+        if (!(s.box.lo[a] == first_box_.lo[a] && s.box.hi[a] == first_box_.hi[a] &&
+              s.box.periodic[a] == first_box_.periodic[a]))
+          throw InputError("coarsegrain: the loaded state was accumulated in another box (axis " +
+                           std::to_string(a) + ": [" + std::to_string(first_box_.lo[a]) + ", " +
+                           std::to_string(first_box_.hi[a]) + "], this sample: [" + std::to_string(s.box.lo[a]) +
+                           ", " + std::to_string(s.box.hi[a]) + "])");
+      check_box_ = false;
+    }
     duration = s.time - t_prev_;
     if (duration < 0.0) throw Error("coarsegrain: sampling times must not decrease");
   }

@@ -322,6 +322,7 @@ CoarseGrainer<D> CoarseGrainer<D>::load_state(const std::filesystem::path& path,
   s.box.gravity = fg[1];
   cg.initialise(s);
   cg.first_box_ = s.box;
+  cg.check_box_ = true;
   cg.have_sample_ = true;
   cg.t_prev_ = sc[1];
   cg.t_first_ = sc[2];

@@ -202,6 +202,18 @@ TEST(CoarseGrainState, RefusesAStateWithOtherOptions) {
   eos.sound_speed_squared = thesis_sound_speed_squared();
   EXPECT_THROW((void)CoarseGrainer<2>::load_state(path, eos), gw::InputError);
   EXPECT_THROW((void)CoarseGrainer<3>::load_state(path, o), gw::InputError);  // other dimension
+  {
+    // Same options, but the next sample comes from a wider box: the grid would not fit.
+    CoarseGrainer<2> loaded = CoarseGrainer<2>::load_state(path, o);
+    State<2> wide = f.states.back();
+    wide.time += 1.0;
+    wide.box.hi[0] = 7.0;
+    EXPECT_THROW(loaded.on_sample(wide.snapshot()), gw::InputError);
+    CoarseGrainer<2> same = CoarseGrainer<2>::load_state(path, o);
+    State<2> next = f.states.back();
+    next.time += 1.0;
+    EXPECT_NO_THROW(same.on_sample(next.snapshot()));
+  }
   std::filesystem::remove(path);
   EXPECT_THROW((void)CoarseGrainer<2>::load_state(path, o), gw::InputError);  // missing file
 }

@@ -136,7 +136,7 @@ class CoarseGrainer final : public particles::Observer<D> {
   /// Continues from save_state: accumulating the remaining samples and collisions gives a
   /// result() identical bit for bit to an uninterrupted accumulation. `options` supplies the
   /// sound-speed function (not storable); every stored option must equal it, else gw::InputError
-  /// names the first difference.
+  /// names the first difference. The next sample must come from the same box (else InputError).
   static CoarseGrainer load_state(const std::filesystem::path& path, Options options);
 
   std::int64_t samples() const;
@@ -163,6 +163,7 @@ class CoarseGrainer final : public particles::Observer<D> {
   std::vector<double> kin_, col_, wall_;  // per-sample scratch and pending collision sums
   std::vector<double> diameter_;          // from the last sample (contact points)
   particles::BoxView<D> first_box_{};     // box of the first sample (re-creates the geometry)
+  bool check_box_ = false;                // after load_state: the next sample must have that box
   std::vector<CellWeight> wz_, wx_, wv_;  // weight scratch
 };
 
