@@ -3,6 +3,10 @@
 //   bench_particles leidenfrost2d [time]             2D thermal-wall column, l_x = 5, 12 layers
 //   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
 //   bench_particles quasi2d [time]                   3D bed, 400 x 5 base, 24 000 spheres
+//   bench_particles vibrated <column|wide> <sine|biparabolic> [periods]
+//                                                    vibrated 3D box, A = 0.1, r = 0.9, F = 12:
+//                                                    column 5 x 5 (w = 30, S = 9, thesis sec. 5.4),
+//                                                    wide 400 x 5 (w = 45, S = 20.25)
 //   bench_particles all [events]                     the N x packing series and both beds
 #include <chrono>
 #include <ctime>
@@ -113,6 +117,43 @@ void quasi2d(double T) {
   report("quasi2d", sim, s0, t0, 24000, 0.35);
 }
 
+// Vibrated box of the thesis' ch. 4-5: the whole box moves as A sin(w t) (or bi-parabolically),
+// dissipative side walls and floor with the particle restitution, r = 0.9, TC model 1e-5,
+// cut-off 1e-4. Prints events/s and simulated drive periods per CPU second.
+void vibrated(const std::string& geometry, const std::string& shape, double periods) {
+  const bool wide = geometry == "wide";
+  const double A = 0.1, w = wide ? 45.0 : 30.0, T = 2 * 3.14159265358979323846 / w;
+  SystemParams<3> p;
+  p.hi[0] = wide ? 400 : 5;
+  p.hi[1] = 5;
+  for (int k = 0; k < 2; ++k) p.walls[k] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Dissipative, 0.9}};
+  p.walls[2] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.9;
+  p.tc = 1e-5;
+  p.v_min = 1e-4;
+  p.wall_v_min = 1e-4;
+  p.drive = {shape == "sine" ? DriveShape::Sine : DriveShape::Biparabolic, A, w};
+  const std::size_t N = static_cast<std::size_t>(12 * p.hi[0] * p.hi[1]);
+  Simulation<3> sim(p, perturbed_lattice(p, N, 0.3, 5.0));
+  sim.run_until(100 * T);  // settle into the driven state
+  const Statistics s0 = sim.stats();
+  const auto r0 = sim.floor_root_stats();
+  const Clock t0;
+  sim.run_until((100 + periods) * T);
+  const std::string name = "vibrated_" + geometry + "_" + shape;
+  report(name.c_str(), sim, s0, t0, N, 0.3);
+  const double cpu = cpu_since(t0);
+  const auto r1 = sim.floor_root_stats();
+  std::printf("{\"case\":\"%s\",\"periods\":%.0f,\"periods_per_cpu_s\":%.4g,\"floor_collisions\":%llu,"
+              "\"sine_steps_per_search\":%.3g,\"floor_repairs\":%llu}\n",
+              name.c_str(), periods, periods / cpu,
+              static_cast<unsigned long long>(sim.stats().wall_collisions - s0.wall_collisions),
+              r1.calls > r0.calls ? double(r1.steps - r0.steps) / double(r1.calls - r0.calls) : 0.0,
+              static_cast<unsigned long long>(sim.stats().floor_repairs));
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,6 +164,8 @@ int main(int argc, char** argv) {
     leidenfrost2d(argc > 2 ? std::atof(argv[2]) : 200.0);
   } else if (what == "quasi2d") {
     quasi2d(argc > 2 ? std::atof(argv[2]) : 5.0);
+  } else if (what == "vibrated") {
+    vibrated(argc > 2 ? argv[2] : "column", argc > 3 ? argv[3] : "biparabolic", argc > 4 ? std::atof(argv[4]) : 1000.0);
   } else if (what == "bed3d") {
     bed3d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else {
@@ -132,6 +175,10 @@ int main(int argc, char** argv) {
     leidenfrost2d(200.0);
     bed3d(5.0);
     quasi2d(5.0);
+    for (const char* shape : {"biparabolic", "sine"}) {
+      vibrated("column", shape, 1000.0);
+      vibrated("wide", shape, 20.0);
+    }
   }
   return 0;
 }
