@@ -430,3 +430,58 @@ TEST(VibratedCase, RoughIsStillRefused) {
 
 }  // namespace
 }  // namespace gw::particles
+
+#ifdef GW_VIBRATION_LONG
+namespace gw::particles {
+namespace {
+
+// Full data/cases/column-lfo.toml (100 T transient + 2000 T, ~10 s per shape): the z_cm spectrum
+// has a low-frequency peak well separated from the drive and standing above its low-frequency
+// asymptote; the figures and both model frequencies (2.23), (2.25) are printed.
+TEST(VibratedCaseLong, ColumnLfoPeak) {
+  for (const char* shape : {"biparabolic", "sine"}) {
+    const auto c = config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml",
+                                          {std::string("drive.shape=") + shape});
+    const auto p = compare::particle_params<3>(c);
+    const auto times = compare::particle_times(c);
+    Simulation<3> sim(p, compare::initial_state<3>(c, p));
+    struct Heights : Observer<3> {
+      double t_from = 0;
+      lfo::CentredProfile profile{0.5, 40.0, 25.0};
+      std::vector<double> z;
+      void on_sample(const Snapshot<3>& s) override {
+        if (s.time < t_from) return;
+        z.clear();
+        for (const auto& x : s.position) z.push_back(x[2]);
+        profile.add(z, s.box.floor_z);
+      }
+    } obs;
+    obs.t_from = times.equilibration;
+    sim.add_observer(&obs);
+    sim.run_until(times.end);
+    lfo::Series z;
+    z.t0 = sim.time_series().front().time;
+    z.dt = p.sample_interval;
+    for (const auto& row : sim.time_series()) z.value.push_back(row.centre_of_mass[2]);
+    lfo::AnalysisOptions opt;
+    opt.t_transient = times.equilibration;
+    opt.peak.omega_drive = p.drive.frequency;
+    opt.spectrum.segment_length = 8192;  // 410 T per segment, ~9 segments with 50 % overlap
+    const auto prof = obs.profile.profile();
+    opt.model = obs.profile.model_options();
+    const auto a = lfo::analyse({z}, opt, &prof);
+    std::printf("%s: omega0 = %.4g (drive %.4g), I0 = %.3g, A0 = %.4g, models (2.23) %.4g (2.25) %.4g, "
+                "events %.3g, repairs %llu\n",
+                shape, a.omega0, p.drive.frequency, a.I0, a.A0,
+                a.model ? a.model->omega_continuum : NAN, a.model ? a.model->omega_thermo : NAN,
+                double(sim.stats().events), static_cast<unsigned long long>(sim.stats().floor_repairs));
+    EXPECT_LT(a.omega0, 0.5 * p.drive.frequency) << shape;
+    EXPECT_GT(a.I0, 1.0) << shape;
+    EXPECT_GT(a.A0, 0.0) << shape;
+    EXPECT_EQ(sim.stats().floor_repairs, 0u) << shape;
+  }
+}
+
+}  // namespace
+}  // namespace gw::particles
+#endif
