@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <vector>
 
@@ -342,6 +343,64 @@ TEST(VibratedBed, DrivePhaseAndStroboscopicSampling) {
   for (std::size_t k = 0; k < obs.phase.size(); ++k) {
     EXPECT_NEAR(obs.phase[k], 1.0, 1e-9);
     EXPECT_NEAR(obs.floor[k], 0.1 * std::sin(1.0), 1e-9);
+  }
+}
+
+// All pairs, cell memberships and the floor checked after every event (the bottom cell row
+// extends below the rest level of the floor, which dips to -A), A = 0.6 so that two rows can
+// reach the floor.
+TEST(VibratedBed, FullValidationAfterEveryEvent) {
+  for (auto shape : {DriveShape::Sine, DriveShape::Biparabolic}) {
+    SystemParams<3> p = test::bed<3>(4.0, WallSpec{WallKind::Dissipative, 0.8});
+    p.drive = {shape, 0.6, 8.0};
+    p.restitution = 0.8;
+    p.tc = 1e-5;
+    p.v_min = p.wall_v_min = 1e-4;
+    p.validate = Validation::Full;
+    Simulation<3> sim(p, perturbed_lattice(p, 60, 0.2, 2.0));
+    sim.run_until(40.0);
+    EXPECT_GT(sim.stats().wall_collisions, 200u);
+    EXPECT_EQ(sim.stats().floor_repairs, 0u);
+    EXPECT_EQ(sim.stats().overlapped_pairs, 0u);
+  }
+}
+
+// A vibrated bed with velocity-dependent restitution continues bit for bit from a checkpoint.
+TEST(VibratedBed, CheckpointRestartIsBitExact) {
+  for (auto shape : {DriveShape::Sine, DriveShape::Biparabolic}) {
+    SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Dissipative, 0.9});
+    p.drive = {shape, 0.1, 30.0};
+    p.restitution_model = RestitutionModel::VelocityDependent;
+    p.r0 = 0.85;
+    p.v0 = 0.5;
+    p.tc = 1e-5;
+    p.v_min = p.wall_v_min = 1e-4;
+    p.sample_interval = 0.1;
+    p.sample_phase = 0.5;
+    const auto init = perturbed_lattice(p, 120, 0.3, 2.0);
+    Simulation<3> a(p, init);
+    a.run_until(12.0);
+    const auto path = std::filesystem::temp_directory_path() / "gw_particles_vibration_ckpt_test.h5";
+    {
+      Simulation<3> b(p, init);
+      b.run_until(5.0);
+      b.save_checkpoint(path);
+    }
+    Simulation<3> c(path);
+    c.run_until(12.0);
+    std::filesystem::remove(path);
+    EXPECT_EQ(a.stats().events, c.stats().events);
+    EXPECT_EQ(a.stats().wall_energy_input, c.stats().wall_energy_input);
+    EXPECT_EQ(a.stats().pair_energy_loss, c.stats().pair_energy_loss);
+    const auto sa = a.snapshot();
+    const auto sc = c.snapshot();
+    EXPECT_EQ(sa.drive_phase, sc.drive_phase);
+    for (std::size_t i = 0; i < sa.position.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(sa.position[i][k], sc.position[i][k]) << i;
+        ASSERT_EQ(sa.velocity[i][k], sc.velocity[i][k]) << i;
+      }
+    ASSERT_EQ(a.time_series().size(), c.time_series().size());
   }
 }
 
