@@ -52,3 +52,13 @@ gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --hel
 add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
 set_tests_properties(cli.simulate.interrupt PROPERTIES LABELS unit TIMEOUT 120)
+
+# lfo: a short vibrated run (10 T transient + 40 T, 2 seeds, ~1 s) prints the figures and writes lfo.h5 and
+# the plots; a thermal case is refused before anything is written.
+set(LFO_SHORT --set run.equilibration=5.235987755982988 --set run.duration=20.94395102393195)
+add_test(NAME cli.lfo.short_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
+  $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
+set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
+gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
+  -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
+gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)

@@ -1,0 +1,61 @@
+#pragma once
+// Low-frequency oscillation runs of a vibrated case (issue 4, docs/lfo.md "Running"): R independent
+// seeds of the engine, the centre-of-mass series z_cm(t) sampled every 0.05 T at fixed drive
+// phases, the density profile centred on z_cm accumulated after the transient, the analysis of
+// gw/particles/lfo.hpp, and the plots of the spectrum and the series.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "gw/config/case.hpp"
+#include "gw/particles/lfo.hpp"
+
+namespace gw::compare {
+
+/// z_cm is sampled every this fraction of the drive period (thesis ch. 2: 0.05 T).
+inline constexpr double kLfoSampleFraction = 0.05;
+
+/// Throws gw::InputError naming drive.type unless the case is a vibrated bed.
+void require_vibrated(const config::Case& c);
+
+struct LfoRunOptions {
+  std::size_t runs = 1;   // seeds run.seed, run.seed + 1, ...
+  bool progress = false;  // gw::Progress line per run (only shown on a terminal, not in CI)
+};
+
+/// Everything the engine runs produce, in particle units (d = m = g = 1).
+struct LfoEnsemble {
+  std::vector<particles::lfo::Series> runs;  // z_cm from t = 0 (the transient is still in)
+  particles::lfo::Profile profile;           // density centred on z_cm, after the transient
+  particles::lfo::ModelOptions model;        // b and xi of that profile (CentredProfile)
+  double profile_outside_fraction = 0.0;     // particles outside the profile's range
+  double omega_drive = 0.0;                  // angular drive frequency omega_f
+  double period = 0.0;                       // T = 2 pi / omega_f
+  double sample_interval = 0.0;              // kLfoSampleFraction * T
+  double t_transient = 0.0;                  // run.equilibration
+  std::vector<std::uint64_t> seeds;
+  std::uint64_t events = 0, floor_repairs = 0;
+  double wall_seconds = 0.0;
+};
+
+/// Runs the vibrated case once per seed (one after another), to run.equilibration + run.duration.
+/// Throws gw::InputError for a case that is not vibrated and gw::Error if interrupted (Ctrl-C).
+LfoEnsemble run_lfo_ensemble(const config::Case& c, const LfoRunOptions& opt);
+
+/// Analysis options for an ensemble: transient run.equilibration, drive frequency omega_f, Welch
+/// segments of `segment_length` samples (0: each run is one segment; a segment longer than the
+/// analysed series is shortened to the whole run), Hann window, model b and xi from the profile.
+particles::lfo::AnalysisOptions lfo_analysis_options(const LfoEnsemble& e, std::size_t segment_length);
+
+/// lfo::analyse of the ensemble with those options (the profile gives the model frequencies).
+particles::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segment_length);
+
+/// Writes spectrum.{png,svg} (log power vs omega, omega_f and omega_0 marked) and zcm.{png,svg}
+/// (the analysed z_cm series of every run) into `dir` through gnuplot, each image atomically;
+/// data and scripts go to dir/plot-data. Returns the images. Throws gw::Error if gnuplot fails.
+std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& dir, const std::string& title,
+                                                   const particles::lfo::Analysis& a, double omega_drive);
+
+}  // namespace gw::compare

@@ -1,0 +1,225 @@
+#include "gw/compare/lfo_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+#include "gw/common/progress.hpp"
+#include "gw/compare/setup.hpp"
+#include "gw/particles/simulation.hpp"
+
+namespace gw::compare {
+namespace fs = std::filesystem;
+namespace lfo = particles::lfo;
+
+void require_vibrated(const config::Case& c) {
+  if (c.drive.type != config::DriveType::vibration)
+    throw InputError(fmt::format("case '{}': drive.type = \"{}\", but the LFO analysis needs a vibrated bed "
+                                 "(drive.type = \"vibration\", e.g. --case column-lfo)",
+                                 c.info.name, config::to_string(c.drive.type)));
+}
+
+namespace {
+
+// Profile bins of half a diameter resolve the gas-solid interface of the model (sec. 2.3); the range
+// must hold the whole column around z_cm, whose solid part is ~F / packing high and whose gas part
+// is a few F: +-(40 d + 4 F) keeps the outside fraction negligible for F up to ~30.
+constexpr double kProfileBinWidth = 0.5;
+
+template <int D>
+double base_area(const particles::SystemParams<D>& p) {
+  double a = 1.0;
+  for (int k = 0; k + 1 < D; ++k) a *= p.hi[k] - p.lo[k];
+  return a;
+}
+
+// Accumulates the centred profile from every sample after the transient.
+template <int D>
+struct ProfileObserver : particles::Observer<D> {
+  double t_from = 0.0;
+  lfo::CentredProfile* profile = nullptr;
+  std::vector<double> heights;
+  void on_sample(const particles::Snapshot<D>& s) override {
+    if (s.time < t_from) return;
+    heights.clear();
+    for (const auto& x : s.position) heights.push_back(x[D - 1]);
+    profile->add(heights, s.box.floor_z);
+  }
+};
+
+template <int D>
+LfoEnsemble run_ensemble(const config::Case& c, const LfoRunOptions& opt) {
+  LfoEnsemble e;
+  const auto times = particle_times(c);
+  e.t_transient = times.equilibration;
+  std::unique_ptr<lfo::CentredProfile> profile;
+  for (std::size_t r = 0; r < opt.runs; ++r) {
+    config::Case cr = c;
+    cr.run.seed = c.run.seed + r;
+    auto p = particle_params<D>(cr);
+    e.omega_drive = p.drive.frequency;
+    e.period = 2 * std::numbers::pi / p.drive.frequency;
+    // z_cm at fixed drive phases: the first sample at phase 0 (t = 0), then every 0.05 T.
+    e.sample_interval = kLfoSampleFraction * e.period;
+    p.sample_interval = e.sample_interval;
+    p.sample_phase = 0.0;
+    p.first_sample = 0.0;
+    if (!profile) {
+      const double F = static_cast<double>(c.system.n_particles) / base_area(p);
+      profile = std::make_unique<lfo::CentredProfile>(kProfileBinWidth, 40.0 + 4.0 * F, base_area(p));
+    }
+    particles::Simulation<D> sim(p, initial_state<D>(cr, p));
+    ProfileObserver<D> obs;
+    obs.t_from = times.equilibration;
+    obs.profile = profile.get();
+    sim.add_observer(&obs);
+    std::unique_ptr<Progress> progress;
+    if (opt.progress && Progress::terminal_wanted()) {
+      progress = std::make_unique<Progress>(fmt::format("{} run {}/{}", c.info.name, r + 1, opt.runs), times.end);
+      sim.set_progress(progress.get());
+    }
+    const auto wall0 = std::chrono::steady_clock::now();
+    sim.run_until(times.end);
+    e.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (progress) progress->finish();
+    if (sim.interrupted()) throw Error(fmt::format("{}: interrupted in run {} of {}, nothing written", c.info.name,
+                                                   r + 1, opt.runs));
+    lfo::Series z;
+    z.dt = e.sample_interval;
+    if (!sim.time_series().empty()) z.t0 = sim.time_series().front().time;
+    for (const auto& row : sim.time_series()) z.value.push_back(row.centre_of_mass[D - 1]);
+    e.runs.push_back(std::move(z));
+    e.seeds.push_back(cr.run.seed);
+    e.events += sim.stats().events;
+    e.floor_repairs += sim.stats().floor_repairs;
+  }
+  // Same parameters and end time give the same sample count; guard against a last sample that
+  // falls on either side of the end by round-off, since the spectrum needs equal lengths.
+  std::size_t n = e.runs.front().value.size();
+  for (const auto& s : e.runs) n = std::min(n, s.value.size());
+  for (auto& s : e.runs) s.value.resize(n);
+  e.profile = profile->profile();
+  e.model = profile->model_options();
+  e.profile_outside_fraction = profile->outside_fraction();
+  return e;
+}
+
+}  // namespace
+
+LfoEnsemble run_lfo_ensemble(const config::Case& c, const LfoRunOptions& opt) {
+  require_vibrated(c);
+  if (opt.runs < 1) throw InputError("--runs must be at least 1");
+  return c.system.dimension == 2 ? run_ensemble<2>(c, opt) : run_ensemble<3>(c, opt);
+}
+
+lfo::AnalysisOptions lfo_analysis_options(const LfoEnsemble& e, std::size_t segment_length) {
+  lfo::AnalysisOptions o;
+  o.t_transient = e.t_transient;
+  o.peak.omega_drive = e.omega_drive;
+  o.model = e.model;
+  std::size_t analysed = 0;
+  if (!e.runs.empty()) analysed = lfo::discard_transient(e.runs.front(), e.t_transient).value.size();
+  o.spectrum.segment_length = segment_length >= analysed ? 0 : segment_length;
+  return o;
+}
+
+lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segment_length) {
+  return lfo::analyse(e.runs, lfo_analysis_options(e, segment_length), &e.profile);
+}
+
+namespace {
+
+std::string spectrum_table(const lfo::Spectrum& s) {
+  std::ostringstream o;
+  o << "# omega psd psd_error\n";
+  for (std::size_t k = 1; k < s.omega.size(); ++k)  // DC is removed with the mean: no log value
+    o << fmt::format("{:.10g} {:.10g} {:.10g}\n", s.omega[k], s.psd[k], s.psd_error[k]);
+  return o.str();
+}
+
+std::string series_table(const std::vector<lfo::Series>& runs) {
+  std::ostringstream o;
+  o << "# t z_cm(run 0) z_cm(run 1) ...\n";
+  const std::size_t n = runs.empty() ? 0 : runs.front().value.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    o << fmt::format("{:.10g}", runs.front().time(i));
+    for (const auto& r : runs) o << fmt::format(" {:.10g}", r.value[i]);
+    o << '\n';
+  }
+  return o.str();
+}
+
+std::string spectrum_script(const std::string& terminal, const std::string& out, const std::string& title,
+                            const lfo::Analysis& a, double omega_drive) {
+  std::ostringstream s;
+  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
+  s << "set title '" << title << " - power spectrum of z_cm (" << a.runs << " runs x " << a.segments
+    << " segments)'\nset xlabel 'omega (angular frequency, sqrt(g/d))'\nset ylabel 'power spectral density'\n";
+  s << "set logscale y\nset format y '%.0e'\nset key top right\n";
+  // Logarithmic omega too: the LFO peak sits a few bins above DC, far below the drive line.
+  s << fmt::format("set logscale x\nset xrange [{:.10g}:{:.10g}]\n", a.spectrum.domega, 2.5 * omega_drive);
+  s << fmt::format("set arrow 1 from {0:.10g}, graph 0 to {0:.10g}, graph 1 nohead lc 'red' dt 2\n", omega_drive);
+  s << fmt::format("set label 1 'omega_f = {0:.4g}' at {0:.10g}, graph 0.95 left offset 0.5,0 tc 'red'\n",
+                   omega_drive);
+  s << fmt::format("set arrow 2 from {0:.10g}, graph 0 to {0:.10g}, graph 1 nohead lc 'blue' dt 2\n", a.omega0);
+  s << fmt::format("set label 2 'omega_0 = {0:.4g}' at {0:.10g}, graph 0.88 left offset 0.5,0 tc 'blue'\n",
+                   a.omega0);
+  s << "plot 'spectrum.dat' using 1:(($2 > 0) ? $2 : NaN) with lines lc 'black' title 'psd'\n";
+  return s.str();
+}
+
+std::string series_script(const std::string& terminal, const std::string& out, const std::string& title,
+                          std::size_t runs) {
+  std::ostringstream s;
+  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
+  s << "set title '" << title << " - centre of mass after the transient'\nset xlabel 't / sqrt(d/g)'\n"
+    << "set ylabel 'z_cm / d'\nset key top right\nplot ";
+  for (std::size_t r = 0; r < runs; ++r)
+    s << (r ? ", " : "") << fmt::format("'zcm.dat' using 1:{} with lines title 'run {}'", r + 2, r);
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& title, const lfo::Analysis& a,
+                                      double omega_drive) {
+  const fs::path work = dir / "plot-data";
+  fs::create_directories(work);
+  write_text_atomically(work / "spectrum.dat", spectrum_table(a.spectrum));
+  write_text_atomically(work / "zcm.dat", series_table(a.series));
+  std::vector<fs::path> images;
+  for (const std::string stem : {"spectrum", "zcm"}) {
+    for (auto [ext, term] : {std::pair{"png", "pngcairo size 1200,800 font ',11'"},
+                             std::pair{"svg", "svg size 1200,800 dynamic font ',11'"}}) {
+      const fs::path target = dir / (stem + "." + ext);
+      const fs::path tmp = temporary_path_for(target);
+      const std::string gp = stem + "-" + ext + ".gp";
+      const std::string out = fs::absolute(tmp).string();
+      write_text_atomically(work / gp, stem == "spectrum" ? spectrum_script(term, out, title, a, omega_drive)
+                                                          : series_script(term, out, title, a.series.size()));
+      const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
+      if (std::system(cmd.c_str()) != 0) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
+      }
+      fs::rename(tmp, target);
+      images.push_back(target);
+    }
+  }
+  return images;
+}
+
+}  // namespace gw::compare
