@@ -1,11 +1,14 @@
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
-# gw_add_gtest(<target> LABEL <unit|validation|long> SOURCES ... LIBS ...)
+# gw_add_gtest(<target> LABEL <unit|validation|long> [FILTER <gtest filter>] [PREFIX <p>] SOURCES ... LIBS ...)
+# ctest names must stay unique: when two binaries are built from one source, a later registration
+# of the same name silently replaces the earlier one (and its label). FILTER restricts which tests
+# of the binary are registered; PREFIX prepends to their ctest names.
 # Labels: `unit` (fast, exact), `validation` (physics vs known results, CI-sized),
 # `long` (opt-in full-length physics runs: ctest -L long).
 function(gw_add_gtest target)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;FILTER;PREFIX" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
@@ -16,7 +19,14 @@ function(gw_add_gtest target)
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main gw_warnings)
   target_compile_definitions(${target} PRIVATE GW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GW_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${target} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+  set(discovery)
+  if(ARG_FILTER)
+    list(APPEND discovery TEST_FILTER ${ARG_FILTER})
+  endif()
+  if(ARG_PREFIX)
+    list(APPEND discovery TEST_PREFIX ${ARG_PREFIX})
+  endif()
+  gtest_discover_tests(${target} ${discovery} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
     DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
