@@ -292,13 +292,11 @@ inline void Simulation<D>::predict(const Particle& p, double t, Vec<D>& x, Vec<D
   }
 }
 
+// Adds weight x the exact time integral of v_a v_b (a <= b) over a free flight of length dt
+// starting from p's state (v_z is linear in time under gravity) to acc. Hot path: advance().
 template <int D>
-void Simulation<D>::advance(std::uint32_t i) {
-  Particle& p = parts_[i];
-  const double dt = now_ - p.t;
-  if (dt == 0) return;
-  // Exact time integral of m v_a v_b over the flight (v_z linear in time under gravity).
-  const double m = mass(i);
+void Simulation<D>::add_flight_flux(const Particle& p, double dt, double weight,
+                                    std::array<double, D * D>& acc) const {
   const double vz = p.v[D - 1];
   for (int a = 0; a < D; ++a)
     for (int b = a; b < D; ++b) {
@@ -309,8 +307,16 @@ void Simulation<D>::advance(std::uint32_t i) {
         I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
       else
         I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
-      kin_[a * D + b] += m * I;
+      acc[a * D + b] += weight * I;
     }
+}
+
+template <int D>
+void Simulation<D>::advance(std::uint32_t i) {
+  Particle& p = parts_[i];
+  const double dt = now_ - p.t;
+  if (dt == 0) return;
+  add_flight_flux(p, dt, mass(i), kin_);
   Vec<D> x, v;
   predict(p, now_, x, v);
   p.x = x;
@@ -891,21 +897,8 @@ template <int D>
 PressureTensor<D> Simulation<D>::pressure() const {
   PressureTensor<D> P;
   std::array<double, D * D> kin = kin_;
-  for (std::uint32_t i = 0; i < parts_.size(); ++i) {  // pending flights up to now
-    const Particle& p = parts_[i];
-    const double dt = now_ - p.t, m = mass(i), vz = p.v[D - 1];
-    for (int a = 0; a < D; ++a)
-      for (int b = a; b < D; ++b) {
-        double I;
-        if (b < D - 1 || g_ == 0)
-          I = p.v[a] * p.v[b] * dt;
-        else if (a < D - 1)
-          I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
-        else
-          I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
-        kin[a * D + b] += m * I;
-      }
-  }
+  for (std::uint32_t i = 0; i < parts_.size(); ++i)  // pending flights up to now
+    add_flight_flux(parts_[i], now_ - parts_[i].t, mass(i), kin);
   double V = 1;
   for (int k = 0; k < D; ++k) V *= L_[k];
   if (open_top_) V = std::numeric_limits<double>::quiet_NaN();
@@ -926,21 +919,8 @@ void Simulation<D>::reset_pressure() {
   // accumulated by later advances start exactly at now.
   kin_.fill(0);
   vir_.fill(0);
-  for (std::uint32_t i = 0; i < parts_.size(); ++i) {
-    const Particle& p = parts_[i];
-    const double dt = now_ - p.t, m = mass(i), vz = p.v[D - 1];
-    for (int a = 0; a < D; ++a)
-      for (int b = a; b < D; ++b) {
-        double I;
-        if (b < D - 1 || g_ == 0)
-          I = p.v[a] * p.v[b] * dt;
-        else if (a < D - 1)
-          I = p.v[a] * (vz * dt - 0.5 * g_ * dt * dt);
-        else
-          I = vz * vz * dt - vz * g_ * dt * dt + g_ * g_ * dt * dt * dt / 3.0;
-        kin_[a * D + b] -= m * I;
-      }
-  }
+  for (std::uint32_t i = 0; i < parts_.size(); ++i)
+    add_flight_flux(parts_[i], now_ - parts_[i].t, -mass(i), kin_);
   pressure_t0_ = now_;
 }
 

@@ -158,6 +158,7 @@ class Simulation {
   void cell_remove(std::uint32_t i);
   void predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const;
   void advance(std::uint32_t i);
+  void add_flight_flux(const Particle& p, double dt, double weight, std::array<double, D * D>& acc) const;
   // Full scan of the 3^D neighbour cells, or (layer_axis >= 0, after a crossing) only the new layer.
   void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
   void execute(std::uint32_t i);
