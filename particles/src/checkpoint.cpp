@@ -15,6 +15,21 @@ namespace gw::particles {
 
 namespace {
 
+// The engine's scalar state, stored as one raw byte block ("scalars"); save and load share this
+// one definition so their layouts cannot drift apart.
+template <int D>
+struct CheckpointScalars {
+  double d0, m0, dmax;
+  bool poly_d, poly_m, open_top;
+  std::array<std::uint32_t, D> n;
+  std::array<double, D> h, L;
+  std::array<bool, D> periodic;
+  double g, now, next_sample, pressure_t0;
+  std::array<double, D * D> kin, vir;
+  std::uint64_t next_reorder;
+  Statistics stats;
+};
+
 constexpr int kFormatVersion = 1;
 
 struct File {
@@ -116,17 +131,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "cell_index", cell_);
     put(f.id, "cell_prev", prev_);
     put(f.id, "time_series", series_);
-    struct Scalars {
-      double d0, m0, dmax;
-      bool poly_d, poly_m, open_top;
-      std::array<std::uint32_t, D> n;
-      std::array<double, D> h, L;
-      std::array<bool, D> periodic;
-      double g, now, next_sample, pressure_t0;
-      std::array<double, D * D> kin, vir;
-      std::uint64_t next_reorder;
-      Statistics stats;
-    } s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
+    CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
     put_value(f.id, "scalars", s);
     // Readable copies (internal order; "ids" maps to the original particle index).
@@ -169,17 +174,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get(f.id, "cell_index", cell_);
   get(f.id, "cell_prev", prev_);
   get(f.id, "time_series", series_);
-  struct Scalars {
-    double d0, m0, dmax;
-    bool poly_d, poly_m, open_top;
-    std::array<std::uint32_t, D> n;
-    std::array<double, D> h, L;
-    std::array<bool, D> periodic;
-    double g, now, next_sample, pressure_t0;
-    std::array<double, D * D> kin, vir;
-    std::uint64_t next_reorder;
-    Statistics stats;
-  } s{};
+  CheckpointScalars<D> s{};
   get_value(f.id, "scalars", s);
   d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
   poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
