@@ -70,10 +70,11 @@ LfoEnsemble run_ensemble(const config::Case& c, const LfoRunOptions& opt) {
     auto p = particle_params<D>(cr);
     e.omega_drive = p.drive.frequency;
     e.period = 2 * std::numbers::pi / p.drive.frequency;
-    // z_cm at fixed drive phases: the first sample at phase 0 (t = 0), then every 0.05 T.
+    // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
+    // then every 0.05 T.
     e.sample_interval = kLfoSampleFraction * e.period;
     p.sample_interval = e.sample_interval;
-    p.sample_phase = 0.0;
+    p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
     p.first_sample = 0.0;
     if (!profile) {
       const double F = static_cast<double>(c.system.n_particles) / base_area(p);

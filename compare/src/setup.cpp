@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "gw/common/error.hpp"
 #include "gw/compare/units.hpp"
@@ -76,8 +77,11 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.hi[D - 1] = std::numeric_limits<double>::infinity();
     p.walls[D - 1][1].kind = particles::WallKind::Open;
   } else {
+    // The lid; with a vibration drive it moves with the box (restitution relative to it).
     p.hi[D - 1] = u.to_particle(c.system.height, units::length);
-    p.walls[D - 1][1].kind = particles::WallKind::Elastic;
+    p.walls[D - 1][1].kind = c.collision.wall_restitution_lid < 1.0 ? particles::WallKind::Dissipative
+                                                                    : particles::WallKind::Elastic;
+    p.walls[D - 1][1].restitution = c.collision.wall_restitution_lid;
   }
   p.gravity = 1.0;  // g in its own units (exactly; g / (d / time^2) would be 1 up to round-off)
   p.restitution = c.collision.restitution;
@@ -96,6 +100,14 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.drive.frequency = u.to_particle(c.drive.frequency, units::Dimensions{0, 0, -1});
   }
   p.sample_interval = u.to_particle(c.run.sample_interval, units::time);
+  if (c.run.sample_phase >= 0 && c.drive.type == config::DriveType::vibration) {
+    // Stroboscopic samples (the config checked sample_interval = k T or T / k to 1e-6): use that
+    // multiple of the period exactly, so the phase does not drift over a long run.
+    const double period = 2 * std::numbers::pi / p.drive.frequency;
+    const double q = p.sample_interval / period;
+    p.sample_interval = q >= 1 ? std::round(q) * period : period / std::round(1 / q);
+    p.sample_phase = std::min(2 * std::numbers::pi * c.run.sample_phase, std::nextafter(2 * std::numbers::pi, 0.0));
+  }
   p.seed = c.run.seed;
   return p;
 }

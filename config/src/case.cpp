@@ -247,7 +247,7 @@ System read_system(Reader& r) {
   return s;
 }
 
-Collision read_collision(Reader& r) {
+Collision read_collision(Reader& r, const System& s) {
   Collision c;
   c.model = choice<CollisionModel>(r, "collision.model", CollisionModel::constant,
                                    {CollisionModel::constant, CollisionModel::velocity_dependent,
@@ -274,6 +274,11 @@ Collision read_collision(Reader& r) {
   c.tc = number(r, "collision.tc", 0.0, non_negative());
   c.v_min = number(r, "collision.v_min", 0.0, non_negative());
   c.wall_restitution_floor = number(r, "collision.wall_restitution_floor", 1.0, closed(0, 1));
+  if (s.top == Top::wall) {
+    c.wall_restitution_lid = number(r, "collision.wall_restitution_lid", 1.0, closed(0, 1));
+  } else {
+    r.forbid("collision.wall_restitution_lid", "system.top", "only allowed with system.top = \"wall\" (a lid)");
+  }
   return c;
 }
 
@@ -362,6 +367,31 @@ Initial read_initial(Reader& r, const System& s, const std::filesystem::path& ca
     }
   }
   return in;
+}
+
+/// run.sample_phase (fraction of the drive period): only with a vibration drive, and then the
+/// sample interval must be k T or T / k (k = 1, 2, ...; to 1e-6 relative), so that the phase
+/// recurs at every sample or at every k-th one. The engine uses that multiple of T exactly.
+void read_sample_phase(Reader& r, const Drive& d, Run& run) {
+  const std::string key = "run.sample_phase";
+  if (d.type != DriveType::vibration) {
+    r.forbid(key, "drive.type",
+             fmt::format("only allowed with drive.type = \"vibration\", not drive.type = \"{}\"", to_string(d.type)));
+    return;
+  }
+  if (!r.has(key)) return;
+  run.sample_phase = number(r, key, std::nullopt, {0, 1, false, true, "must be in [0, 1) (a fraction of the drive period)"});
+  const double period = 2 * std::numbers::pi / d.frequency;
+  const double q = run.sample_interval / period;
+  const double k = q >= 1 ? std::round(q) : std::round(1 / q);
+  const double snapped = q >= 1 ? k * period : period / k;
+  if (!(std::abs(run.sample_interval - snapped) <= 1e-6 * snapped)) {
+    r.fail(r.has("run.sample_interval") ? "run.sample_interval" : key,
+           fmt::format("with run.sample_phase, run.sample_interval = {} must be a multiple k T or a fraction T / k "
+                       "(k = 1, 2, ...) of the drive period T = 2 pi / drive.frequency = {:.12g} (to 1e-6), so that "
+                       "the samples stay at the phase; it is {:.6g} T",
+                       run.sample_interval, period, q));
+  }
 }
 
 Run read_run(Reader& r) {
@@ -493,10 +523,11 @@ Case parse_case(std::string_view toml_text, const std::filesystem::path& file, c
   Case c;
   c.info = read_info(r, file);
   c.system = read_system(r);
-  c.collision = read_collision(r);
+  c.collision = read_collision(r, c.system);
   c.drive = read_drive(r, c.system);
   c.initial = read_initial(r, c.system, file);
   c.run = read_run(r);
+  read_sample_phase(r, c.drive, c.run);
   c.coarsegrain = read_coarsegrain(r);
   c.continuum = read_continuum(r, c.system, c.collision);
   c.check = read_check(r, c.system);

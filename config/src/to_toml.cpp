@@ -96,6 +96,9 @@ std::string to_toml(const Case& c) {
   w.num("tc", col.tc);
   w.num("v_min", col.v_min);
   w.num("wall_restitution_floor", col.wall_restitution_floor);
+  // Only when it differs from its default, so resolved closed-box cases written before the key
+  // existed stay identical (checkpoint manifests compare the resolved text).
+  if (c.system.top == Top::wall && col.wall_restitution_lid != 1.0) w.num("wall_restitution_lid", col.wall_restitution_lid);
 
   const auto& d = c.drive;
   w.table("drive");
@@ -121,6 +124,7 @@ std::string to_toml(const Case& c) {
   w.num("duration", r.duration);
   w.num("long_duration", r.long_duration);
   w.num("sample_interval", r.sample_interval);
+  if (r.sample_phase >= 0) w.num("sample_phase", r.sample_phase);
   w.integer("seed", r.seed);
   w.num("checkpoint_interval", r.checkpoint_interval);
   w.num("trajectory_interval", r.trajectory_interval);

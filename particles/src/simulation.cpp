@@ -89,12 +89,12 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
       !(params_.r0 > 0 && params_.r0 <= 1 && params_.v0 > 0 && std::isfinite(params_.v0)))
     throw InputError("particles: velocity-dependent restitution needs r0 in (0, 1] and v0 > 0");
   if (params_.drive.shape != DriveShape::None) {
-    if (!open_top_)
-      throw InputError("particles: a vibrated box needs an open top (a lid moving with the box is not "
-                       "implemented)");
     const WallKind f = params_.walls[D - 1][0].kind;
     if (f != WallKind::Elastic && f != WallKind::Dissipative)
       throw InputError("particles: the floor of a vibrated box must be elastic or dissipative");
+    const WallKind l = params_.walls[D - 1][1].kind;
+    if (!open_top_ && l != WallKind::Elastic && l != WallKind::Dissipative)
+      throw InputError("particles: the lid of a vibrated box must be open, elastic or dissipative");
   }
 
   parts_.resize(N);
@@ -137,9 +137,12 @@ template <int D>
 void Simulation<D>::setup_drive() {
   floor_ = vibration::FloorMotion(params_.drive.shape, params_.drive.amplitude, params_.drive.frequency);
   floor_rows_ = 1;
+  moving_lid_ = floor_.active() && !open_top_;
   if (floor_.active()) {
     // A particle centre can reach the floor (at most A above its rest level) only from the rows
-    // whose lower face lies below A + d_max / 2.
+    // whose lower face lies below A + d_max / 2; the lid (at least A below its rest level) only
+    // from as many rows at the top. The grid stays fixed in the lab frame: the bottom row is
+    // unbounded below, the top row (of a closed box) unbounded above.
     const double rows = std::ceil((floor_.amplitude() + dmax_ / 2) / h_[D - 1]);
     floor_rows_ = static_cast<std::uint32_t>(std::clamp(rows, 1.0, static_cast<double>(n_[D - 1])));
   }
@@ -362,7 +365,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
     if (!top_row || periodic_[k]) {
       const double t = now_ + flight::time_up(lo + h_[k] - xi[k], vi[k], a);
       if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k + 1);
-    } else if (!(k == D - 1 && open_top_)) {
+    } else if (!(k == D - 1 && (open_top_ || moving_lid_))) {  // a moving lid is scheduled below
       const double t = now_ + flight::time_up(params_.hi[k] - ri - xi[k], vi[k], a);
       if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * k + 1);
     }
@@ -470,6 +473,13 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
                                           &root_stats_);
     if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * (D - 1));
   }
+  if (moving_lid_ && c[D - 1] + floor_rows_ >= n_[D - 1]) {
+    // The lid of a closed vibrated box (same rows from the top, same horizon rule).
+    const double horizon = std::min(ev.time, cross_t);
+    const double t = floor_.first_contact(now_, xi[D - 1] + ri - params_.hi[D - 1], vi[D - 1], g_, horizon,
+                                          &root_stats_, vibration::MovingWall::Lid);
+    if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * (D - 1) + 1);
+  }
   ev.cross = cross;
   ev.crossing_first = cross_t < ev.time;
   events_[i] = ev;
@@ -491,8 +501,8 @@ void Simulation<D>::execute(std::uint32_t i) {
     } else {
       execute_pair(i, ev.partner);
     }
-  } else if (ev.type == kWallEvent && ev.partner == 2 * (D - 1) && floor_.active()) {
-    execute_floor(i);
+  } else if (ev.type == kWallEvent && ev.partner / 2 == D - 1 && floor_.active()) {
+    execute_moving_wall(i, static_cast<int>(ev.partner % 2));  // vibrated floor or lid
   } else if (ev.type == kWallEvent) {
     execute_wall(i, static_cast<int>(ev.partner / 2), static_cast<int>(ev.partner % 2));
   } else {
@@ -650,32 +660,35 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
   if (params_.validate != Validation::Off) validate_after_event(i, kNil);
 }
 
-// Collision with the vibrated floor: the wall law acts on the velocity relative to the floor
-// (infinitely massive), v_n' = u_w - r_w (v_n - u_w).
+// Collision with the vibrated floor (side 0) or the lid moving with it (side 1): the wall law
+// acts on the velocity relative to the wall (infinitely massive), v_n' = u_w - r_w (v_n - u_w).
 template <int D>
-void Simulation<D>::execute_floor(std::uint32_t i) {
+void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
   constexpr int z = D - 1;
   advance(i);
   Particle& p = parts_[i];
+  const int sign = side == 0 ? 1 : -1;  // inward normal
   const double u_w = floor_.velocity(now_);
   const double v_rel = p.v[z] - u_w;
-  if (v_rel > 0) {
+  if (sign * v_rel > 0) {
     ++stats_.receding_walls;
     schedule(i);
     return;
   }
   const double m = mass(i), r = diam(i) / 2;
-  const double gap = p.x[z] - r - (params_.lo[z] + floor_.position(now_));
+  const double wall_z = (side == 0 ? params_.lo[z] : params_.hi[z]) + floor_.position(now_);
+  const double gap = sign * (p.x[z] - wall_z) - r;
   // Times are absolute, so a contact is only resolved to ulp(now) times the speeds involved.
   // The sine search accepts contacts with gaps in [-tol, tol] (see vibration.cpp).
   const double allowed = kFloorRepairTol + 2 * floor_.contact_tolerance(now_, v_rel);
   if (gap < -allowed) {
-    // Found below the floor (never expected): lift to contact, book the potential energy
-    // gained as floor input so the energy balance stays exact, and count it.
+    // Found beyond the wall (never expected): move back to contact, book the potential energy
+    // gained as wall input so the energy balance stays exact, and count it.
     ++stats_.floor_repairs;
     stats_.max_floor_penetration = std::max(stats_.max_floor_penetration, -gap);
-    p.x[z] -= gap;
-    stats_.wall_energy_input += m * g_ * -gap;
+    const double dz = -sign * gap;
+    p.x[z] += dz;
+    stats_.wall_energy_input += m * g_ * dz;
     const std::uint32_t cell = cell_of(p.x);
     if (cell != cell_[i]) {
       cell_remove(i);
@@ -685,14 +698,14 @@ void Simulation<D>::execute_floor(std::uint32_t i) {
   const Vec<D> v0 = p.v;
   WallContact<D> c;
   c.axis = z;
-  c.sign = 1;
+  c.sign = sign;
   c.v = &p.v;
   c.m = m;
-  p.v[z] = v_rel;  // the law acts in the floor's frame
-  wall_law_[z][0]->collide(c);
-  if (!(p.v[z] > 0)) {
-    // Leaving with the floor's velocity would make the particle hit it again at once, forever.
-    p.v[z] = 1e-12;
+  p.v[z] = v_rel;  // the law acts in the wall's frame
+  wall_law_[z][side]->collide(c);
+  if (!(sign * p.v[z] > 0)) {
+    // Leaving with the wall's velocity would make the particle hit it again at once, forever.
+    p.v[z] = sign * 1e-12;
     ++stats_.wall_speed_floor;
   }
   p.v[z] += u_w;
@@ -708,9 +721,9 @@ void Simulation<D>::execute_floor(std::uint32_t i) {
     rec.i = ids_[i];
     rec.j = kWall;
     rec.position_i = p.x;
-    rec.branch[z] = r;
+    rec.branch[z] = sign * r;
     for (int k = 0; k < D; ++k) rec.impulse[k] = m * (p.v[k] - v0[k]);
-    rec.energy_change_i = 0.5 * m * e;  // energy injected by the floor in this collision
+    rec.energy_change_i = 0.5 * m * e;  // energy injected by the wall in this collision
     for (auto* o : observers_)
       if (o->wants_collisions()) o->on_collision(rec);
   }
@@ -987,8 +1000,9 @@ void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
     const bool below_ok = k == D - 1 && floor_.active() && c[k] == 0;  // the floor moves below lo
+    const bool above_ok = k == D - 1 && moving_lid_ && c[k] == n_[k] - 1;  // the lid moves above hi
     const double slack = 1e-9 * h_[k];
-    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && xi[k] > lo + h_[k] + slack))
+    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && !above_ok && xi[k] > lo + h_[k] + slack))
       throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
                   axis_name(k) + " at t = " + std::to_string(now_));
   }
@@ -997,6 +1011,13 @@ void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
     const double u = vi[D - 1] - floor_.velocity(now_);
     if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
       throw Error("particles: particle " + std::to_string(ids_[i]) + " below the vibrated floor by " +
+                  std::to_string(-gap) + " at t = " + std::to_string(now_));
+  }
+  if (moving_lid_) {
+    const double gap = lid_height() - (xi[D - 1] + diam(i) / 2);
+    const double u = vi[D - 1] - floor_.velocity(now_);
+    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " above the vibrated lid by " +
                   std::to_string(-gap) + " at t = " + std::to_string(now_));
   }
   // Neighbour cells (all images).

@@ -20,6 +20,14 @@ double safe_step(double f, double fp, double M) {
   const double r = std::sqrt(fp * fp + 2 * M * f);
   return fp >= 0 ? (fp + r) / M : 2 * f / (r - fp);
 }
+// +1 for the floor, -1 for the lid: the gap searched is f = sigma (y - z_w) (see the header).
+double side_sign(MovingWall wall) { return wall == MovingWall::Floor ? 1.0 : -1.0; }
+// Exact free flight of a particle at height y (velocity yv) outside the band |z| <= A to the
+// band's edge facing the wall: down to z = A (floor) or up to z = -A (lid); kNever if it turns
+// before (possible only below the lid).
+double time_to_band(double y, double yv, double g, double A, double sigma) {
+  return sigma > 0 ? flight::time_down(y - A, yv, g) : flight::time_up(-A - y, yv, g);
+}
 }  // namespace
 
 FloorMotion::FloorMotion(DriveShape shape, double amplitude, double frequency)
@@ -106,32 +114,34 @@ double first_down_root(double F0, double F1, double c, double L) {
 }
 
 double FloorMotion::first_contact(double t0, double h, double v, double g, double t_max,
-                                  RootStats* stats) const {
+                                  RootStats* stats, MovingWall wall) const {
   switch (shape_) {
-    case DriveShape::Sine: return first_contact_sine(t0, h, v, g, t_max, stats);
-    case DriveShape::Biparabolic: return first_contact_biparabolic(t0, h, v, g, t_max);
+    case DriveShape::Sine: return first_contact_sine(t0, h, v, g, t_max, stats, wall);
+    case DriveShape::Biparabolic: return first_contact_biparabolic(t0, h, v, g, t_max, wall);
     default: {
-      const double t = t0 + flight::time_down(h, v, g);
+      const double t = t0 + (wall == MovingWall::Floor ? flight::time_down(h, v, g) : flight::time_up(-h, v, g));
       return t <= t_max ? t : kNever;
     }
   }
 }
 
-double FloorMotion::first_contact_biparabolic(double t0, double h, double v, double g, double t_max) const {
+double FloorMotion::first_contact_biparabolic(double t0, double h, double v, double g, double t_max,
+                                              MovingWall wall) const {
   // The time since t0 (tau) is the master variable; absolute times are only formed for the
   // result, so that large t0 (coarse ulp) does not quantise the search.
+  const double sig = side_sign(wall);
   double tau = 0;
   bool jumped = false;
-  if (h > A_) {  // above the band z <= A the floor cannot be reached: fly there exactly
-    tau = flight::time_down(h - A_, v, g);
+  if (sig * h > A_) {  // outside the band |z| <= A the wall cannot be reached: fly there exactly
+    tau = time_to_band(h, v, g, A_, sig);
     if (!(t0 + tau <= t_max)) return kNever;
     jumped = true;
   }
   double k = piece_of(t0 + tau);
   for (int n = 0; n < kMaxPieces; ++n) {
     const double y = h + v * tau - 0.5 * g * tau * tau, yv = v - g * tau;
-    if (!jumped && y > A_ + tol_) {  // left the band upward: fly to its top again
-      const double s = flight::time_down(y - A_, yv, g);
+    if (!jumped && sig * y > A_ + tol_) {  // left the band away from the wall: fly back to it
+      const double s = time_to_band(y, yv, g, A_, sig);
       if (!(t0 + tau + s <= t_max)) return kNever;
       tau += s;
       k = piece_of(t0 + tau);
@@ -139,23 +149,24 @@ double FloorMotion::first_contact_biparabolic(double t0, double h, double v, dou
       continue;
     }
     jumped = false;
-    // On this half period the gap particle - floor is an exact quadratic in the time from t.
+    // On this half period the gap particle - wall is an exact quadratic in the time from t.
     const double base = t0 - k * half_;  // start of the piece relative to t0 (exact-ish difference)
     const double s = std::max(base + tau, 0.0);
     const double sgn = std::fmod(k, 2.0) == 0 ? 1.0 : -1.0;
-    const double F0 = y - sgn * (c1_ * s - c2_ * s * s);
-    const double F1 = yv - sgn * (c1_ - 2 * c2_ * s);
-    const double c = -0.5 * g + sgn * c2_;
+    const double F0 = sig * (y - sgn * (c1_ * s - c2_ * s * s));
+    const double F1 = sig * (yv - sgn * (c1_ - 2 * c2_ * s));
+    const double c = sig * (-0.5 * g + sgn * c2_);
     const double r = first_down_root(F0, F1, c, std::max(half_ - s, 0.0));
     if (r < kNever) return t0 + tau + r <= t_max ? t0 + tau + r : kNever;
     k += 1;
     tau = std::max(tau, half_ - base);  // start of the next piece
     if (!(t0 + tau <= t_max)) return kNever;
   }
-  throw Error("particles: biparabolic floor search did not terminate");
+  throw Error("particles: biparabolic wall search did not terminate");
 }
 
-// Sine floor: f(s) = y(s) - A sin(w (t0 + s)) with |f''| <= M = g + A w^2. From any point with
+// Sine floor: f(s) = y(s) - A sin(w (t0 + s)) with |f''| <= M = g + A w^2 (the lid: f = -(y - A sin),
+// same bound, the band left below instead of above). From any point with
 // gap f >= 0 and slope f', the lower bound f + f' s - M s^2 / 2 stays positive up to
 // s* = (f' + sqrt(f'^2 + 2 M f)) / M, so stepping by s* can never pass the first root
 // (conservative advancement); it converges to a transversal root quadratically from above.
@@ -164,15 +175,16 @@ double FloorMotion::first_contact_biparabolic(double t0, double h, double v, dou
 // over it f cannot dip below -tol, so no contact deeper than the tolerance is ever skipped, and
 // a step from f = 0 has at least the length sqrt(2 tol / M) (no stall).
 double FloorMotion::first_contact_sine(double t0, double h, double v, double g, double t_max,
-                                       RootStats* stats) const {
+                                       RootStats* stats, MovingWall wall) const {
   if (stats) ++stats->calls;
+  const double sig = side_sign(wall);
   const double M = g + A_ * w_ * w_;
   const double s_min = std::sqrt(2 * tol_ / M);
   double tau = 0;
   for (int it = 0;; ++it) {
     double y = h + v * tau - 0.5 * g * tau * tau, yv = v - g * tau;
-    if (y > A_ + tol_) {  // above the band: exact free flight down to z = A
-      const double s = flight::time_down(y - A_, yv, g);
+    if (sig * y > A_ + tol_) {  // outside the band: exact free flight to its edge
+      const double s = time_to_band(y, yv, g, A_, sig);
       if (!(t0 + tau + s <= t_max)) return kNever;
       tau += s;
       y = h + v * tau - 0.5 * g * tau * tau;
@@ -186,8 +198,8 @@ double FloorMotion::first_contact_sine(double t0, double h, double v, double g, 
     y = h + v * tq - 0.5 * g * tq * tq;
     yv = v - g * tq;
     const double ph = w_ * t;
-    const double f = y - A_ * std::sin(ph);
-    const double fp = yv - A_ * w_ * std::cos(ph);
+    const double f = sig * (y - A_ * std::sin(ph));
+    const double fp = sig * (yv - A_ * w_ * std::cos(ph));
     const double tol = contact_tolerance(t, fp);  // grows with ulp(t), see the header
     double step;
     if (f <= tol) {

@@ -62,3 +62,13 @@ set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
+
+# A closed vibrated box from a case file (the lid moves with the box), stroboscopic samples at a
+# quarter period (sample_interval = T), both drive shapes, ~0.5 s each.
+foreach(shape sine biparabolic)
+  gw_cli_test(cli.simulate.vibrated_closed_box_${shape} validation 0
+    "column-lfo: [0-9]+ events .*wall collisions, 0 numerical repairs" --
+    $<TARGET_FILE:simulate> --case column-lfo --set drive.shape=${shape} --set system.top=wall --set system.height=30
+    --set collision.wall_restitution_lid=0.8 --set run.equilibration=5 --set run.duration=20
+    --set run.sample_interval=0.5235987755982988 --set run.sample_phase=0.25 --output ${OUT}/closed-${shape})
+endforeach()

@@ -1,4 +1,7 @@
 // Every validation rule of the case schema, and the form of its error messages.
+#include <numbers>
+#include <sstream>
+
 #include "test_helpers.hpp"
 
 namespace gw::config::test {
@@ -227,6 +230,59 @@ TEST(CaseValidation, VibrationNeedsExactlyTwoOfThree) {
                   "key 'drive.amplitude' = 0.5: only allowed with drive.type = \"vibration\"");
   const Case none = parse(replace(minimal, "type = \"thermal\"\ntemperature = 30", "type = \"none\""));
   EXPECT_EQ(none.drive.type, DriveType::none);
+}
+
+// run.sample_phase: a fraction of the drive period, only with a vibration drive, and the sample
+// interval k T or T / k (here w = 4, T = pi / 2).
+TEST(CaseValidation, SamplePhase) {
+  const double T = std::numbers::pi / 2;
+  auto phased = [&](const std::string& run_keys) {
+    return replace(vibrated("amplitude = 0.5\nfrequency = 4"), "duration = 100", "duration = 100\n" + run_keys);
+  };
+  auto fmt17 = [](double x) {
+    std::ostringstream o;
+    o.precision(17);
+    o << x;
+    return o.str();
+  };
+  const Case strobe = parse(phased("sample_phase = 0.25\nsample_interval = " + fmt17(2 * T)));
+  EXPECT_EQ(strobe.run.sample_phase, 0.25);
+  EXPECT_EQ(strobe.run.sample_interval, 2 * T);
+  EXPECT_EQ(parse(to_toml(strobe)), strobe);  // the resolved case keeps the key
+  // T / 20 (the thesis' 0.05 T), written to 7 digits: within the 1e-6 rule.
+  EXPECT_EQ(parse(phased("sample_phase = 0\nsample_interval = 0.07853982")).run.sample_phase, 0.0);
+  EXPECT_EQ(parse(vibrated("amplitude = 0.5\nfrequency = 4")).run.sample_phase, -1.0);  // not set
+  EXPECT_CONTAINS(error_of(phased("sample_phase = 0.25\nsample_interval = " + fmt17(0.7 * T))),
+                  "key 'run.sample_interval' = 1.0995574287564276: with run.sample_phase, run.sample_interval = "
+                  "1.0995574287564276 must be a multiple k T or a fraction T / k (k = 1, 2, ...) of the drive period "
+                  "T = 2 pi / drive.frequency = 1.57079632679 (to 1e-6), so that the samples stay at the phase; it is 0.7 T");
+  EXPECT_CONTAINS(error_of(phased("sample_phase = 0.25")),  // the default interval 1 is 0.637 T
+                  "key 'run.sample_phase' = 0.25: with run.sample_phase, run.sample_interval = 1 must be a multiple");
+  EXPECT_CONTAINS(error_of(phased("sample_phase = 1.0\nsample_interval = " + fmt17(T))),
+                  "key 'run.sample_phase' = 1.0: must be in [0, 1) (a fraction of the drive period)");
+  EXPECT_CONTAINS(error_of(phased("sample_phase = -0.1\nsample_interval = " + fmt17(T))),
+                  "key 'run.sample_phase' = -0.1: must be in [0, 1)");
+  EXPECT_EQ(error_of(with("run", "sample_phase = 0.5")),
+            "cases/test.toml: key 'run.sample_phase' = 0.5: only allowed with drive.type = \"vibration\", not "
+            "drive.type = \"thermal\"");
+  // A file's phase yields to --set drive.type=thermal (a stale key of another drive).
+  const Case thermal = parse(phased("sample_phase = 0.25\nsample_interval = " + fmt17(T)),
+                             {"drive.type=thermal", "drive.temperature=3"});
+  EXPECT_EQ(thermal.run.sample_phase, -1.0);
+}
+
+// The lid's restitution (a closed box; with a vibration drive the lid moves with the box).
+TEST(CaseValidation, LidRestitution) {
+  const std::string closed = replace(vibrated("amplitude = 0.5\nfrequency = 4"), "n_particles = 60",
+                                     "n_particles = 60\ntop = \"wall\"\nheight = 40");
+  EXPECT_EQ(parse(closed).collision.wall_restitution_lid, 1.0);
+  const Case c = parse(replace(closed, "restitution = 0.9", "restitution = 0.9\nwall_restitution_lid = 0.7"));
+  EXPECT_EQ(c.collision.wall_restitution_lid, 0.7);
+  EXPECT_EQ(parse(to_toml(c)), c);
+  EXPECT_CONTAINS(error_of(replace(closed, "restitution = 0.9", "restitution = 0.9\nwall_restitution_lid = 1.5")),
+                  "key 'collision.wall_restitution_lid' = 1.5: must be in [0, 1]");
+  EXPECT_CONTAINS(error_of(with("collision", "wall_restitution_lid = 0.7")),
+                  "key 'collision.wall_restitution_lid' = 0.7: only allowed with system.top = \"wall\"");
 }
 
 TEST(CaseValidation, ClosureMustExistInTheDimension) {

@@ -7,3 +7,4 @@ gw_add_gtest(test_particles_vibration LABEL validation FILTER "-VibratedCaseLong
 gw_add_gtest(test_particles_vibration_long LABEL long TIMEOUT 3600 FILTER "VibratedCaseLong.*" SOURCES test_vibration.cpp
   LIBS gw_particles gw_compare gw_config)
 target_compile_definitions(test_particles_vibration_long PRIVATE GW_VIBRATION_LONG=1)
+gw_add_gtest(test_particles_lid LABEL validation SOURCES test_lid.cpp LIBS gw_particles gw_compare gw_config)

@@ -282,10 +282,15 @@ double total_energy(Simulation<3>& sim) {
   return e;
 }
 
-// Energy injected by the floor = energy dissipated in pair collisions + change of total energy.
-void check_energy_balance(DriveShape shape) {
+// Energy injected by the floor (and, with `lid`, by the lid of a closed box moving with it) =
+// energy dissipated in pair collisions + change of total energy.
+void check_energy_balance(DriveShape shape, bool lid = false) {
   SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Dissipative, 0.9});
   p.drive = {shape, 0.1, 40.0};  // S = 16
+  if (lid) {  // a lid 12 d above the floor, just above the bed (10.5 d at packing 0.3)
+    p.hi[2] = 12.0;
+    p.walls[2][1] = WallSpec{WallKind::Dissipative, 0.8};
+  }
   p.restitution = 0.9;
   p.tc = 1e-5;
   p.v_min = 1e-4;
@@ -294,9 +299,11 @@ void check_energy_balance(DriveShape shape) {
   double in_floor = 0;
   struct Sum : Observer<3> {
     double* acc;
+    std::uint64_t lid_hits = 0;
     bool wants_collisions() const override { return true; }
     void on_collision(const CollisionRecord<3>& c) override {
       if (c.j == kWall) *acc += c.energy_change_i;
+      lid_hits += c.j == kWall && c.branch[2] < 0;
     }
   } sum;
   sum.acc = &in_floor;
@@ -308,6 +315,9 @@ void check_energy_balance(DriveShape shape) {
   ASSERT_GT(st.wall_collisions, 500u);
   ASSERT_GT(st.pair_collisions, 20000u);
   EXPECT_EQ(st.floor_repairs, 0u);
+  if (lid) {
+    EXPECT_GT(sum.lid_hits, 200u);
+  }
   // Round-off: each collision contributes ~1e-16 relative of its energy; the throughput is
   // ~1e3-1e4, so the balance closes to ~1e-10 absolute.
   const double scale = std::fabs(st.wall_energy_input) + st.pair_energy_loss + std::fabs(E0);
@@ -318,6 +328,8 @@ void check_energy_balance(DriveShape shape) {
 
 TEST(VibratedBed, EnergyBalanceSine) { check_energy_balance(DriveShape::Sine); }
 TEST(VibratedBed, EnergyBalanceBiparabolic) { check_energy_balance(DriveShape::Biparabolic); }
+TEST(VibratedBed, EnergyBalanceWithLidSine) { check_energy_balance(DriveShape::Sine, true); }
+TEST(VibratedBed, EnergyBalanceWithLidBiparabolic) { check_energy_balance(DriveShape::Biparabolic, true); }
 
 TEST(VibratedBed, DrivePhaseAndStroboscopicSampling) {
   SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Elastic});

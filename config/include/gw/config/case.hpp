@@ -75,6 +75,7 @@ struct Collision {
   double tc = 0.0;                      // TC model time, 0 = off
   double v_min = 0.0;                   // velocity cut-off (r = 1 below it), 0 = off
   double wall_restitution_floor = 1.0;  // elastic/dissipative floors
+  double wall_restitution_lid = 1.0;    // lid of a closed box (system.top = "wall"), fixed or vibrated
   bool operator==(const Collision&) const = default;
 };
 
@@ -101,6 +102,7 @@ struct Run {
   double duration = 0.0;           // sim time averaged (required)
   double long_duration = 1e5;      // what `--long` uses instead of duration
   double sample_interval = 1.0;    // sim time between samples
+  double sample_phase = -1.0;      // vibration only: drive phase of the samples in periods, [0, 1); -1 = not given
   std::uint64_t seed = 1;
   double checkpoint_interval = 300.0;  // wall-clock seconds, 0 = off
   double trajectory_interval = 0.0;    // sim time, 0 = off

@@ -58,7 +58,8 @@ struct SystemParams {
 
   // Vibrated box (docs/particles.md, "Vibrated containers"): the whole box moves vertically; the
   // floor (lower z wall, Elastic or Dissipative, restitution relative to the floor velocity) is
-  // at lo[D-1] + z_w(t). Requires an open top.
+  // at lo[D-1] + z_w(t). The top is open, or a lid (upper z wall, Elastic or Dissipative with its
+  // own restitution, relative to the lid velocity) at hi[D-1] + z_w(t) moving with the box.
   DriveSpec drive{};
   // With a drive and sample_phase >= 0, the first sample is moved to the first time >= first_sample
   // at which w t mod 2 pi = sample_phase (stroboscopic series with sample_interval = k T).
@@ -107,8 +108,8 @@ struct Statistics {
   std::uint64_t receding_pairs = 0;     // valid pair event found non-approaching (grazing)
   std::uint64_t receding_walls = 0;     // valid wall event with the particle moving away
   std::uint64_t wall_speed_floor = 0;   // outgoing wall speed raised to avoid a stalled particle
-  std::uint64_t floor_repairs = 0;      // vibrated floor: particle found below it, lifted to contact
-  double max_floor_penetration = 0.0;   // largest such penetration (d units)
+  std::uint64_t floor_repairs = 0;      // vibrated floor (or lid): particle found beyond it, moved to contact
+  double max_floor_penetration = 0.0;   // largest such penetration (d units), floor or lid
   std::uint64_t floor_root_capped = 0;  // sine search stopped by its iteration cap
   // Energy bookkeeping (kinetic energy changes at collisions, exact at each event):
   double wall_energy_input = 0.0;  // sum over wall collisions of the particle's energy change

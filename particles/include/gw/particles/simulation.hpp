@@ -57,6 +57,9 @@ class Simulation {
   /// Vibrated box: the floor motion (inactive without a drive) and the floor height now.
   const vibration::FloorMotion& floor_motion() const { return floor_; }
   double floor_height() const { return params_.lo[D - 1] + floor_.position(now_); }
+  /// Closed vibrated box: the lid moves with the box, at hi_z + z_w(t) (hi_z for a fixed lid).
+  bool moving_lid() const { return moving_lid_; }
+  double lid_height() const { return params_.hi[D - 1] + floor_.position(now_); }
   /// Work of the sine floor root finder so far (not checkpointed).
   const vibration::RootStats& floor_root_stats() const { return root_stats_; }
 
@@ -125,7 +128,8 @@ class Simulation {
 
   std::unique_ptr<PairLaw<D>> pair_law_;
   vibration::FloorMotion floor_;
-  std::uint32_t floor_rows_ = 1;  // z rows whose particles can reach the vibrated floor
+  std::uint32_t floor_rows_ = 1;  // z rows whose particles can reach the vibrated floor (or lid)
+  bool moving_lid_ = false;       // closed top of a vibrated box: the lid moves with it
   vibration::RootStats root_stats_;
   std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
 
@@ -164,7 +168,7 @@ class Simulation {
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
-  void execute_floor(std::uint32_t i);  // vibrated floor
+  void execute_moving_wall(std::uint32_t i, int side);  // vibrated floor (side 0) or lid (1)
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
   void reorder();

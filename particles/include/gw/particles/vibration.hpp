@@ -1,8 +1,8 @@
 #pragma once
 // Vibrated containers: motion of the floor z_w(t) and the root finders for a free-flying particle
 // meeting it (docs/particles.md, "Vibrated containers"). The whole box moves rigidly and
-// vertically; smooth side walls only see the vertical motion tangentially, so only the floor
-// enters the dynamics. Walls are infinitely massive.
+// vertically; smooth side walls only see the vertical motion tangentially, so only the floor and
+// (in a closed box) the lid enter the dynamics. Both move by z_w(t); walls are infinitely massive.
 //
 //   sine:         z_w(t) = A sin(w t)
 //   biparabolic:  thesis sec. 2.2, piecewise quadratic in t with the phase of A sin(w t):
@@ -11,7 +11,10 @@
 //                 (The printed formula is the same curve shifted by T/2, i.e. -A at t = T/4; we
 //                 shift it so that both shapes have the same drive phase.)
 //
-// All heights passed to the root finders are measured from the floor's rest level.
+// All heights passed to the root finders are measured from the rest level of the wall searched
+// (floor or lid). The lid is met from below: one search serves both walls, written for the gap
+// f = sigma (y - z_w), sigma = +1 for the floor (particle's lower surface above it) and -1 for the
+// lid (particle's upper surface below it); f'' is bounded by g + A w^2 for both.
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -28,6 +31,9 @@ struct DriveSpec {
 };
 
 namespace vibration {
+
+/// Which moving wall a contact search is for: the floor (met from above) or the lid (from below).
+enum class MovingWall : std::uint8_t { Floor, Lid };
 
 inline constexpr double kNever = std::numeric_limits<double>::infinity();
 inline constexpr double kTwoPi = 6.283185307179586476925286766559;
@@ -61,12 +67,16 @@ class FloorMotion {
   /// the floor while approaching it. kNever if there is none up to t_max. A slightly negative
   /// gap (round-off after a collision) is treated as contact: caught at once if approaching,
   /// otherwise the search continues.
+  /// For wall = Lid, h is the height of the particle's UPPER surface relative to the lid's rest
+  /// level (h <= 0 when inside the box) and the contact is met from below (same guarantees).
   double first_contact(double t0, double h, double v, double g, double t_max,
-                       RootStats* stats = nullptr) const;
+                       RootStats* stats = nullptr, MovingWall wall = MovingWall::Floor) const;
 
   /// The sine's first root, for tests: same as first_contact for a sine drive.
-  double first_contact_sine(double t0, double h, double v, double g, double t_max, RootStats* stats) const;
-  double first_contact_biparabolic(double t0, double h, double v, double g, double t_max) const;
+  double first_contact_sine(double t0, double h, double v, double g, double t_max, RootStats* stats,
+                            MovingWall wall = MovingWall::Floor) const;
+  double first_contact_biparabolic(double t0, double h, double v, double g, double t_max,
+                                   MovingWall wall = MovingWall::Floor) const;
 
   /// Gap below which the sine search accepts a contact at time t with relative normal speed u:
   /// 1e-12 (1 + A) plus the resolution of the gap at that time. Times are absolute, so the floor
