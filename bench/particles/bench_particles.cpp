@@ -3,10 +3,11 @@
 //   bench_particles leidenfrost2d [time]             2D thermal-wall column, l_x = 5, 12 layers
 //   bench_particles bed3d [time]                     3D bed, 32 x 32 base, 10 800 spheres
 //   bench_particles quasi2d [time]                   3D bed, 400 x 5 base, 24 000 spheres
-//   bench_particles vibrated <column|wide> <sine|biparabolic> [periods]
+//   bench_particles vibrated <column|wide|closed> <sine|biparabolic> [periods]
 //                                                    vibrated 3D box, A = 0.1, r = 0.9, F = 12:
 //                                                    column 5 x 5 (w = 30, S = 9, thesis sec. 5.4),
-//                                                    wide 400 x 5 (w = 45, S = 20.25)
+//                                                    wide 400 x 5 (w = 45, S = 20.25),
+//                                                    closed: the column with a lid at 22 d moving with it
 //   bench_particles all [events]                     the N x packing series and both beds
 #include <chrono>
 #include <ctime>
@@ -128,6 +129,10 @@ void vibrated(const std::string& geometry, const std::string& shape, double peri
   p.hi[1] = 5;
   for (int k = 0; k < 2; ++k) p.walls[k] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Dissipative, 0.9}};
   p.walls[2] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Open}};
+  if (geometry == "closed") {  // lid just above the initial lattice bed (21.2 d)
+    p.hi[2] = 22;
+    p.walls[2][1] = WallSpec{WallKind::Dissipative, 0.9};
+  }
   p.gravity = 1;
   p.restitution = 0.9;
   p.tc = 1e-5;
@@ -178,6 +183,7 @@ int main(int argc, char** argv) {
     for (const char* shape : {"biparabolic", "sine"}) {
       vibrated("column", shape, 1000.0);
       vibrated("wide", shape, 20.0);
+      vibrated("closed", shape, 1000.0);
     }
   }
   return 0;
