@@ -377,11 +377,18 @@ TEST(VibratedBed, FullValidationAfterEveryEvent) {
   }
 }
 
-// A vibrated bed with velocity-dependent restitution continues bit for bit from a checkpoint.
+// A vibrated bed with velocity-dependent restitution continues bit for bit from a checkpoint,
+// open or closed by a lid moving with the box.
 TEST(VibratedBed, CheckpointRestartIsBitExact) {
-  for (auto shape : {DriveShape::Sine, DriveShape::Biparabolic}) {
+  for (int run = 0; run < 4; ++run) {
+    const bool lid = run >= 2;
+    const DriveShape shape = run % 2 == 0 ? DriveShape::Sine : DriveShape::Biparabolic;
     SystemParams<3> p = test::bed<3>(5.0, WallSpec{WallKind::Dissipative, 0.9});
     p.drive = {shape, 0.1, 30.0};
+    if (lid) {
+      p.hi[2] = 10.0;
+      p.walls[2][1] = WallSpec{WallKind::Dissipative, 0.8};
+    }
     p.restitution_model = RestitutionModel::VelocityDependent;
     p.r0 = 0.85;
     p.v0 = 0.5;
@@ -399,6 +406,7 @@ TEST(VibratedBed, CheckpointRestartIsBitExact) {
       b.save_checkpoint(path);
     }
     Simulation<3> c(path);
+    ASSERT_EQ(c.moving_lid(), lid);
     c.run_until(12.0);
     std::filesystem::remove(path);
     EXPECT_EQ(a.stats().events, c.stats().events);
