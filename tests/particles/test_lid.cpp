@@ -2,6 +2,7 @@
 // stroboscopic sampling at a fixed drive phase from a case file (run.sample_phase).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -141,7 +142,7 @@ struct WallHits : Observer<2> {
   }
 };
 
-// >= 1e5 impacts at S = 100 between a floor and a lid 2.5 d above it: after every event the ball
+// >= 1e5 impacts on each wall at S = 100, the lid 2.5 d above the floor: after every event the ball
 // is inside (Validation::Partners throws otherwise), every impact is at the walls' positions and
 // no repair or capped search was needed.
 void check_ball_between_walls(DriveShape shape) {
@@ -159,13 +160,11 @@ void check_ball_between_walls(DriveShape shape) {
   hits.lid_rest = p.hi[1];
   sim.add_observer(&hits);
   std::uint64_t events = 0;
-  while (hits.floor + hits.lid < 100000) {
+  while (std::min(hits.floor, hits.lid) < 100000) {
     sim.run_for_events(10000);
     ASSERT_GT(sim.stats().events, events) << "stalled";
     events = sim.stats().events;
   }
-  EXPECT_GT(hits.lid, 20000u);    // the ball is driven hard enough to hit the lid often
-  EXPECT_GT(hits.floor, 20000u);
   EXPECT_EQ(hits.beyond, 0u);
   EXPECT_EQ(sim.stats().floor_repairs, 0u);
   EXPECT_EQ(sim.floor_root_stats().capped, 0u);
