@@ -283,6 +283,11 @@ TEST(CaseValidation, LidRestitution) {
                   "key 'collision.wall_restitution_lid' = 1.5: must be in [0, 1]");
   EXPECT_CONTAINS(error_of(with("collision", "wall_restitution_lid = 0.7")),
                   "key 'collision.wall_restitution_lid' = 0.7: only allowed with system.top = \"wall\"");
+  // The file's lid yields to --set system.top=open.
+  const Case opened = parse(replace(closed, "restitution = 0.9", "restitution = 0.9\nwall_restitution_lid = 0.7"),
+                          {"system.top=open"});
+  EXPECT_EQ(opened.system.top, Top::open);
+  EXPECT_EQ(opened.collision.wall_restitution_lid, 1.0);
 }
 
 TEST(CaseValidation, ClosureMustExistInTheDimension) {
