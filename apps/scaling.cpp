@@ -3,6 +3,8 @@
 //   scaling --case column-quasielastic --d 1,1/2,1/4          # generate, run (all cores), report
 //   scaling --case leidenfrost --d 1,1/2 --dry-run             # only print the table, write the cases
 //   scaling --case X --d 1,1/2,1/4 --jobs 2 --study my-study   # output/my-study/...
+//   scaling --case column-vibrated --d 1,1/2,1/4               # LFO a0, w0 vs d (Fig. 5.4)
+//   scaling --case wide-box --d 1,1/2 --S 5,10,15,20           # C vs S, S* vs d (Fig. 5.5)
 //
 // Every member runs as a separate process (the HDF5 library is not thread-safe): this program
 // with --member; a member whose outputs exist is skipped, so an interrupted study resumes.
@@ -35,7 +37,8 @@ int main(int argc, char** argv) {
   gw::config::CommonOptions common;
   common.case_name = "column-quasielastic";
   gw::config::add_common_options(app, common);
-  std::string d_list = "1,1/2,1/4", study_name, member_case, member_output;
+  std::string d_list = "1,1/2,1/4", study_name, member_case, member_output, s_list, container = "auto";
+  std::string member_fields = "z";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool dry_run = false;
   app.add_option("--d", d_list, "particle diameters in units of the reference diameter, e.g. 1,1/2,1/4");
@@ -44,17 +47,29 @@ int main(int argc, char** argv) {
   app.add_flag("--dry-run", dry_run, "print the table and write the member cases, run nothing");
   app.add_option("--member", member_case, "internal: run one member case file (worker process)");
   app.add_option("--member-output", member_output, "internal: output directory of --member");
+  app.add_option("--member-fields", member_fields, "internal: z | xz, what a vibrated --member coarse-grains");
+  app.add_option("--S", s_list,
+                 "vibrated cases: shaking strengths, e.g. 5,10,15 (a family over d for each; implies --container wide)");
+  app.add_option("--container", container,
+                 "column (base scales with d, D_e = 1) | wide (l_x fixed, D_e = 2) | auto (wide with --S, else column)");
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     if (!member_case.empty()) {
       if (member_output.empty()) throw gw::InputError("--member needs --member-output");
-      gw::compare::study::run_member(member_case, member_output);
+      gw::compare::study::run_member(member_case, member_output, member_fields);
       return 0;
     }
     const auto reference = common.load_case();
     const auto ds = gw::compare::scaling::parse_d_list(d_list);
     if (study_name.empty()) study_name = reference.info.name + "-scaling";
-    const auto plan = gw::compare::study::make_plan(reference, ds, common.output, study_name);
+    gw::compare::study::PlanOptions po;
+    if (!s_list.empty()) po.strengths = gw::compare::study::parse_strength_list(s_list, "--S");
+    if (container == "wide" || (container == "auto" && !po.strengths.empty())) {
+      po.container = gw::compare::scaling::Container::wide;
+    } else if (container != "column" && container != "auto") {
+      throw gw::InputError("--container '" + container + "': expected column, wide or auto");
+    }
+    const auto plan = gw::compare::study::make_plan(reference, ds, common.output, study_name, po);
     std::cout << gw::compare::study::table(plan) << std::flush;
     gw::compare::study::write_cases(plan);
     std::cout << "cases written to " << (plan.dir / "cases").string() << "\n" << std::flush;
@@ -65,9 +80,14 @@ int main(int argc, char** argv) {
     if (common.log_level != "info") ro.command.insert(ro.command.end(), {"--log-level", common.log_level});
     ro.jobs = jobs;
     gw::compare::study::run_members(plan, ro);
-    const auto report = gw::compare::study::analyse(plan);
-    std::cout << gw::compare::study::to_markdown(report) << "report: " << (plan.dir / "report.md").string()
-              << "\n";
+    if (plan.vibrated()) {
+      const auto report = gw::compare::study::analyse_vibrated(plan);
+      std::cout << gw::compare::study::to_markdown(report);
+    } else {
+      const auto report = gw::compare::study::analyse(plan);
+      std::cout << gw::compare::study::to_markdown(report);
+    }
+    std::cout << "report: " << (plan.dir / "report.md").string() << "\n";
     return 0;
   });
 }

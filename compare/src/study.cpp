@@ -15,6 +15,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -49,21 +50,9 @@ std::string label_of(double d) { return fmt::format("d-{:.6g}", d); }
 
 // ---- Case <-> scaling::System --------------------------------------------------------------
 
-sc::System system_of(const config::Case& c) {
-  if (c.drive.type == config::DriveType::vibration) {
-    refuse(c, "drive.type", "vibration",
-           "vibrated scaling studies (LFO amplitude, convection C vs S) need the vibrating particle engine, "
-           "which does not exist yet (issue 4); use a thermal-wall case");
-  }
-  if (c.drive.type != config::DriveType::thermal) {
-    refuse(c, "drive.type", config::to_string(c.drive.type), "a scaling study needs a thermal wall at the floor");
-  }
-  for (std::size_t a = 0; a < c.system.lateral_boundary.size(); ++a) {
-    if (c.system.lateral_boundary[a] != config::Boundary::periodic) {
-      refuse(c, "system.lateral_boundary", config::to_string(c.system.lateral_boundary[a]),
-             "the thermal-wall column of a scaling study has periodic lateral boundaries (scaling::Container::column)");
-    }
-  }
+namespace {
+
+void require_constant_open(const config::Case& c) {
   if (c.system.top != config::Top::open) {
     refuse(c, "system.top", config::to_string(c.system.top), "a scaling study needs an open top");
   }
@@ -71,6 +60,9 @@ sc::System system_of(const config::Case& c) {
     refuse(c, "collision.model", config::to_string(c.collision.model),
            "the scaling laws are implemented for constant restitution only");
   }
+}
+
+sc::System common_system(const config::Case& c) {
   sc::System s;
   s.dimension = c.system.dimension;
   s.d = c.system.diameter;
@@ -78,11 +70,58 @@ sc::System system_of(const config::Case& c) {
   s.lx = c.system.lateral_size.at(0);
   s.ly = c.system.dimension == 3 ? c.system.lateral_size.at(1) : 0.0;
   s.r = c.collision.restitution;
+  s.v_min = c.collision.v_min;
+  s.N_exact = static_cast<double>(s.N);
+  return s;
+}
+
+/// A vibrated box of thesis sec. 5.4: smooth particles, walls that do not dissipate.
+sc::System vibrated_system_of(const config::Case& c, sc::Container container) {
+  for (std::size_t a = 0; a < c.system.lateral_boundary.size(); ++a) {
+    if (c.system.lateral_boundary[a] == config::Boundary::dissipative) {
+      refuse(c, "system.lateral_boundary", config::to_string(c.system.lateral_boundary[a]),
+             "the scaling laws of a vibrated box assume side walls that do not dissipate (thesis sec. 5.4): "
+             "use \"elastic\" or \"periodic\"");
+    }
+  }
+  if (c.collision.wall_restitution_floor != 1.0) {
+    refuse(c, "collision.wall_restitution_floor", fmt::format("{}", c.collision.wall_restitution_floor),
+           "the scaling laws of a vibrated box assume an elastic floor (thesis sec. 5.4: only particle-particle "
+           "collisions dissipate)");
+  }
+  require_constant_open(c);
+  sc::System s = common_system(c);
+  s.container = container;
+  s.drive = sc::Drive::vibration;
+  s.A_f = c.drive.amplitude;
+  s.w_f = c.drive.frequency;
+  sc::validate(s);
+  return s;
+}
+
+}  // namespace
+
+sc::System system_of(const config::Case& c, sc::Container container) {
+  if (c.drive.type == config::DriveType::vibration) return vibrated_system_of(c, container);
+  if (c.drive.type != config::DriveType::thermal) {
+    refuse(c, "drive.type", config::to_string(c.drive.type),
+           "a scaling study needs a thermal wall or a vibrated floor");
+  }
+  if (container != sc::Container::column) {
+    refuse(c, "drive.type", config::to_string(c.drive.type),
+           "a wide-box (convection) study needs a vibrated box (drive.type = \"vibration\")");
+  }
+  for (std::size_t a = 0; a < c.system.lateral_boundary.size(); ++a) {
+    if (c.system.lateral_boundary[a] != config::Boundary::periodic) {
+      refuse(c, "system.lateral_boundary", config::to_string(c.system.lateral_boundary[a]),
+             "the thermal-wall column of a scaling study has periodic lateral boundaries (scaling::Container::column)");
+    }
+  }
+  require_constant_open(c);
+  sc::System s = common_system(c);
   s.container = sc::Container::column;
   s.drive = sc::Drive::thermal_wall;
   s.T0 = c.drive.temperature / c.system.mass;  // k_B T0 / m, the invariant
-  s.v_min = c.collision.v_min;
-  s.N_exact = static_cast<double>(s.N);
   sc::validate(s);
   return s;
 }
@@ -108,7 +147,15 @@ config::Case case_of(const config::Case& ref, const sc::System& s, const std::st
   c.collision.restitution = s.r;
   c.collision.v_min = s.v_min;
   c.collision.tc = ref.collision.tc * ratio;  // microscopic time: mean free path ~ d over invariant speed
-  c.drive.temperature = m * s.T0;             // k_B T0 = m (k_B T0 / m)
+  if (s.drive == sc::Drive::vibration) {
+    // (5.30)-(5.31); S is invariant (5.35), so the written strength stays consistent.
+    c.drive.amplitude = s.A_f;
+    c.drive.frequency = s.w_f;
+    // z_cm at the same fraction of the drive period T ~ d^(1/2) (thesis: 0.05 T).
+    c.run.sample_interval = ref.run.sample_interval * std::sqrt(ratio);
+  } else {
+    c.drive.temperature = m * s.T0;  // k_B T0 = m (k_B T0 / m)
+  }
   c.initial.temperature = ref.initial.temperature * m / ref.system.mass;
   // The continuum model's restitution follows the same eps law (5.24).
   const double eps_c = (1.0 - ref.continuum.restitution) * (1.0 + ref.continuum.restitution) * ratio * ratio;
@@ -137,26 +184,85 @@ double common_height(const config::Case& ref) {
   return (std::ceil(z / bin) + 2.0) * bin;
 }
 
+/// The reference at shaking strength S: amplitude kept, w = sqrt(S g d) / A, the sample interval the same
+/// fraction of the drive period (resolved by the parser).
+config::Case at_strength(const config::Case& ref, double S) {
+  config::Case c = ref;
+  c.drive.strength = S;
+  c.drive.frequency = std::sqrt(S * ref.system.gravity * ref.system.diameter) / ref.drive.amplitude;
+  c.run.sample_interval = ref.run.sample_interval * ref.drive.frequency / c.drive.frequency;  // same fraction of T
+  return config::parse_case(config::to_toml(c), ref.info.name + ".toml");
+}
+
+std::string strength_label(double S) { return fmt::format("S-{:.6g}", S); }
+
 }  // namespace
 
+std::vector<double> parse_strength_list(std::string_view list, const std::string& what) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  const std::string text(list);
+  while (true) {
+    const std::size_t comma = text.find(',', pos);
+    std::string tok = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    tok.erase(0, tok.find_first_not_of(" \t"));
+    tok.erase(tok.find_last_not_of(" \t") + 1);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (tok.empty() || used != tok.size())
+      throw InputError(fmt::format("{} '{}': '{}' is not a number", what, text, tok));
+    if (!(v > 0) || !std::isfinite(v))
+      throw InputError(fmt::format("{} '{}': {} must be a positive shaking strength", what, text, tok));
+    if (std::find(out.begin(), out.end(), v) != out.end())
+      throw InputError(fmt::format("{} '{}': {} is repeated", what, text, tok));
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
 Plan make_plan(const config::Case& reference, const std::vector<double>& ds, const fs::path& output,
-               const std::string& name) {
+               const std::string& name, const PlanOptions& options) {
   Plan p;
   p.name = name;
   p.dir = output / name;
   p.reference = reference;
-  p.reference_system = system_of(reference);
-  const auto family = sc::equivalent_systems(p.reference_system, ds);
+  p.container = options.container;
+  p.reference_system = system_of(reference, options.container);
+  const bool vibrated = reference.drive.type == config::DriveType::vibration;
+  if (!options.strengths.empty() && !vibrated)
+    throw InputError(fmt::format("case '{}': a study over S (--S) needs drive.type = \"vibration\"",
+                                 reference.info.name));
+  if (vibrated && !(reference.coarsegrain.z_max > 0))
+    throw InputError(fmt::format("case '{}': key 'coarsegrain.z_max' must be set (> 0) for a vibrated study "
+                                 "(the common grid; there is no continuum height rule for a vibrated bed)",
+                                 reference.info.name));
+  p.strengths = options.strengths;
   p.z_max = common_height(reference);
   p.reference.coarsegrain.z_max = p.z_max;
-  for (const auto& s : family) {
-    Member m;
-    m.label = label_of(s.d);
-    m.system = s;
-    m.resolved = case_of(p.reference, s, reference.info.name + "-" + m.label);
-    m.case_file = p.dir / "cases" / (m.label + ".toml");
-    m.output_dir = p.dir / "runs" / m.label;
-    p.members.push_back(std::move(m));
+  std::vector<double> strengths = options.strengths;
+  if (strengths.empty()) strengths.push_back(vibrated ? reference.drive.strength : 0.0);
+  for (double S : strengths) {
+    const config::Case ref_S = options.strengths.empty() ? p.reference : at_strength(p.reference, S);
+    const auto family = sc::equivalent_systems(system_of(ref_S, options.container), ds);
+    for (const auto& s : family) {
+      Member m;
+      m.label = options.strengths.empty() ? label_of(s.d) : strength_label(S) + "-" + label_of(s.d);
+      m.system = s;
+      m.vibrated = vibrated;
+      m.fields = options.container == sc::Container::wide ? "xz" : "z";
+      m.strength = vibrated ? ref_S.drive.strength : 0.0;
+      m.resolved = case_of(ref_S, s, reference.info.name + "-" + m.label);
+      m.case_file = p.dir / "cases" / (m.label + ".toml");
+      m.output_dir = p.dir / "runs" / m.label;
+      p.members.push_back(std::move(m));
+    }
   }
   return p;
 }
@@ -172,19 +278,40 @@ void write_cases(const Plan& plan) {
   for (const auto& m : plan.members) write_text_atomically(m.case_file, config::to_toml(m.resolved));
 }
 
+namespace {
+
+/// The resolved case, plus what a vibrated member coarse-grains (it is not part of the case).
+std::string marker_text(const config::Case& c, const std::string& fields) {
+  std::string t = config::to_toml(c);
+  if (c.drive.type == config::DriveType::vibration) t += "# member fields: " + fields + "\n";
+  return t;
+}
+
+}  // namespace
+
 fs::path done_marker(const Member& m) { return m.output_dir / "done"; }
 bool member_done(const Member& m) {
   // The marker holds the resolved case it was run with: outputs of other parameters (an earlier
   // study in the same directory) do not count as done.
   std::ifstream in(done_marker(m));
-  if (!in || !fs::exists(m.output_dir / "particles.h5")) return false;
+  if (!in) return false;
+  if (m.vibrated ? !(fs::exists(m.output_dir / "fields.h5") && fs::exists(m.output_dir / "member.json"))
+                 : !fs::exists(m.output_dir / "particles.h5"))
+    return false;
   std::ostringstream text;
   text << in.rdbuf();
-  return text.str() == config::to_toml(m.resolved);
+  return text.str() == marker_text(m.resolved, m.vibrated ? m.fields : "z");
 }
 
-void run_member(const fs::path& case_file, const fs::path& output_dir) {
+void run_member(const fs::path& case_file, const fs::path& output_dir, const std::string& fields) {
   const config::Case c = config::load_case_file(case_file);
+  if (c.drive.type == config::DriveType::vibration) {
+    VibratedRunOptions vo;
+    vo.fields = member_fields_from_string(fields, "--member-fields");
+    run_vibrated_member(c, output_dir, vo);  // resumes from its checkpoint
+    write_text_atomically(output_dir / "done", marker_text(c, fields));
+    return;
+  }
   PipelineOptions o;
   o.output_dir = output_dir;
   o.program = "scaling";
@@ -251,6 +378,7 @@ std::size_t run_members(const Plan& plan, const RunOptions& options) {
       fs::create_directories(m.output_dir);
       std::vector<std::string> argv = options.command;
       argv.insert(argv.end(), {"--member", m.case_file.string(), "--member-output", m.output_dir.string()});
+      if (m.vibrated) argv.insert(argv.end(), {"--member-fields", m.fields});
       running[spawn(argv, m.output_dir / "log.txt")] = &m;
       log::info("scaling: started {} (N = {})", m.label, m.system.N);
     }
@@ -499,9 +627,12 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& 
     for (const auto& [file, ylabel] : panels) {
       s << "set title '" << ylabel << "'\nset ylabel '" << ylabel << "'\nplot ";
       for (std::size_t k = 0; k < labels.size(); ++k)
-        s << fmt::format("'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}', ", file, 2 + k, labels[k]);
-      s << fmt::format("'{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'\n", file,
-                       2 + labels.size(), closure);
+        s << fmt::format("{}'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}'", k ? ", " : "", file, 2 + k,
+                         labels[k]);
+      if (!closure.empty())
+        s << fmt::format(", '{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'", file,
+                         2 + labels.size(), closure);
+      s << "\n";
     }
     s << "unset multiplot\n";
     const std::string gp = std::string("profiles-") + ext + ".gp";
@@ -664,6 +795,291 @@ std::string to_markdown(const StudyReport& r) {
   fit_line("the packing fraction", r.phi_convergence);
   fit_line("k_B T / m", r.T_convergence);
   if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n\n![totals vs d](totals.png)\n";
+  return o.str();
+}
+
+
+// ---- Vibrated studies ---------------------------------------------------------------------------
+
+namespace {
+
+nlohmann::json read_member_json(const Member& m) {
+  const fs::path f = m.output_dir / "member.json";
+  std::ifstream in(f);
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (!in || j.is_discarded()) throw Error("scaling: cannot read " + f.string());
+  return j;
+}
+
+nlohmann::json wfit_json(const std::optional<WeightedPowerLaw>& f) {
+  if (!f) return nullptr;
+  return {{"prefactor", jnum(f->prefactor)},       {"exponent", jnum(f->exponent)},
+          {"exponent_error", jnum(f->exponent_error)}, {"chi2_per_dof", jnum(f->chi2_per_dof)},
+          {"scaled_error", jnum(f->scaled_error)}, {"points", f->points}};
+}
+
+/// Thesis Fig. 5.4: a0 and w0 against d with their errors and the power-law fits.
+std::vector<fs::path> write_lfo_scaling_plot(const fs::path& dir, const VibratedReport& r) {
+  const fs::path work = dir / "plot-data";
+  fs::create_directories(work);
+  std::ostringstream t;
+  t << "# d a0 a0_error w0 w0_error (reference units)\n";
+  const double S0 = r.members.front().S;
+  for (const auto& m : r.members)
+    if (m.S == S0) t << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", m.d, m.a0, m.a0_error, m.w0, m.w0_error);
+  write_text_atomically(work / "lfo_scaling.dat", t.str());
+  std::ostringstream s;
+  s << "set multiplot layout 1,2 title '" << r.name << " (thesis Fig. 5.4)'\nset logscale x 2\nset xlabel 'd / d_ref'\n"
+    << "set logscale y\nset title 'a_0 = std(z_cm) / d_ref'\nplot 'lfo_scaling.dat' using 1:2:3 with yerrorbars pt 7 "
+       "title 'a_0'";
+  if (r.a0_fit)
+    s << fmt::format(", {:.9g}*x**({:.9g}) with lines title 'fit d^({:.3f} +- {:.3f})'", r.a0_fit->prefactor,
+                     r.a0_fit->exponent, r.a0_fit->exponent, r.a0_fit->scaled_error);
+  s << "\nunset logscale y\nset title 'w_0 / sqrt(g/d_ref)'\nplot 'lfo_scaling.dat' using 1:4:5 with yerrorbars pt 7 "
+       "title 'w_0'";
+  if (r.w0_fit)
+    s << fmt::format(", {:.9g}*x**({:.9g}) with lines title 'fit d^({:.3f} +- {:.3f})'", r.w0_fit->prefactor,
+                     r.w0_fit->exponent, r.w0_fit->exponent, r.w0_fit->scaled_error);
+  s << "\nunset multiplot\n";
+  return run_gnuplot(dir, "lfo", "1400,600", s.str());
+}
+
+/// Thesis Fig. 5.5: <C> against S for every d, and S* against d.
+std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedReport& r) {
+  const fs::path work = dir / "plot-data";
+  fs::create_directories(work);
+  std::vector<double> ds;
+  for (const auto& m : r.members)
+    if (std::find(ds.begin(), ds.end(), m.d) == ds.end()) ds.push_back(m.d);
+  std::ostringstream t;
+  for (double d : ds) {
+    t << "# d = " << d << ": S C C_error\n";
+    for (const auto& m : r.members)
+      if (m.d == d && m.has_C) t << fmt::format("{:.9g} {:.9g} {:.9g}\n", m.S, m.C, m.C_error);
+    t << "\n\n";
+  }
+  write_text_atomically(work / "convection.dat", t.str());
+  std::ostringstream o;
+  o << "# d S_star error\n";
+  for (const auto& on : r.onsets)
+    if (on.onset.found) o << fmt::format("{:.9g} {:.9g} {:.9g}\n", on.d, on.onset.S_star, on.onset.error);
+  write_text_atomically(work / "onset.dat", o.str());
+  std::ostringstream s;
+  s << "set multiplot layout 1,2 title '" << r.name << " (thesis Fig. 5.5)'\nset xlabel 'S'\n"
+    << "set title '<C> / sqrt(g d_ref)'\nset key top left\nplot ";
+  for (std::size_t k = 0; k < ds.size(); ++k)
+    s << fmt::format("{}'convection.dat' index {} using 1:2:3 with yerrorlines pt 7 title 'd = {:.4g}'", k ? ", " : "",
+                     k, ds[k]);
+  s << "\nset title 'S*'\nset xlabel 'd / d_ref'\nset logscale x 2\n";
+  bool any = false;
+  for (const auto& on : r.onsets) any = any || on.onset.found;
+  s << (any ? "plot 'onset.dat' using 1:2:3 with yerrorbars pt 7 title 'S* (C crosses the threshold)'\n"
+            : "set label 1 'no onset found' at graph 0.3, graph 0.5\nplot [0.1:1] NaN notitle\n");
+  s << "unset multiplot\n";
+  return run_gnuplot(dir, "convection", "1400,600", s.str());
+}
+
+}  // namespace
+
+VibratedReport analyse_vibrated(const Plan& plan) {
+  if (plan.members.empty()) throw Error("scaling: empty study");
+  if (!plan.vibrated()) throw Error("analyse_vibrated: not a vibrated study");
+  VibratedReport rep;
+  rep.name = plan.name;
+  rep.reference_case = plan.reference.info.name;
+  rep.container = sc::to_string(plan.container);
+  rep.min_packing = plan.reference.check.min_packing;
+  std::vector<std::vector<double>> phi_cols, T_cols;
+  std::vector<std::string> labels;
+  std::vector<double> z;
+  std::optional<fields::Grid> z_grid;
+  for (const auto& m : plan.members) {
+    if (!member_done(m)) throw Error("scaling: member " + m.label + " has no complete run in " + m.output_dir.string());
+    const auto j = read_member_json(m);
+    VibratedMemberResult r;
+    r.label = m.label;
+    r.d = m.system.d;
+    r.S = m.strength;
+    r.N = m.system.N;
+    r.r = m.system.r;
+    r.mass = m.resolved.system.mass;
+    r.A_f = m.system.A_f;
+    r.w_f = m.system.w_f;
+    r.a0 = j.at("a0").get<double>();
+    r.a0_error = j.at("a0_error").get<double>();
+    r.w0 = j.at("w0").get<double>();
+    r.w0_error = j.at("w0_error").get<double>();
+    r.I0 = j.at("I0").get<double>();
+    r.events = j.at("events").get<std::uint64_t>();
+    r.cpu_seconds = j.at("cpu_seconds").get<double>();
+    r.events_per_cpu_second = j.at("events_per_cpu_second").get<double>();
+    const double periods = (m.resolved.run.equilibration + m.resolved.run.duration) * r.w_f / (2 * std::numbers::pi);
+    r.periods_per_cpu_second = r.cpu_seconds > 0 ? periods / r.cpu_seconds : 0.0;
+    const auto f = fields::read((m.output_dir / "fields.h5").string());
+    if (f.grid.dimension() == 2) {
+      const auto ci = convection_intensity(f, rep.min_packing);
+      r.has_C = true;
+      r.C = ci.C;
+      r.C_error = ci.error;
+      r.C_z = ci.z;
+    } else {
+      if (z_grid) {
+        check_common_grid(f.grid, *z_grid, m.label);
+      } else {
+        z_grid = f.grid;
+      }
+      r.total_temperature = total_temperature_per_mass(f, r.mass);
+      phi_cols.push_back(f.at(fields::names::packing_fraction).value);
+      T_cols.push_back(per_mass(f.at(fields::names::temperature).value, r.mass));
+      labels.push_back(fmt::format("d = {:.6g} (N = {})", r.d, r.N));
+      z = f.grid.z_centres();
+    }
+    rep.members.push_back(r);
+  }
+  // Fig. 5.4 fits over d at the first strength.
+  {
+    std::vector<double> d, a, ae, w, we;
+    for (const auto& r : rep.members) {
+      if (r.S != rep.members.front().S) continue;
+      d.push_back(r.d);
+      a.push_back(r.a0);
+      ae.push_back(r.a0_error);
+      w.push_back(r.w0);
+      we.push_back(r.w0_error);
+    }
+    if (d.size() >= 2) {
+      try {
+        rep.a0_fit = fit_power_law_weighted(d, a, ae);
+        rep.w0_fit = fit_power_law_weighted(d, w, we);
+      } catch (const Error& e) {
+        log::warn("scaling: no a0/w0 fit: {}", e.what());
+      }
+    }
+  }
+  // Fig. 5.5b: S* for every d with at least two strengths.
+  std::vector<double> ds;
+  for (const auto& r : rep.members)
+    if (r.has_C && std::find(ds.begin(), ds.end(), r.d) == ds.end()) ds.push_back(r.d);
+  for (double d : ds) {
+    std::vector<std::pair<double, const VibratedMemberResult*>> pts;
+    for (const auto& r : rep.members)
+      if (r.has_C && r.d == d) pts.push_back({r.S, &r});
+    if (pts.size() < 2) continue;
+    std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<double> S, C, Ce;
+    for (const auto& [sv, r] : pts) {
+      S.push_back(sv);
+      C.push_back(r->C);
+      Ce.push_back(r->C_error);
+    }
+    rep.onsets.push_back({d, critical_strength(S, C, Ce)});
+  }
+  write_text_atomically(plan.dir / "report.json", to_json(rep));
+  write_text_atomically(plan.dir / "report.md", to_markdown(rep));
+  if (plotting_available()) {
+    rep.plots = write_lfo_scaling_plot(plan.dir, rep);
+    if (!labels.empty())
+      for (auto& p : write_study_plots(plan.dir, plan.name, labels, z, phi_cols, T_cols, ""))
+        rep.plots.push_back(std::move(p));
+    if (!ds.empty())
+      for (auto& p : write_convection_plot(plan.dir, rep)) rep.plots.push_back(std::move(p));
+    write_text_atomically(plan.dir / "report.json", to_json(rep));
+    write_text_atomically(plan.dir / "report.md", to_markdown(rep));
+  } else {
+    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
+  }
+  return rep;
+}
+
+std::string to_json(const VibratedReport& r) {
+  nlohmann::json j;
+  j["study"] = r.name;
+  j["reference_case"] = r.reference_case;
+  j["container"] = r.container;
+  j["units"] = "reference units (d_ref, m_ref, g): a0 [d_ref], w0 [sqrt(g/d_ref)], C [sqrt(g d_ref)]";
+  j["definitions"] = {
+      {"a0", "std(z_cm) after the transient; error: block standard error (docs/scaling.md)"},
+      {"w0", "peak of the Welch spectrum of z_cm below the drive frequency; error: block standard error"},
+      {"C", "eq. (5.39) of the time-averaged x-z map v_z, rows with packing >= min_packing in every cell"},
+      {"S_star", "first upward crossing of the midpoint between min and max C(S), linear interpolation"}};
+  j["min_packing"] = r.min_packing;
+  j["members"] = nlohmann::json::array();
+  for (const auto& m : r.members) {
+    nlohmann::json e = {{"label", m.label},
+                        {"d", m.d},
+                        {"S", m.S},
+                        {"N", m.N},
+                        {"r", m.r},
+                        {"mass", m.mass},
+                        {"A_f", m.A_f},
+                        {"w_f", m.w_f},
+                        {"a0", jnum(m.a0)},
+                        {"a0_error", jnum(m.a0_error)},
+                        {"w0", jnum(m.w0)},
+                        {"w0_error", jnum(m.w0_error)},
+                        {"I0", jnum(m.I0)},
+                        {"events", m.events},
+                        {"cpu_seconds", m.cpu_seconds},
+                        {"events_per_cpu_second", m.events_per_cpu_second},
+                        {"periods_per_cpu_second", m.periods_per_cpu_second}};
+    if (m.has_C) {
+      e["C"] = jnum(m.C);
+      e["C_error"] = jnum(m.C_error);
+      e["C_row_z"] = m.C_z;
+    } else {
+      e["total_temperature_per_mass"] = jnum(m.total_temperature);
+    }
+    j["members"].push_back(e);
+  }
+  j["fits"] = {{"a0", wfit_json(r.a0_fit)}, {"w0", wfit_json(r.w0_fit)}};
+  j["onsets"] = nlohmann::json::array();
+  for (const auto& o : r.onsets)
+    j["onsets"].push_back({{"d", o.d},
+                           {"found", o.onset.found},
+                           {"S_star", jnum(o.onset.S_star)},
+                           {"S_star_error", jnum(o.onset.error)},
+                           {"threshold_C", jnum(o.onset.threshold)}});
+  j["plots"] = nlohmann::json::array();
+  for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  return j.dump(2) + "\n";
+}
+
+std::string to_markdown(const VibratedReport& r) {
+  std::ostringstream o;
+  o << "# Vibrated scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, container `"
+    << r.container << "`. Reference units (d_ref, m_ref, g). a0 = std(z_cm), w0 = LFO spectral peak, both with "
+    << "block standard errors; C = eq. (5.39) of the time-averaged x-z v_z map (rows with packing >= "
+    << r.min_packing << "). Definitions: docs/scaling.md, \"Vibrated studies\".\n\n";
+  o << "| member | d | S | N | r | w_f | a0 | w0 | I0 | C | k_B T_t / m | events | CPU s | events / CPU s | "
+       "periods / CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.members) {
+    o << fmt::format("| {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {} ± {} | {} ± {} | {} | {} | {} | {} | {:.1f} | "
+                     "{:.3g} | {:.3g} |\n",
+                     m.label, m.d, m.S, m.N, m.r, m.w_f, json_num(m.a0), json_num(m.a0_error), json_num(m.w0),
+                     json_num(m.w0_error), json_num(m.I0),
+                     m.has_C ? json_num(m.C) + " ± " + json_num(m.C_error) : std::string("-"),
+                     m.has_C ? std::string("-") : json_num(m.total_temperature), m.events, m.cpu_seconds,
+                     m.events_per_cpu_second, m.periods_per_cpu_second);
+  }
+  auto fit_line = [&](const char* what, const std::optional<WeightedPowerLaw>& f) {
+    if (!f) return;
+    o << fmt::format("\n{} = {} d^({} ± {}) (weighted fit of {} sizes, chi2/dof = {}; error scaled by "
+                     "sqrt(max(1, chi2/dof)): ± {}).\n",
+                     what, json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points,
+                     json_num(f->chi2_per_dof), json_num(f->scaled_error));
+  };
+  fit_line("a0", r.a0_fit);
+  fit_line("w0", r.w0_fit);
+  if (!r.onsets.empty()) {
+    o << "\n| d | S* | threshold C |\n|---|---|---|\n";
+    for (const auto& on : r.onsets)
+      o << fmt::format("| {:.6g} | {} | {} |\n", on.d,
+                       on.onset.found ? json_num(on.onset.S_star) + " ± " + json_num(on.onset.error)
+                                      : std::string("not crossed"),
+                       json_num(on.onset.threshold));
+  }
+  for (const auto& p : r.plots)
+    if (p.extension() == ".png") o << "\n![" << p.stem().string() << "](" << p.filename().string() << ")\n";
   return o.str();
 }
 
