@@ -213,6 +213,13 @@ namespace {
 
 constexpr int kCheckpointFormat = 1;
 
+/// The coarse-grainer takes every 7th z_cm sample (every 0.35 T): 7 and the 20 samples per period
+/// are coprime, so its samples cycle through all 20 drive phases evenly, at 1/7 of the cost of
+/// coarse-graining every sample. Collisions are all forwarded (the coarse-grainer sums them over
+/// its own sampling intervals). Stateless (the sample index is round(t / dt)), so checkpoints
+/// need nothing more.
+constexpr long long kCoarseGrainStride = 7;
+
 double cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -222,8 +229,22 @@ double cpu_seconds() {
 coarsegrain::Options member_cg_options(const config::Case& c, MemberFields f) {
   coarsegrain::Options o = coarsegrain_options(c, c.coarsegrain.z_max, nullptr);
   if (f == MemberFields::xz) o.coordinates = coarsegrain::Coordinates::XZ;  // x range: the box
+  // coarsegrain.blocks counts samples at run.sample_interval; the coarse-grainer sees every k-th.
+  if (o.block_length > 0) o.block_length = std::max<std::int64_t>(1, o.block_length / kCoarseGrainStride);
   return o;
 }
+
+
+template <int D>
+struct EveryKthSample final : particles::Observer<D> {
+  coarsegrain::CoarseGrainer<D>* target = nullptr;
+  double dt = 1.0;
+  void on_sample(const particles::Snapshot<D>& s) override {
+    if (std::llround(s.time / dt) % kCoarseGrainStride == 0) target->on_sample(s);
+  }
+  void on_collision(const particles::CollisionRecord<D>& c) override { target->on_collision(c); }
+  bool wants_collisions() const override { return true; }
+};
 
 /// A vibrated member: engine + coarse-grainer + checkpoints (<output>/checkpoint: engine-<g>.h5,
 /// cg-<g>.h5, manifest.json written last as the commit point; the older generation is removed).
@@ -246,7 +267,7 @@ class VibratedRun {
     if (!cg_) {
       advance(times_.equilibration);
       cg_ = std::make_unique<coarsegrain::CoarseGrainer<D>>(member_cg_options(c_, o_.fields));
-      sim_->add_observer(cg_.get());
+      attach();
     }
     advance(times_.end);
     finish();
@@ -263,10 +284,17 @@ class VibratedRun {
   double stop_at_ = std::numeric_limits<double>::quiet_NaN();
   std::unique_ptr<particles::Simulation<D>> sim_;
   std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg_;
+  EveryKthSample<D> every_;
   int generation_ = 0;
   double earlier_cpu_ = 0.0, earlier_wall_ = 0.0;
   double cpu0_ = cpu_seconds();
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+
+  void attach() {
+    every_.target = cg_.get();
+    every_.dt = sim_->params().sample_interval;
+    sim_->add_observer(&every_);
+  }
 
   double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count(); }
 
@@ -286,7 +314,7 @@ class VibratedRun {
     if (!cg.empty()) {
       cg_ = std::make_unique<coarsegrain::CoarseGrainer<D>>(
           coarsegrain::CoarseGrainer<D>::load_state(dir_ / cg, member_cg_options(c_, o_.fields)));
-      sim_->add_observer(cg_.get());
+      attach();
     }
     earlier_cpu_ = j.at("cpu_seconds").get<double>();
     earlier_wall_ = j.at("wall_seconds").get<double>();

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <sstream>
 
 #include "gw/common/error.hpp"
 #include "gw/compare/scaling.hpp"
@@ -94,15 +96,246 @@ TEST(StudyMapping, RefusesWhatTheStudyCannotRunNamingTheKey) {
       EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
     }
   };
-  auto c = config::load_case("column-quasielastic");
-  c.drive.type = config::DriveType::vibration;
-  c.drive.amplitude = 0.1;
-  c.drive.frequency = 30;
-  expect_key(c, "drive.type");
-  c = config::load_case("column-quasielastic", {"system.lateral_boundary=[\"elastic\"]"});
+  auto c = config::load_case("column-quasielastic", {"system.lateral_boundary=[\"elastic\"]"});
   expect_key(c, "system.lateral_boundary");
   c = config::load_case("column-quasielastic", {"system.top=\"wall\"", "system.height=100"});
   expect_key(c, "system.top");
+  // Vibrated boxes: walls and floor must not dissipate (the laws assume it, thesis sec. 5.4).
+  c = config::load_case("column-vibrated", {"system.lateral_boundary=[\"dissipative\", \"elastic\"]",
+                                            "system.wall_restitution=0.9"});
+  expect_key(c, "system.lateral_boundary");
+  c = config::load_case("column-vibrated", {"collision.wall_restitution_floor=0.9"});
+  expect_key(c, "collision.wall_restitution_floor");
+  c = config::load_case("column-vibrated",
+                        {"collision.model=\"velocity-dependent\"", "collision.r0=0.9", "collision.v0=1"});
+  expect_key(c, "collision.model");
+  // A wide (convection) study needs a vibrated box.
+  try {
+    st::system_of(config::load_case("column-quasielastic"), sc::Container::wide);
+    FAIL() << "a thermal-wall wide study must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'drive.type'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StudyVibratedMapping, ColumnReferenceAndMemberRoundTrip) {
+  const auto ref = config::load_case("column-vibrated");
+  const auto s1 = st::system_of(ref);
+  EXPECT_EQ(s1.dimension, 3);
+  EXPECT_EQ(s1.N, 300);
+  EXPECT_EQ(s1.lx, 5.0);
+  EXPECT_EQ(s1.ly, 5.0);
+  EXPECT_EQ(s1.r, 0.9);
+  EXPECT_EQ(s1.drive, sc::Drive::vibration);
+  EXPECT_EQ(s1.container, sc::Container::column);
+  EXPECT_EQ(s1.A_f, 0.1);
+  EXPECT_EQ(s1.w_f, 30.0);
+  EXPECT_EQ(s1.v_min, 1e-10);
+  const auto sd = sc::rescale(s1, 0.25);
+  const auto c = st::case_of(ref, sd, "quarter");
+  EXPECT_EQ(c.system.diameter, 0.25);
+  EXPECT_EQ(c.system.mass, 0.25 * 0.25 * 0.25);
+  EXPECT_EQ(c.system.lateral_size, (std::vector<double>{1.25, 1.25}));
+  EXPECT_EQ(c.system.n_particles, 1200);  // [N]_d = d^-1 in a column
+  EXPECT_DOUBLE_EQ(c.drive.amplitude, 0.025);           // [A_f]_d = d
+  EXPECT_DOUBLE_EQ(c.drive.frequency, 60.0);            // [w_f]_d = d^-1/2
+  EXPECT_DOUBLE_EQ(c.drive.strength, 9.0);              // S invariant
+  EXPECT_DOUBLE_EQ(c.run.sample_interval, 0.5 * ref.run.sample_interval);  // 0.05 T at every d
+  EXPECT_NEAR(c.run.sample_interval * c.drive.frequency / (2 * M_PI), 0.05, 1e-15);
+  EXPECT_NEAR(1.0 - c.collision.restitution * c.collision.restitution, 0.0625 * 0.19, 1e-15);
+  EXPECT_DOUBLE_EQ(c.collision.tc, 0.25 * ref.collision.tc);
+  EXPECT_DOUBLE_EQ(c.collision.v_min, 0.5e-10);
+  EXPECT_EQ(c.run.duration, ref.run.duration);  // hydrodynamic times invariant
+  // Case -> System gives the member back, and S_d -> S_1 gives the reference.
+  const auto back = st::system_of(c);
+  EXPECT_EQ(back.N, sd.N);
+  EXPECT_EQ(back.A_f, sd.A_f);
+  EXPECT_EQ(back.w_f, sd.w_f);
+  EXPECT_EQ(back.r, sd.r);
+  const auto one = sc::rescale(back, 1.0);
+  EXPECT_EQ(one.N, 300);
+  EXPECT_NEAR(one.A_f, 0.1, 1e-15);
+  EXPECT_NEAR(one.w_f, 30.0, 1e-13);
+  EXPECT_NEAR(one.r, 0.9, 1e-14);
+  EXPECT_EQ(config::parse_case(config::to_toml(c), "quarter.toml"), c);
+}
+
+TEST(StudyVibratedMapping, WideBoxKeepsLxAndScalesN) {
+  const auto ref = config::load_case("wide-box");
+  const auto s1 = st::system_of(ref, sc::Container::wide);
+  EXPECT_EQ(s1.N, 3000);
+  EXPECT_EQ(sc::effective_dimension(s1), 2);
+  const auto c = st::case_of(ref, sc::rescale(s1, 0.5), "half");
+  EXPECT_EQ(c.system.lateral_size, (std::vector<double>{50.0, 2.5}));
+  EXPECT_EQ(c.system.n_particles, 12000);  // [N]_d = d^-2
+  const auto back = st::system_of(c, sc::Container::wide);
+  EXPECT_EQ(back.lx, 50.0);
+  EXPECT_EQ(back.N, 12000);
+}
+
+TEST(StudyVibratedPlan, FamiliesOverStrengthAndResolvedCases) {
+  const auto ref = config::load_case("wide-box");
+  st::PlanOptions po;
+  po.container = sc::Container::wide;
+  po.strengths = st::parse_strength_list("9,25");
+  const auto plan = st::make_plan(ref, sc::parse_d_list("1,1/2"), scratch("vplan"), "w", po);
+  ASSERT_EQ(plan.members.size(), 4u);
+  EXPECT_EQ(plan.members[0].label, "S-9-d-1");
+  EXPECT_EQ(plan.members[3].label, "S-25-d-0.5");
+  for (const auto& m : plan.members) {
+    EXPECT_TRUE(m.vibrated);
+    EXPECT_EQ(m.fields, "xz");
+    EXPECT_DOUBLE_EQ(m.resolved.drive.strength, m.strength);
+    EXPECT_DOUBLE_EQ(m.resolved.drive.amplitude, 0.1 * m.system.d);
+    // w = sqrt(S g d) / A at d and 0.05 T sampling for every S and d.
+    EXPECT_NEAR(m.resolved.drive.frequency, std::sqrt(m.strength * m.system.d) / (0.1 * m.system.d), 1e-12);
+    EXPECT_NEAR(m.resolved.run.sample_interval * m.resolved.drive.frequency / (2 * M_PI), 0.05, 1e-14);
+  }
+  EXPECT_DOUBLE_EQ(plan.members[0].resolved.drive.frequency, 30.0);
+  st::write_cases(plan);
+  for (const auto& m : plan.members) EXPECT_EQ(config::load_case_file(m.case_file), m.resolved);
+  // A study over S needs a vibrated case; a vibrated study needs a fixed grid height.
+  EXPECT_THROW(st::make_plan(config::load_case("column-quasielastic"), {1.0}, scratch("vplan2"), "x", po),
+               InputError);
+  EXPECT_THROW(st::make_plan(config::load_case("column-vibrated", {"coarsegrain.z_max=0"}), {1.0},
+                             scratch("vplan3"), "x"),
+               InputError);
+  EXPECT_THROW(st::parse_strength_list("9,,3"), InputError);
+  EXPECT_THROW(st::parse_strength_list("9,-1"), InputError);
+  EXPECT_THROW(st::parse_strength_list("9,9"), InputError);
+  EXPECT_THROW(st::parse_strength_list("x"), InputError);
+}
+
+TEST(StudyVibratedFit, WeightedPowerLawIsExactForExactData) {
+  const std::vector<double> d{1, 0.5, 0.25, 0.125};
+  std::vector<double> y, e;
+  for (double x : d) {
+    y.push_back(0.2 * std::sqrt(x));
+    e.push_back(0.01 * y.back() * (1 + x));  // unequal weights: an exact line is still exact
+  }
+  const auto f = st::fit_power_law_weighted(d, y, e);
+  EXPECT_NEAR(f.exponent, 0.5, 1e-13);
+  EXPECT_NEAR(f.prefactor, 0.2, 1e-13);
+  EXPECT_NEAR(f.chi2_per_dof, 0.0, 1e-20);
+  // Formal error: 1 / sqrt(sum w (log x - mean_w)^2) with w = 1 / (relative error)^2.
+  double sw = 0, swx = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double w = 1 / std::pow(0.01 * (1 + d[i]), 2);
+    sw += w;
+    swx += w * std::log(d[i]);
+  }
+  double sxx = 0;
+  for (std::size_t i = 0; i < 4; ++i) sxx += std::pow(std::log(d[i]) - swx / sw, 2) / std::pow(0.01 * (1 + d[i]), 2);
+  EXPECT_NEAR(f.exponent_error, 1 / std::sqrt(sxx), 1e-14);
+  EXPECT_EQ(f.scaled_error, f.exponent_error);  // chi2/dof < 1: not scaled
+  // Two points: exact, no chi^2.
+  const auto two = st::fit_power_law_weighted({1, 4}, {3, 6}, {0.1, 0.2});
+  EXPECT_NEAR(two.exponent, 0.5, 1e-14);
+  EXPECT_TRUE(std::isnan(two.chi2_per_dof));
+  EXPECT_THROW(st::fit_power_law_weighted({1, 2}, {1, 2}, {0.1, 0}), Error);
+  EXPECT_THROW(st::fit_power_law_weighted({1}, {1}, {1}), Error);
+}
+
+TEST(StudyVibratedFit, ScatterBeyondTheErrorBarsScalesTheError) {
+  // Residuals +-e in log y orthogonal to log x: b exact, chi^2 = 4 e^2 / s^2 with s the relative error.
+  const double e = 0.02, s = 0.01, l2 = std::log(2.0);
+  const std::vector<double> lx{-1.5 * l2, -0.5 * l2, 0.5 * l2, 1.5 * l2}, res{e, -e, -e, e};
+  std::vector<double> x, y, ye;
+  for (std::size_t i = 0; i < 4; ++i) {
+    x.push_back(std::exp(lx[i]));
+    y.push_back(std::exp(0.5 * lx[i] + res[i]));
+    ye.push_back(s * y.back());
+  }
+  const auto f = st::fit_power_law_weighted(x, y, ye);
+  EXPECT_NEAR(f.exponent, 0.5, 1e-12);
+  EXPECT_NEAR(f.chi2_per_dof, 4 * e * e / (s * s) / 2, 1e-9);
+  EXPECT_NEAR(f.scaled_error, f.exponent_error * std::sqrt(f.chi2_per_dof), 1e-14);
+}
+
+namespace {
+
+/// An x-z map with a single convection roll: v_z = U sin(2 pi (x - x0) / L) sin(pi z / H) on cell centres,
+/// packing 0.3 except the rows listed as dilute.
+fields::FieldSet roll(std::size_t nx, std::size_t nz, double L, double H, double U, double x0,
+                      std::vector<std::size_t> dilute) {
+  fields::FieldSet f;
+  f.grid = fields::Grid::uniform_2d(0, L, nx, 0, H, nz);
+  const auto xc = f.grid.x_centres();
+  const auto zc = f.grid.z_centres();
+  std::vector<double> vz(nx * nz), phi(nx * nz, 0.3), err(nx * nz, 0.0);
+  for (std::size_t iz = 0; iz < nz; ++iz)
+    for (std::size_t ix = 0; ix < nx; ++ix) {
+      vz[iz * nx + ix] = U * std::sin(2 * M_PI * (xc[ix] - x0) / L) * std::sin(M_PI * zc[iz] / H);
+      err[iz * nx + ix] = 0.01 * static_cast<double>(ix + 1);
+      if (std::find(dilute.begin(), dilute.end(), iz) != dilute.end()) phi[iz * nx + ix] = 0.001;
+    }
+  f.add({"velocity_z", "", "", true, vz, err, {}});
+  f.add({"packing_fraction", "", "", false, phi, {}, {}});
+  return f;
+}
+
+}  // namespace
+
+TEST(StudyVibratedConvection, KnownRollGivesItsAmplitude) {
+  // nx = 8 cells on [0, 8]: centres 0.5 .. 7.5; with x0 = 0.5, sin(2 pi (x - x0) / 8) is +1 at
+  // x = 2.5 and -1 at x = 6.5; nz = 5 on [0, 5]: row 2 (z = 2.5) has sin(pi z / H) = 1. So C = U
+  // (the roll's velocity amplitude) at z = 2.5.
+  const double U = 2.0;
+  const auto f = roll(8, 5, 8, 5, U, 0.5, {});
+  const auto c = st::convection_intensity(f, 0.05);
+  EXPECT_NEAR(c.C, U, 1e-15);
+  EXPECT_EQ(c.z, 2.5);
+  EXPECT_EQ(c.x_up, 2.5);
+  EXPECT_EQ(c.x_down, 6.5);
+  EXPECT_EQ(c.rows_used, 5u);
+  // Error: half the quadrature sum of the two cells' errors (0.03 and 0.07).
+  EXPECT_NEAR(c.error, 0.5 * std::sqrt(0.03 * 0.03 + 0.07 * 0.07), 1e-15);
+  // A dilute row is skipped: without row 2 the best rows are 1 and 3 (sin(pi 1.5 / 5) = sin(pi 3.5 / 5)).
+  const auto d = st::convection_intensity(roll(8, 5, 8, 5, U, 0.5, {2}), 0.05);
+  EXPECT_NEAR(d.C, U * std::sin(M_PI * 1.5 / 5), 1e-14);
+  EXPECT_EQ(d.rows_used, 4u);
+  // A uniform field (no roll) gives C = 0.
+  EXPECT_EQ(st::convection_intensity(roll(8, 5, 8, 5, 0.0, 0.5, {}), 0.05).C, 0.0);
+  EXPECT_THROW(st::convection_intensity(roll(8, 2, 8, 5, U, 0.5, {0, 1}), 0.05), Error);
+  fields::FieldSet profile;
+  profile.grid = fields::Grid::uniform_1d(0, 1, 2);
+  EXPECT_THROW(st::convection_intensity(profile, 0.05), Error);
+}
+
+TEST(StudyVibratedConvection, OnsetOfASyntheticCurve) {
+  // C = 0.1 below S = 20, then rising linearly 0.1 + 0.05 (S - 20): midpoint threshold between
+  // 0.1 and C(40) = 1.1 is 0.6, crossed at S = 30 exactly (between the points 25 and 35).
+  const std::vector<double> S{10, 15, 20, 25, 35, 40};
+  std::vector<double> C, Ce(S.size(), 0.02);
+  for (double s : S) C.push_back(s <= 20 ? 0.1 : 0.1 + 0.05 * (s - 20));
+  const auto o = st::critical_strength(S, C, Ce);
+  ASSERT_TRUE(o.found);
+  EXPECT_NEAR(o.threshold, 0.6, 1e-15);
+  EXPECT_NEAR(o.S_star, 30.0, 1e-12);
+  // dS*/dC_a = dS (C_th - C_b) / dC^2 = 10 (0.6 - 0.85) / 0.25 = -10, dS*/dC_b = -10 (0.6 - 0.35) / 0.25 = -10.
+  EXPECT_NEAR(o.error, std::sqrt(2.0) * 10 * 0.02, 1e-12);
+  // A fixed threshold; and one never crossed.
+  EXPECT_NEAR(st::critical_strength(S, C, Ce, 0.35).S_star, 25.0, 1e-12);
+  EXPECT_FALSE(st::critical_strength(S, C, Ce, 2.0).found);
+  EXPECT_THROW(st::critical_strength({1, 1}, {0, 1}, {0, 0}), Error);
+}
+
+TEST(StudyVibratedLfo, SineSeriesGivesItsAmplitudeAndFrequency) {
+  // z = z0 + a sin(w t): std = a / sqrt(2) (exact for whole periods per block), peak at w.
+  // 8 blocks of 4096 samples, dt = 0.05, w placed on a bin of the block spectrum (32 periods each).
+  particles::lfo::Series z;
+  z.dt = 0.05;
+  const std::size_t n = 8 * 4096 + 100;
+  const double T_block = 4096 * z.dt, w = 2 * M_PI * 32 / T_block, a = 0.3;
+  for (std::size_t i = 0; i < n; ++i) z.value.push_back(10 + a * std::sin(w * (z.time(i) - 100 * z.dt)));
+  const auto e = st::estimate_lfo(z, 100 * z.dt - 1e-9, 30.0, 8);
+  EXPECT_EQ(e.samples, 8u * 4096);
+  EXPECT_NEAR(e.a0, a / std::sqrt(2.0), 1e-12);
+  EXPECT_LT(e.a0_error, 1e-12);
+  EXPECT_NEAR(e.w0, w, 1e-9 * w);
+  EXPECT_LT(e.w0_error, 1e-9 * w);
+  EXPECT_THROW(st::estimate_lfo(z, 0, 30.0, 1), InputError);
+  EXPECT_THROW(st::estimate_lfo(z, z.time(n - 20), 30.0, 2), InputError);
 }
 
 TEST(StudyPlan, RejectsInvalidDiameterWithTheGeneratorsMessage) {
@@ -235,6 +468,98 @@ TEST(StudyValidation, QuasiElasticColumnProfilesAgreeAcrossSizes) {
   // from it are of the same size as the member-to-member ones.
   for (const auto& m : rep.members) EXPECT_LT(m.phi_vs_continuum, 0.1) << m.d;
   for (const char* f : {"report.json", "report.md"}) EXPECT_TRUE(fs::exists(plan.dir / f)) << f;
+}
+
+#endif
+
+#if defined(GW_STUDY_VALIDATION) || defined(GW_STUDY_LONG)
+
+// A vibrated-column study (thesis sec. 5.4, Fig. 5.4) end to end through the `scaling` workers:
+// the LFO amplitude a0 = std(z_cm) and frequency w0 of every size, with block errors, and the
+// power-law fits a0 ~ d^alpha, w0 ~ d^beta.
+//
+// Validation: d = 1, 1/2 (N = 300, 600) for 50 + 400 time units (~30 LFO periods), ~15 s CPU.
+// Measured there: a0 = 0.177 +- 0.012 (d = 1), 0.130 +- 0.008 (d = 1/2); w0 ~ 0.84 +- 0.1 both.
+// Long: d = 1, 1/2, 1/4 (N = 300, 600, 1200) for 200 + 3000 time units (~200 LFO periods; ~8
+// min CPU). The thesis finds alpha = 1/2 and beta = 0; the block errors of a0 are ~2-3 % per
+// size, which puts the statistical error of alpha from three sizes two octaves apart near 0.03;
+// the check allows alpha in 0.5 +- max(3 sigma, 0.15) (sigma: the fit error scaled by the
+// reduced chi^2) and |beta| <= max(3 sigma, 0.15) (w0 drifts little with d; the finite-size
+// corrections of the thesis' Fig. 5.4b are of that order).
+TEST(StudyVibratedValidation, ColumnStudyGivesA0AndW0WithErrors) {
+#ifdef GW_STUDY_LONG
+  const std::vector<std::string> sets{"run.equilibration=200", "run.duration=3000"};
+  const char* ds = "1,1/2,1/4";
+#else
+  const std::vector<std::string> sets{"run.equilibration=50", "run.duration=400"};
+  const char* ds = "1,1/2";
+#endif
+  const auto ref = config::load_case("column-vibrated", sets);
+  const auto dir = scratch("vibrated");
+  const auto plan = st::make_plan(ref, sc::parse_d_list(ds), dir, "column");
+  st::write_cases(plan);
+  st::RunOptions ro;
+  ro.command = {std::string(GW_BINARY_DIR) + "/apps/scaling"};
+  ro.jobs = 2;
+  ro.progress = false;
+  EXPECT_EQ(st::run_members(plan, ro), plan.members.size());
+  EXPECT_EQ(st::run_members(plan, ro), 0u) << "a complete study resumes with nothing to do";
+  const auto rep = st::analyse_vibrated(plan);
+  ASSERT_EQ(rep.members.size(), plan.members.size());
+  for (const auto& m : rep.members) {
+    EXPECT_TRUE(std::isfinite(m.a0) && m.a0 > 0) << m.label;
+    EXPECT_TRUE(std::isfinite(m.a0_error) && m.a0_error > 0 && m.a0_error < 0.3 * m.a0) << m.label;
+    EXPECT_TRUE(std::isfinite(m.w0) && m.w0 > 0 && m.w0 < m.w_f) << m.label;
+    EXPECT_TRUE(std::isfinite(m.w0_error) && m.w0_error > 0 && m.w0_error < 0.5 * m.w0) << m.label;
+    EXPECT_FALSE(m.has_C);
+    EXPECT_GT(m.total_temperature, 0.0);
+    EXPECT_GT(m.events_per_cpu_second, 0.0);
+  }
+  ASSERT_TRUE(rep.a0_fit && rep.w0_fit);
+  EXPECT_TRUE(std::isfinite(rep.a0_fit->exponent) && std::isfinite(rep.a0_fit->exponent_error));
+  EXPECT_GT(rep.a0_fit->exponent, 0.0) << "the LFO amplitude must shrink with d (thesis: d^1/2)";
+#ifdef GW_STUDY_LONG
+  const double sa = std::max(3 * rep.a0_fit->scaled_error, 0.15), sb = std::max(3 * rep.w0_fit->scaled_error, 0.15);
+  EXPECT_NEAR(rep.a0_fit->exponent, 0.5, sa);
+  EXPECT_NEAR(rep.w0_fit->exponent, 0.0, sb);
+#endif
+  for (const char* f : {"report.json", "report.md"}) EXPECT_TRUE(fs::exists(plan.dir / f)) << f;
+}
+
+#endif
+
+#if defined(GW_STUDY_VALIDATION)
+
+// A vibrated member stopped mid-run (checkpoint) and rerun gives exactly what an uninterrupted run
+// gives: the engine and coarse-grainer states are restored bit for bit (d = 1, 20 + 60 time units).
+TEST(StudyVibratedValidation, InterruptedMemberResumesBitForBit) {
+  const auto c = config::load_case("column-vibrated", {"run.equilibration=20", "run.duration=60"});
+  const auto whole = scratch("vib-whole"), split = scratch("vib-split");
+  st::VibratedRunOptions o;
+  st::run_vibrated_member(c, whole, o);
+  for (double stop : {10.0, 50.0}) {  // once in the transient, once while averaging
+    st::VibratedRunOptions s = o;
+    s.stop_at = stop;
+    EXPECT_THROW(st::run_vibrated_member(c, split, s), Error);
+    EXPECT_TRUE(fs::exists(split / "checkpoint" / "manifest.json"));
+  }
+  st::run_vibrated_member(c, split, o);
+  EXPECT_FALSE(fs::exists(split / "checkpoint"));
+  const auto a = fields::read((whole / "fields.h5").string()), b = fields::read((split / "fields.h5").string());
+  for (const char* name : {"packing_fraction", "temperature", "velocity_z"})
+    EXPECT_EQ(a.at(name).value, b.at(name).value) << name;
+  auto member = [](const fs::path& d) {
+    std::ifstream in(d / "member.json");
+    std::stringstream t;
+    t << in.rdbuf();
+    return t.str();
+  };
+  auto field = [](const std::string& json, const std::string& key) {
+    const auto p = json.find("\"" + key + "\"");
+    return json.substr(p, json.find(',', p) - p);
+  };
+  for (const char* key : {"a0", "a0_error", "w0", "w0_error", "events"})
+    EXPECT_EQ(field(member(whole), key), field(member(split), key)) << key;
 }
 
 #endif
