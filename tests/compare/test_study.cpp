@@ -546,8 +546,12 @@ TEST(StudyVibratedValidation, InterruptedMemberResumesBitForBit) {
   st::run_vibrated_member(c, split, o);
   EXPECT_FALSE(fs::exists(split / "checkpoint"));
   const auto a = fields::read((whole / "fields.h5").string()), b = fields::read((split / "fields.h5").string());
-  for (const char* name : {"packing_fraction", "temperature", "velocity_z"})
-    EXPECT_EQ(a.at(name).value, b.at(name).value) << name;
+  for (const char* name : {"packing_fraction", "temperature", "velocity_z"}) {
+    const auto &va = a.at(name).value, &vb = b.at(name).value;  // empty cells are NaN in both
+    ASSERT_EQ(va.size(), vb.size());
+    for (std::size_t i = 0; i < va.size(); ++i)
+      EXPECT_TRUE((std::isnan(va[i]) && std::isnan(vb[i])) || va[i] == vb[i]) << name << " cell " << i;
+  }
   auto member = [](const fs::path& d) {
     std::ifstream in(d / "member.json");
     std::stringstream t;
