@@ -72,3 +72,16 @@ foreach(shape sine biparabolic)
     --set collision.wall_restitution_lid=0.8 --set run.equilibration=5 --set run.duration=20
     --set run.sample_interval=0.5235987755982988 --set run.sample_phase=0.25 --output ${OUT}/closed-${shape})
 endforeach()
+
+# Vibrated scaling studies (docs/scaling.md "Vibrated studies"): the plan and refusals, no runs.
+gw_cli_test(cli.scaling.wide_dry_run unit 0 "0.5 +12000 +50 +2.5 +0.9759610648 +0.0475 +56.5685 +0.05 +16" --
+  $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --S 9,16 --dry-run --output ${OUT}/scaling-wide)
+gw_cli_test(cli.scaling.bad_strength unit 2 "--S '9,x': 'x' is not a number" --absent ${OUT}/scaling-bad-s
+  -- $<TARGET_FILE:scaling> --case wide-box --S 9,x --dry-run --output ${OUT}/scaling-bad-s)
+gw_cli_test(cli.scaling.strength_needs_vibration unit 2 "drive.type. = .thermal.*vibrat" --absent ${OUT}/scaling-thermal-s
+  -- $<TARGET_FILE:scaling> --case column-quasielastic --S 9 --dry-run --output ${OUT}/scaling-thermal-s)
+gw_cli_test(cli.scaling.dissipative_floor unit 2 "collision.wall_restitution_floor' = .0.9" --absent ${OUT}/scaling-floor
+  -- $<TARGET_FILE:scaling> --case column-vibrated --set collision.wall_restitution_floor=0.9 --dry-run
+     --output ${OUT}/scaling-floor)
+gw_cli_test(cli.scaling.bad_container unit 2 "--container 'box'" --absent ${OUT}/scaling-container
+  -- $<TARGET_FILE:scaling> --case column-vibrated --container box --dry-run --output ${OUT}/scaling-container)
