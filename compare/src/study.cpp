@@ -653,6 +653,7 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& 
 
 StudyReport analyse(const Plan& plan) {
   if (plan.members.empty()) throw Error("scaling: empty study");
+  if (plan.vibrated()) throw Error("scaling: a vibrated study is analysed by analyse_vibrated");
   StudyReport rep;
   rep.name = plan.name;
   rep.reference_case = plan.reference.info.name;
@@ -830,6 +831,7 @@ std::vector<fs::path> write_lfo_scaling_plot(const fs::path& dir, const Vibrated
   write_text_atomically(work / "lfo_scaling.dat", t.str());
   std::ostringstream s;
   s << "set multiplot layout 1,2 title '" << r.name << " (thesis Fig. 5.4)'\nset logscale x 2\nset xlabel 'd / d_ref'\n"
+    << "set offsets graph 0.1, graph 0.1, graph 0.1, graph 0.1\n"
     << "set logscale y\nset title 'a_0 = std(z_cm) / d_ref'\nplot 'lfo_scaling.dat' using 1:2:3 with yerrorbars pt 7 "
        "title 'a_0'";
   if (r.a0_fit)
@@ -866,6 +868,7 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
   write_text_atomically(work / "onset.dat", o.str());
   std::ostringstream s;
   s << "set multiplot layout 1,2 title '" << r.name << " (thesis Fig. 5.5)'\nset xlabel 'S'\n"
+    << "set offsets graph 0.05, graph 0.05, graph 0.1, graph 0.1\n"
     << "set title '<C> / sqrt(g d_ref)'\nset key top left\nplot ";
   for (std::size_t k = 0; k < ds.size(); ++k)
     s << fmt::format("{}'convection.dat' index {} using 1:2:3 with yerrorlines pt 7 title 'd = {:.4g}'", k ? ", " : "",

@@ -75,14 +75,15 @@ LfoEstimate estimate_lfo(const lfo::Series& z, double t_transient, double omega_
   e.blocks = blocks;
   e.samples = a.value.size();
   e.a0 = lfo::standard_deviation(a.value);
-  e.w0 = peak_of(a, len, omega_drive);
   {
     lfo::SpectrumOptions so;
-    so.segment_length = len;
+    so.segment_length = len;  // Welch, one block per segment
     const auto spec = lfo::power_spectrum({a}, so);
     lfo::PeakOptions po;
     po.omega_drive = omega_drive;
-    e.I0 = lfo::relative_intensity(spec, lfo::find_lfo_peak(spec, po), po).I0;
+    const auto peak = lfo::find_lfo_peak(spec, po);
+    e.w0 = peak.omega;
+    e.I0 = lfo::relative_intensity(spec, peak, po).I0;
   }
   std::vector<double> a0s, w0s;
   for (std::size_t b = 0; b < blocks; ++b) {
