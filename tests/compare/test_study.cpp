@@ -1,6 +1,7 @@
 // Scaling studies: the case <-> scaling::System mapping, the power-law fit, the plan, and (validation
 // / long builds of this file) a real three-size study of the quasi-elastic column.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -20,11 +21,29 @@ namespace sc = gw::compare::scaling;
 
 namespace {
 
+// Per process: the unit, validation and long builds of this file (and other checkouts on the same
+// machine) run at the same time and must not share (or delete) each other's directories.
+std::vector<fs::path>& scratch_dirs() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
 [[maybe_unused]] fs::path scratch(const std::string& name) {
-  auto dir = fs::temp_directory_path() / ("gw-test-study-" + name);
+  auto dir = fs::temp_directory_path() / ("gw-test-study-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
+  scratch_dirs().push_back(dir);
   return dir;
 }
+
+// The directories are removed after a fully passing run and kept for inspection otherwise.
+struct ScratchCleanup : ::testing::Environment {
+  void TearDown() override {
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    std::error_code ec;
+    for (const auto& d : scratch_dirs()) fs::remove_all(d, ec);
+  }
+};
+[[maybe_unused]] const auto* const kScratchCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
 }  // namespace
 
