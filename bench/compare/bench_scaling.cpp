@@ -36,7 +36,7 @@ template <int D>
 void bench_member(const gw::compare::study::Member& m, double periods) {
   const double c0 = cpu_seconds();
   auto p = gw::compare::particle_params<D>(m.resolved);
-  p.sample_phase = 0.0;
+  p.sample_phase = m.resolved.run.sample_phase >= 0 ? p.sample_phase : 0.0;  // as the member runner
   p.first_sample = 0.0;
   gw::particles::Simulation<D> sim(p, gw::compare::initial_state<D>(m.resolved, p));
   const double c1 = cpu_seconds();

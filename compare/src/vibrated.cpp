@@ -258,8 +258,9 @@ class VibratedRun {
     if (std::isfinite(o.stop_at)) stop_at_ = u_.to_particle(o.stop_at, units::time);
     if (fs::exists(dir_ / "manifest.json") && resume()) return;
     auto p = particle_params<D>(c);
-    // z_cm at fixed drive phases: the first sample at phase 0 (t = 0), then every sample interval.
-    p.sample_phase = 0.0;
+    // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
+    // then every sample interval.
+    p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
     p.first_sample = 0.0;
     sim_ = std::make_unique<particles::Simulation<D>>(p, initial_state<D>(c, p));
   }
