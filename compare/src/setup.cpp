@@ -59,10 +59,6 @@ particles::WallSpec floor_wall(const config::Case& c) {
 template <int D>
 particles::SystemParams<D> particle_params(const config::Case& c) {
   if (c.system.dimension != D) throw Error("particle_params: case dimension does not match the engine");
-  if (c.collision.model == config::CollisionModel::rough) {
-    unsupported(c, "collision.model", config::to_string(c.collision.model),
-                "rough particles are not implemented in the particle engine yet (issue 4)");
-  }
   // The engine runs in the particle's own units (d = m = g = 1); the case is in reference units.
   const units::Scale u = units::scale_of(c);
   particles::SystemParams<D> p;
@@ -92,6 +88,19 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.restitution_model = particles::RestitutionModel::VelocityDependent;
     p.r0 = c.collision.r0;
     p.v0 = u.to_particle(c.collision.v0, units::velocity);
+  }
+  if (c.collision.model == config::CollisionModel::rough) {
+    // Walton model with the case's normal restitution, beta0 and mu (static = dynamic), solid
+    // spheres / disks. The case has no separate wall roughness keys: walls are of the particles'
+    // material (same beta0 and mu; their own normal restitution). Thermal walls redraw omega.
+    p.rough = true;
+    p.tangential_restitution = c.collision.tangential_restitution;
+    p.friction = c.collision.friction;
+    for (auto& axis : p.walls)
+      for (auto& w : axis) {
+        w.tangential_restitution = c.collision.tangential_restitution;
+        w.friction = c.collision.friction;
+      }
   }
   if (c.drive.type == config::DriveType::vibration) {
     p.drive.shape = c.drive.shape == config::VibrationShape::sine ? particles::DriveShape::Sine

@@ -30,7 +30,8 @@ struct CheckpointScalars {
   Statistics stats;
 };
 
-constexpr int kFormatVersion = 1;
+// 2: rough particles (angular_velocity dataset, rough parameters in params).
+constexpr int kFormatVersion = 2;
 
 struct File {
   hid_t id;
@@ -125,6 +126,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "ids", ids_);
     put(f.id, "diameter", diam_);
     put(f.id, "mass", mass_);
+    put(f.id, "angular_velocity", omega_);  // empty for smooth particles
     put(f.id, "queue_heap", queue_.heap());
     put(f.id, "queue_pos", const_cast<EventQueue&>(queue_).positions());
     put(f.id, "cell_head", head_);
@@ -146,6 +148,11 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     write_matrix(f.id, "readable_velocity", v, D);
     write_matrix(f.id, "readable_local_time", t, 1);
     write_matrix(f.id, "readable_collision_counter", cnt, 1);
+    if (!omega_.empty()) {
+      std::vector<double> w;
+      for (const auto& o : omega_) w.insert(w.end(), o.begin(), o.end());
+      write_matrix(f.id, "readable_angular_velocity", w, kSpin<D>);
+    }
     attr_double(f.id, "time", now_);
     attr_double(f.id, "seed", static_cast<double>(params_.seed));
   });
@@ -168,6 +175,9 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get(f.id, "ids", ids_);
   get(f.id, "diameter", diam_);
   get(f.id, "mass", mass_);
+  get(f.id, "angular_velocity", omega_);
+  if (omega_.size() != (params_.rough ? parts_.size() : 0))
+    throw InputError("particles: checkpoint " + path.string() + ": angular velocities do not match the particles");
   get(f.id, "queue_heap", queue_.heap());
   get(f.id, "queue_pos", queue_.positions());
   get(f.id, "cell_head", head_);

@@ -143,16 +143,15 @@ H5mdWriter<D>::H5mdWriter(H5mdOptions options, const BoxView<D>& box, std::size_
 }
 
 template <int D>
-void H5mdWriter<D>::append(const char* group, const std::span<const Vec<D>>& data,
-                           const Snapshot<D>& s) {
+void H5mdWriter<D>::append(const char* group, const double* data, int width, const Snapshot<D>& s) {
   const hid_t f = static_cast<hid_t>(file_);
   const std::string base = std::string("/particles/all/") + group;
   const hid_t grp = H5Gopen2(f, base.c_str(), H5P_DEFAULT);
   const auto step = static_cast<std::int64_t>(s.events);
-  const hsize_t tail[2] = {n_, static_cast<hsize_t>(D)};
+  const hsize_t tail[2] = {n_, static_cast<hsize_t>(width)};
   append_rows(grp, "step", H5T_NATIVE_INT64, 1, nullptr, frames_, &step);
   append_rows(grp, "time", H5T_NATIVE_DOUBLE, 1, nullptr, frames_, &s.time);
-  append_rows(grp, "value", H5T_NATIVE_DOUBLE, 3, tail, frames_, data.data());
+  append_rows(grp, "value", H5T_NATIVE_DOUBLE, 3, tail, frames_, data);
   H5Gclose(grp);
 }
 
@@ -167,9 +166,25 @@ void H5mdWriter<D>::on_sample(const Snapshot<D>& s) {
     vector_dataset(all, "mass", {s.mass.begin(), s.mass.end()});
     H5Gclose(all);
     diameters_written_ = true;
+    if (!s.angular_velocity.empty()) {
+      // Rough particles: angular velocity [f][N][3] (spheres) or [f][N][1] (disks, omega_z).
+      const hid_t grp = H5Gcreate2(static_cast<hid_t>(file_), "/particles/all/angular_velocity", H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT);
+      const hsize_t tail[2] = {n_, static_cast<hsize_t>(kSpin<D>)};
+      H5Dclose(extensible(grp, "step", H5T_NATIVE_INT64, 1, nullptr, opt_.chunk_frames));
+      H5Dclose(extensible(grp, "time", H5T_NATIVE_DOUBLE, 1, nullptr, opt_.chunk_frames));
+      H5Dclose(extensible(grp, "value", H5T_NATIVE_DOUBLE, 3, tail, opt_.chunk_frames));
+      H5Gclose(grp);
+      angular_ = true;
+    }
   }
-  append("position", s.position, s);
-  if (opt_.velocities) append("velocity", s.velocity, s);
+  append("position", s.position.data()->data(), D, s);
+  if (opt_.velocities) append("velocity", s.velocity.data()->data(), D, s);
+  if (angular_) {
+    if (s.angular_velocity.size() != n_ * kSpin<D>)
+      throw Error("particles: H5MD writer got angular velocities of the wrong size");
+    append("angular_velocity", s.angular_velocity.data(), kSpin<D>, s);
+  }
   ++frames_;
 }
 
@@ -271,6 +286,8 @@ void write_time_series_csv(const std::filesystem::path& path, const std::vector<
   for (int k = 0; k < D; ++k) out += std::string(",momentum_") + ax[k];
   out += ",kinetic_energy";
   for (int k = 0; k < D; ++k) out += std::string(",ke_") + ax[k];
+  const bool rough = !rows.empty() && rows.front().rough;
+  if (rough) out += ",rotational_energy";
   out += "\n";
   char buf[64];
   for (const auto& r : rows) {
@@ -286,6 +303,7 @@ void write_time_series_csv(const std::filesystem::path& path, const std::vector<
     for (int k = 0; k < D; ++k) add(r.momentum[k]);
     add(r.kinetic_energy);
     for (int k = 0; k < D; ++k) add(r.kinetic_energy_dir[k]);
+    if (rough) add(r.rotational_energy);
     out += "\n";
   }
   write_text_atomically(path, out);

@@ -88,6 +88,30 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   if (params_.restitution_model == RestitutionModel::VelocityDependent &&
       !(params_.r0 > 0 && params_.r0 <= 1 && params_.v0 > 0 && std::isfinite(params_.v0)))
     throw InputError("particles: velocity-dependent restitution needs r0 in (0, 1] and v0 > 0");
+  if (params_.rough) {
+    auto check_walton = [](double beta, double mu, const std::string& what) {
+      if (!(beta >= -1 && beta <= 1))
+        throw InputError("particles: " + what + " tangential restitution " + std::to_string(beta) +
+                         " must lie in [-1, 1]");
+      if (!(mu >= 0 && std::isfinite(mu)))
+        throw InputError("particles: " + what + " friction " + std::to_string(mu) + " must be >= 0");
+    };
+    check_walton(params_.tangential_restitution, params_.friction, "pair");
+    if (params_.friction_dynamic >= 0) check_walton(params_.tangential_restitution, params_.friction_dynamic, "pair dynamic");
+    for (int k = 0; k < D; ++k)
+      for (int s = 0; s < 2; ++s)
+        check_walton(params_.walls[k][s].tangential_restitution, params_.walls[k][s].friction,
+                     "wall (" + axis_name(k) + (s ? " upper)" : " lower)"));
+    if (!(params_.inertia_factor > 0 && params_.inertia_factor <= 1))
+      throw InputError("particles: inertia_factor q = " + std::to_string(params_.inertia_factor) +
+                       " must lie in (0, 1] (I = q m (d/2)^2; 2/5 solid sphere, 1/2 disk)");
+  }
+  if (!init.angular_velocity.empty()) {
+    if (!params_.rough) throw InputError("particles: initial angular velocities given for smooth particles");
+    if (init.angular_velocity.size() != N)
+      throw InputError("particles: initial angular velocity count " + std::to_string(init.angular_velocity.size()) +
+                       " differs from position count " + std::to_string(N));
+  }
   if (params_.drive.shape != DriveShape::None) {
     const WallKind f = params_.walls[D - 1][0].kind;
     if (f != WallKind::Elastic && f != WallKind::Dissipative)
@@ -101,6 +125,10 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   events_.assign(N, Event{flight::kNever, 0, 0, kNone, 0, 0});
   t_last_.assign(N, -std::numeric_limits<double>::infinity());
   ids_.resize(N);
+  if (params_.rough) {
+    omega_.assign(N, Spin<D>{});
+    if (!init.angular_velocity.empty()) omega_ = init.angular_velocity;
+  }
   for (std::uint32_t i = 0; i < N; ++i) {
     parts_[i].x = init.position[i];
     parts_[i].v = init.velocity[i];
@@ -150,19 +178,35 @@ void Simulation<D>::setup_drive() {
 
 template <int D>
 void Simulation<D>::setup_laws() {
-  if (params_.restitution_model == RestitutionModel::VelocityDependent)
+  const bool vdep = params_.restitution_model == RestitutionModel::VelocityDependent;
+  if (params_.rough) {
+    const WaltonTangential tan{params_.tangential_restitution, params_.friction,
+                               params_.friction_dynamic >= 0 ? params_.friction_dynamic : params_.friction};
+    if (vdep)
+      pair_law_ = std::make_unique<RoughPairLaw<D>>(params_.r0, params_.v0, tan, params_.tc, params_.v_min);
+    else
+      pair_law_ = std::make_unique<RoughPairLaw<D>>(params_.restitution, tan, params_.tc, params_.v_min);
+  } else if (vdep) {
     pair_law_ = std::make_unique<VelocityDependentPairLaw<D>>(params_.r0, params_.v0, params_.tc, params_.v_min);
-  else
+  } else {
     pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
+  }
+  // A rough wall acts on rotation; beta_w = -1 or mu_w = 0 is a smooth wall (rotation untouched).
+  auto reflecting = [&](const WallSpec& w, double r_w, double v_min) -> std::unique_ptr<WallLaw<D>> {
+    if (params_.rough && w.tangential_restitution > -1 && w.friction > 0)
+      return std::make_unique<RoughWall<D>>(r_w, WaltonTangential{w.tangential_restitution, w.friction, w.friction},
+                                            v_min);
+    return std::make_unique<ReflectingWall<D>>(r_w, v_min);
+  };
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
       const WallSpec& w = params_.walls[k][s];
       switch (w.kind) {
         case WallKind::Elastic:
-          wall_law_[k][s] = std::make_unique<ReflectingWall<D>>(1.0, 0.0);
+          wall_law_[k][s] = reflecting(w, 1.0, 0.0);
           break;
         case WallKind::Dissipative:
-          wall_law_[k][s] = std::make_unique<ReflectingWall<D>>(w.restitution, params_.wall_v_min);
+          wall_law_[k][s] = reflecting(w, w.restitution, params_.wall_v_min);
           break;
         case WallKind::Thermal:
           wall_law_[k][s] = std::make_unique<ThermalWall<D>>(w.temperature);
@@ -556,6 +600,17 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
   c.m_j = mj;
   c.since_i = now_ - t_last_[i];
   c.since_j = now_ - t_last_[j];
+  double erot_i0 = 0, erot_j0 = 0;  // rotational energies before (rough only)
+  if (rough()) {
+    c.w_i = &omega_[i];
+    c.w_j = &omega_[j];
+    c.R_i = diam(i) / 2;
+    c.R_j = diam(j) / 2;
+    c.I_i = inertia(i);
+    c.I_j = inertia(j);
+    erot_i0 = rotational_energy(i);
+    erot_j0 = rotational_energy(j);
+  }
   pair_law_->collide(c);
   stats_.elastic_by_tc += c.elastic_by_tc;
   stats_.elastic_by_vmin += c.elastic_by_vmin;
@@ -574,6 +629,7 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
       ej += pj.v[k] * pj.v[k] - vj0[k] * vj0[k];
     }
     stats_.pair_energy_loss -= 0.5 * (mi * ei + mj * ej);
+    if (rough()) stats_.pair_energy_loss -= (rotational_energy(i) - erot_i0) + (rotational_energy(j) - erot_j0);
   }
   if (collision_observers_) {
     CollisionRecord<D> rec;
@@ -590,6 +646,10 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
     }
     rec.energy_change_i = 0.5 * mi * ei;
     rec.energy_change_j = 0.5 * mj * ej;
+    if (rough()) {
+      rec.energy_change_i += rotational_energy(i) - erot_i0;
+      rec.energy_change_j += rotational_energy(j) - erot_j0;
+    }
     for (auto* o : observers_)
       if (o->wants_collisions()) o->on_collision(rec);
   }
@@ -615,6 +675,13 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
   c.sign = sign;
   c.v = &p.v;
   c.m = mass(i);
+  double erot0 = 0;
+  if (rough()) {
+    c.w = &omega_[i];
+    c.R = diam(i) / 2;
+    c.I = inertia(i);
+    erot0 = rotational_energy(i);
+  }
   if (law.needs_random()) {
     // Philox keyed on (seed, particle id), counter (particle's collision count, stream).
     r123::Philox4x64 gen;
@@ -623,6 +690,11 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
     const auto out = gen(ctr, key);
     for (int k = 0; k < 4; ++k)  // 53 random bits, midpoint rule: strictly inside (0, 1)
       rnd.u[k] = (static_cast<double>(out.v[k] >> 11) + 0.5) * 0x1p-53;
+    if (rough()) {  // a second block for the angular velocity (smooth streams are unchanged)
+      const r123::Philox4x64::ctr_type ctr2 = {{p.count, kWallStream, 1, 0}};
+      const auto out2 = gen(ctr2, key);
+      for (int k = 0; k < 4; ++k) rnd.u_spin[k] = (static_cast<double>(out2.v[k] >> 11) + 0.5) * 0x1p-53;
+    }
     c.random = &rnd;
   }
   const Vec<D> v0 = p.v;
@@ -639,6 +711,7 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
     double e = 0;
     for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
     stats_.wall_energy_input += 0.5 * c.m * e;
+    if (rough()) stats_.wall_energy_input += rotational_energy(i) - erot0;
   }
   if (collision_observers_) {
     CollisionRecord<D> rec;
@@ -653,6 +726,7 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
       e += p.v[k] * p.v[k] - v0[k] * v0[k];
     }
     rec.energy_change_i = 0.5 * c.m * e;
+    if (rough()) rec.energy_change_i += rotational_energy(i) - erot0;
     for (auto* o : observers_)
       if (o->wants_collisions()) o->on_collision(rec);
   }
@@ -701,7 +775,14 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
   c.sign = sign;
   c.v = &p.v;
   c.m = m;
-  p.v[z] = v_rel;  // the law acts in the wall's frame
+  double erot0 = 0;
+  if (rough()) {
+    c.w = &omega_[i];
+    c.R = r;
+    c.I = inertia(i);
+    erot0 = rotational_energy(i);
+  }
+  p.v[z] = v_rel;  // the law acts in the wall's frame (it moves only along z)
   wall_law_[z][side]->collide(c);
   if (!(sign * p.v[z] > 0)) {
     // Leaving with the wall's velocity would make the particle hit it again at once, forever.
@@ -714,7 +795,8 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
   ++stats_.wall_collisions;
   double e = 0;
   for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
-  stats_.wall_energy_input += 0.5 * m * e;
+  const double de_rot = rough() ? rotational_energy(i) - erot0 : 0.0;
+  stats_.wall_energy_input += 0.5 * m * e + de_rot;
   if (collision_observers_) {
     CollisionRecord<D> rec;
     rec.time = now_;
@@ -723,7 +805,7 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
     rec.position_i = p.x;
     rec.branch[z] = sign * r;
     for (int k = 0; k < D; ++k) rec.impulse[k] = m * (p.v[k] - v0[k]);
-    rec.energy_change_i = 0.5 * m * e;  // energy injected by the wall in this collision
+    rec.energy_change_i = 0.5 * m * e + de_rot;  // energy injected by the wall in this collision
     for (auto* o : observers_)
       if (o->wants_collisions()) o->on_collision(rec);
   }
@@ -830,6 +912,7 @@ void Simulation<D>::fill_snapshot(double t) {
     snap_d_.resize(N);
     snap_m_.resize(N);
   }
+  if (rough()) snap_w_.resize(N * kSpin<D>);
   for (std::uint32_t i = 0; i < N; ++i) {
     Vec<D> x, v;
     predict(parts_[i], t, x, v);
@@ -843,6 +926,8 @@ void Simulation<D>::fill_snapshot(double t) {
     snap_v_[id] = v;
     snap_d_[id] = diam(i);
     snap_m_[id] = mass(i);
+    if (rough())
+      for (int a = 0; a < kSpin<D>; ++a) snap_w_[id * kSpin<D> + a] = omega_[i][a];
   }
 }
 
@@ -857,6 +942,7 @@ Snapshot<D> Simulation<D>::snapshot() {
   s.velocity = snap_v_;
   s.diameter = snap_d_;
   s.mass = snap_m_;
+  s.angular_velocity = snap_w_;
   s.drive_phase = floor_.phase(now_);
   return s;
 }
@@ -883,6 +969,8 @@ TimeSeriesRow<D> Simulation<D>::measure() {
     row.centre_of_mass[k] /= M;
     row.kinetic_energy += row.kinetic_energy_dir[k];
   }
+  row.rough = rough();
+  for (std::uint32_t i = 0; i < omega_.size(); ++i) row.rotational_energy += rotational_energy(i);
   return row;
 }
 
@@ -900,6 +988,7 @@ void Simulation<D>::sample(double t) {
     s.velocity = snap_v_;
     s.diameter = snap_d_;
     s.mass = snap_m_;
+    s.angular_velocity = snap_w_;
     s.drive_phase = floor_.phase(t);
     for (auto* o : observers_) o->on_sample(s);
   }
@@ -969,6 +1058,7 @@ void Simulation<D>::reorder() {
   permute(cell_);
   if (poly_d_) permute(diam_);
   if (poly_m_) permute(mass_);
+  if (rough()) permute(omega_);
   for (auto& e : events_)
     if (e.type == kPair) e.partner = inv[e.partner];
   auto& heap = queue_.heap();
@@ -1094,8 +1184,17 @@ double Simulation<D>::bytes_per_particle() const {
              8 /*cell, prev*/ + sizeof(EventQueue::Entry) + 4 /*heap pos*/;
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
+  if (rough()) b += sizeof(Spin<D>);
   b += static_cast<double>(head_.size()) * 4.0 / N;
   return b;
+}
+
+template <int D>
+double Simulation<D>::rotational_energy(std::uint32_t i) const {
+  if (!rough()) return 0.0;
+  double w2 = 0;
+  for (int a = 0; a < kSpin<D>; ++a) w2 += omega_[i][a] * omega_[i][a];
+  return 0.5 * inertia(i) * w2;
 }
 
 template class Simulation<2>;

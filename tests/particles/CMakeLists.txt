@@ -8,3 +8,5 @@ gw_add_gtest(test_particles_vibration_long LABEL long TIMEOUT 3600 FILTER "Vibra
   LIBS gw_particles gw_compare gw_config)
 target_compile_definitions(test_particles_vibration_long PRIVATE GW_VIBRATION_LONG=1)
 gw_add_gtest(test_particles_lid LABEL validation SOURCES test_lid.cpp LIBS gw_particles gw_compare gw_config)
+gw_add_gtest(test_particles_rough LABEL validation SOURCES test_rough.cpp
+  LIBS gw_particles gw_compare gw_config gw_hdf5)

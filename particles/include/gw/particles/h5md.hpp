@@ -5,6 +5,8 @@
 //   /particles/all/box          attrs dimension, boundary ["periodic" | "none"] per axis; dataset edges [D]
 //                               (infinite for an open top), dataset lo [D] (lower corner)
 //   /particles/all/{position,velocity}/{step [f], time [f], value [f][N][D]}  extensible, chunked
+//   /particles/all/angular_velocity/{step, time, value [f][N][3 | 1]}  rough particles only
+//                               (spheres: 3 components; disks: omega_z, the out-of-plane one)
 //   /particles/all/{diameter,mass} [N]   time independent
 // Positions of periodic axes are folded into the box. The file is written under a temporary
 // name and renamed into place by close() (or the destructor), so a crash leaves no half file.
@@ -51,7 +53,8 @@ class H5mdWriter final : public Observer<D> {
   std::uint64_t samples_seen_ = 0;
   long long file_ = -1;
   bool diameters_written_ = false;
-  void append(const char* group, const std::span<const Vec<D>>& data, const Snapshot<D>& s);
+  bool angular_ = false;  // rough particles: angular_velocity group written
+  void append(const char* group, const double* data, int width, const Snapshot<D>& s);
 };
 
 /// One frame of an H5MD file written by H5mdWriter (or any H5MD file with the same layout) as an
@@ -61,7 +64,8 @@ template <int D>
 InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame = -1);
 
 /// Writes Simulation::time_series() rows as CSV (time, events, pair/wall collisions, centre of
-/// mass, momentum, kinetic energy total and per direction), atomically.
+/// mass, momentum, kinetic energy total and per direction; rough particles: rotational energy
+/// as a last column), atomically.
 template <int D>
 void write_time_series_csv(const std::filesystem::path& path, const std::vector<TimeSeriesRow<D>>& rows);
 

@@ -12,6 +12,13 @@ namespace gw::particles {
 template <int D>
 using Vec = std::array<double, D>;
 
+/// Number of angular-velocity components of a rough particle: 3 for spheres, 1 for disks (the
+/// component normal to the plane, right-handed with respect to the axes (0, 1)).
+template <int D>
+inline constexpr int kSpin = D == 3 ? 3 : 1;
+template <int D>
+using Spin = std::array<double, kSpin<D>>;
+
 /// Partner index used for collisions with a wall (j in CollisionRecord).
 inline constexpr std::uint32_t kWall = std::numeric_limits<std::uint32_t>::max();
 

@@ -25,6 +25,10 @@ struct WallSpec {
   WallKind kind = WallKind::Periodic;
   double restitution = 1.0;  // Dissipative walls
   double temperature = 0.0;  // Thermal walls (T0, energy units m g d)
+  // Rough particles only (SystemParams::rough), Elastic and Dissipative walls: Walton model of
+  // the particle-wall contact (beta_w = -1 or friction = 0: smooth wall, rotation untouched).
+  double tangential_restitution = -1.0;  // beta_w in [-1, 1]
+  double friction = 0.0;                 // mu_w (static and dynamic)
 };
 
 /// How much invariant checking the engine does while running (tests use Full).
@@ -55,6 +59,15 @@ struct SystemParams {
   RestitutionModel restitution_model = RestitutionModel::Constant;
   double r0 = 1.0;  // velocity-dependent: restitution at v = v0
   double v0 = 1.0;  // velocity-dependent: crossover speed
+
+  // Rough particles (docs/particles.md, "Rough particles"): angular velocities and the Walton
+  // three-parameter model for pairs (normal restitution as above, tangential restitution beta0,
+  // Coulomb friction); wall parameters in WallSpec. Smooth runs keep no rotational state.
+  bool rough = false;
+  double tangential_restitution = -1.0;  // beta0 in [-1, 1]: -1 smooth, +1 perfectly rough
+  double friction = 0.0;                 // static Coulomb coefficient mu (decides sticking)
+  double friction_dynamic = -1.0;        // sliding impulse mu_d J_n; < 0: equal to friction
+  double inertia_factor = D == 3 ? 0.4 : 0.5;  // q in I = q m (d/2)^2 (solid sphere / disk)
 
   // Vibrated box (docs/particles.md, "Vibrated containers"): the whole box moves vertically; the
   // floor (lower z wall, Elastic or Dissipative, restitution relative to the floor velocity) is
@@ -88,6 +101,7 @@ struct InitialState {
   std::vector<Vec<D>> velocity;
   std::vector<double> diameter;
   std::vector<double> mass;
+  std::vector<Spin<D>> angular_velocity;  // rough particles only: empty (all 0) or of size N
   std::size_t size() const { return position.size(); }
 };
 
@@ -111,7 +125,8 @@ struct Statistics {
   std::uint64_t floor_repairs = 0;      // vibrated floor (or lid): particle found beyond it, moved to contact
   double max_floor_penetration = 0.0;   // largest such penetration (d units), floor or lid
   std::uint64_t floor_root_capped = 0;  // sine search stopped by its iteration cap
-  // Energy bookkeeping (kinetic energy changes at collisions, exact at each event):
+  // Energy bookkeeping (kinetic energy changes at collisions, exact at each event; rotational
+  // energy included for rough particles):
   double wall_energy_input = 0.0;  // sum over wall collisions of the particle's energy change
   double pair_energy_loss = 0.0;   // sum over pair collisions of the kinetic energy lost
 };
@@ -144,6 +159,8 @@ struct TimeSeriesRow {
   double kinetic_energy = 0.0;  // translational, total
   Vec<D> kinetic_energy_dir{};  // sum m v_a^2 / 2 per direction
   Vec<D> momentum{};
+  bool rough = false;             // rough particles: rotational_energy is meaningful
+  double rotational_energy = 0.0; // sum I |w|^2 / 2 (rough particles)
 };
 
 }  // namespace gw::particles

@@ -113,6 +113,9 @@ class Simulation {
   std::vector<double> t_last_;        // time of each particle's previous collision (TC model)
   std::vector<std::uint32_t> ids_;    // original index of each stored particle
   std::vector<double> diam_, mass_;   // only for polydisperse systems
+  // Angular velocities of rough particles (same order as parts_), empty for smooth ones: kept
+  // out of the hot Particle line; they change only at collisions (no torque in free flight).
+  std::vector<Spin<D>> omega_;
   double d0_ = 1, m0_ = 1, dmax_ = 1;
   bool poly_d_ = false, poly_m_ = false;
   EventQueue queue_;
@@ -149,9 +152,18 @@ class Simulation {
   // Snapshot buffers (original order), allocated at the first snapshot.
   std::vector<Vec<D>> snap_x_, snap_v_;
   std::vector<double> snap_d_, snap_m_;
+  std::vector<double> snap_w_;  // rough: kSpin<D> components per particle
 
   double diam(std::uint32_t i) const { return poly_d_ ? diam_[i] : d0_; }
   double mass(std::uint32_t i) const { return poly_m_ ? mass_[i] : m0_; }
+  bool rough() const { return !omega_.empty(); }
+  /// Moment of inertia I = q m (d/2)^2 (rough particles).
+  double inertia(std::uint32_t i) const {
+    const double r = diam(i) / 2;
+    return params_.inertia_factor * mass(i) * r * r;
+  }
+  /// Rotational kinetic energy I |w|^2 / 2 of stored particle i (0 for smooth particles).
+  double rotational_energy(std::uint32_t i) const;
 
   void setup_laws();
   void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
