@@ -126,6 +126,7 @@ particles::InitialState<D> initial_state(const config::Case& c, const particles:
   if (c.initial.type == config::InitialType::file) {
     // The last frame of an H5MD trajectory (as written by `simulate`: engine particle units).
     auto s = particles::read_h5md_frame<D>(c.initial.file, -1);
+    if (!p.rough) s.angular_velocity.clear();  // a rough trajectory may start a smooth run
     if (s.size() != static_cast<std::size_t>(c.system.n_particles))
       unsupported(c, "initial.file", c.initial.file,
                   "holds " + std::to_string(s.size()) + " particles, system.n_particles = " +

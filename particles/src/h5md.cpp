@@ -210,6 +210,7 @@ H5mdWriter<D>::~H5mdWriter() {
 namespace {
 std::vector<double> read_frame(hid_t f, const std::string& name, long frame, std::size_t& n_out,
                                int D, const std::filesystem::path& path, bool required) {
+  // D: the expected number of components per particle (the dimension, or kSpin for omega).
   if (H5Lexists(f, "/particles", H5P_DEFAULT) <= 0 || H5Lexists(f, "/particles/all", H5P_DEFAULT) <= 0 ||
       H5Lexists(f, ("/particles/all/" + name.substr(0, name.find('/'))).c_str(), H5P_DEFAULT) <= 0) {
     if (required) throw InputError("particles: " + path.string() + " has no /particles/all/" + name);
@@ -261,6 +262,15 @@ InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame) {
     const auto x = read_frame(f, "position/value", frame, n, D, path, true);
     const auto v = read_frame(f, "velocity/value", frame, nv, D, path, false);
     if (!v.empty() && nv != n) throw InputError("particles: " + path.string() + ": velocity count differs");
+    std::size_t nw = 0;
+    const auto w = read_frame(f, "angular_velocity/value", frame, nw, kSpin<D>, path, false);
+    if (!w.empty() && nw != n)
+      throw InputError("particles: " + path.string() + ": angular velocity count differs");
+    for (std::size_t i = 0; i < nw; ++i) {
+      Spin<D> o{};
+      for (int a = 0; a < kSpin<D>; ++a) o[a] = w[i * kSpin<D> + a];
+      s.angular_velocity.push_back(o);
+    }
     s.position.resize(n);
     s.velocity.assign(n, Vec<D>{});
     for (std::size_t i = 0; i < n; ++i)

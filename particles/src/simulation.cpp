@@ -698,7 +698,12 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
     c.random = &rnd;
   }
   const Vec<D> v0 = p.v;
+  // A side wall of a vibrated box moves along z, tangentially to itself: a rough wall acts on
+  // the velocity relative to it (the smooth laws are frame independent and skip this).
+  const double u_w = floor_.active() && axis != D - 1 && law.uses_tangential_velocity() ? floor_.velocity(now_) : 0.0;
+  if (u_w != 0) p.v[D - 1] -= u_w;
   law.collide(c);
+  if (u_w != 0) p.v[D - 1] += u_w;
   if (!(sign * p.v[axis] > 0)) {
     // A zero outgoing speed would make the particle hit the wall again at once, forever.
     p.v[axis] = sign * 1e-12;

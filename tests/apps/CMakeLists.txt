@@ -22,9 +22,8 @@ gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension"
      --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)
 gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
   $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
-gw_cli_test(cli.compare.unsupported_model unit 2 "collision.model" --absent ${OUT}/model/leidenfrost/report.json
-  -- $<TARGET_FILE:compare> --set collision.model=rough --set collision.tangential_restitution=0.5
-     --set collision.friction=0.3 --output ${OUT}/model)
+gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical repairs" --
+  $<TARGET_FILE:simulate> --case column-rough --set run.duration=20 --output ${OUT}/rough)
 gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
 
 # Short versions of the automated agreement checks (full length: ctest -L long).

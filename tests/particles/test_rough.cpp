@@ -6,6 +6,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -500,6 +501,53 @@ TEST(RoughEngine, EnergyBalanceThermalDisks) { check_energy_balance<2>(false); }
 TEST(RoughEngine, EnergyBalanceThermalSpheres) { check_energy_balance<3>(false); }
 TEST(RoughEngine, EnergyBalanceVibratedDisks) { check_energy_balance<2>(true); }
 
+namespace {
+/// Checks every side-wall collision of a vibrated box with perfectly rough elastic side walls
+/// (e_w = 1, beta_w = 1, always sticking): energy is conserved in the frame of the wall, which
+/// moves along z with the floor velocity u_w, so in the lab frame the particle gains exactly the
+/// work of the wall, u_w J_z.
+template <int D>
+struct SideWallWork final : Observer<D> {
+  const vibration::FloorMotion* floor = nullptr;
+  int checked = 0, with_work = 0;
+  double worst = 0;
+  bool wants_collisions() const override { return true; }
+  void on_collision(const CollisionRecord<D>& c) override {
+    if (c.j != kWall || c.branch[0] == 0) return;  // side walls along x only
+    const double work = floor->velocity(c.time) * c.impulse[D - 1];
+    worst = std::max(worst, std::fabs(c.energy_change_i - work) / (std::fabs(work) + 1e-3));
+    ++checked;
+    with_work += std::fabs(work) > 1e-3;
+  }
+};
+}  // namespace
+
+TEST(RoughEngine, VibratedSideWallsActInTheirOwnFrame) {
+  SystemParams<3> p;
+  p.lo = {0, 0, 0};
+  p.hi = {3, 4, 0};
+  const WallSpec side{WallKind::Elastic, 1.0, 0.0, 1.0, 1e300};
+  p.walls[0] = {side, side};
+  p.walls[1] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  p.walls[2] = {WallSpec{WallKind::Elastic}, WallSpec{WallKind::Open}};
+  p.drive.shape = DriveShape::Sine;
+  p.drive.amplitude = 0.5;
+  p.drive.frequency = 6.0;
+  p.gravity = 1;
+  p.rough = true;
+  p.restitution = 1.0;
+  p.tangential_restitution = 1.0;
+  p.friction = 1e300;
+  Simulation<3> sim(p, perturbed_lattice(p, 10, 0.1, 4.0));
+  SideWallWork<3> obs;
+  obs.floor = &sim.floor_motion();
+  sim.add_observer(&obs);
+  sim.run_until(30.0);
+  EXPECT_GT(obs.checked, 300);
+  EXPECT_GT(obs.with_work, 100);
+  EXPECT_LT(obs.worst, 1e-9);
+}
+
 TEST(RoughEngine, SmoothLimitTrajectoryIsBitExact) {
   // Rough particles with beta0 = -1 (pairs and walls) and a rough thermal floor: the
   // translational trajectory is bit-identical to the smooth run (the thermal wall draws its
@@ -590,6 +638,10 @@ TEST(RoughEngine, TrajectoryHasAngularVelocity) {
   H5Sclose(sp);
   H5Dclose(ds);
   H5Fclose(f);
+  // Read back as an initial state (compare's initial.file): omega comes along.
+  const auto init = read_h5md_frame<2>(path, -1);
+  ASSERT_EQ(init.angular_velocity.size(), 40u);
+  for (std::size_t i = 0; i < 40; ++i) EXPECT_EQ(init.angular_velocity[i][0], s.angular_velocity[i]);
   std::filesystem::remove(path);
 }
 

@@ -494,10 +494,12 @@ TEST(VibratedCase, ColumnLfoBothShapes) {
   }
 }
 
-TEST(VibratedCase, RoughIsStillRefused) {
+TEST(VibratedCase, RoughAndVelocityDependentMap) {
   auto c = config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml");
-  c.collision.model = config::CollisionModel::rough;
-  EXPECT_THROW(compare::particle_params<3>(c), gw::InputError);
+  c.collision.model = config::CollisionModel::rough;  // rough particles: tests/particles/test_rough.cpp
+  c.collision.tangential_restitution = 0.5;
+  c.collision.friction = 0.2;
+  EXPECT_TRUE(compare::particle_params<3>(c).rough);
   c.collision.model = config::CollisionModel::velocity_dependent;
   c.collision.r0 = 0.85;
   c.collision.v0 = 0.5;

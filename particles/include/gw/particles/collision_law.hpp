@@ -272,6 +272,9 @@ class WallLaw {
  public:
   virtual ~WallLaw() = default;
   virtual bool needs_random() const { return false; }
+  /// Whether the law depends on the tangential velocity of the wall (rough walls): then a side
+  /// wall of a vibrated box is applied in the frame moving with it.
+  virtual bool uses_tangential_velocity() const { return false; }
   /// Precondition: approaching, sign * v[axis] < 0.
   virtual void collide(WallContact<D>& c) const = 0;
 };
@@ -302,6 +305,7 @@ template <int D>
 class RoughWall final : public WallLaw<D> {
  public:
   RoughWall(double e_w, WaltonTangential tan, double v_min) : e_(e_w), tan_(tan), v_min_(v_min) {}
+  bool uses_tangential_velocity() const override { return true; }
   void collide(WallContact<D>& c) const override {
     Vec<D>& v = *c.v;
     const double speed = std::fabs(v[c.axis]);

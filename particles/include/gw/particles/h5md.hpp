@@ -58,7 +58,8 @@ class H5mdWriter final : public Observer<D> {
 };
 
 /// One frame of an H5MD file written by H5mdWriter (or any H5MD file with the same layout) as an
-/// initial state: positions, velocities (zero if absent), diameters and masses if present.
+/// initial state: positions, velocities (zero if absent), diameters and masses if present, and
+/// angular velocities if present (rough particles).
 /// frame < 0 counts from the end (-1 = last). Throws gw::InputError naming the file.
 template <int D>
 InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame = -1);
