@@ -744,8 +744,8 @@ TEST(RoughValidation, HomogeneousCoolingRatioHuthmannZippelius) {
   // B R^2 + (C - A) R - B = 0 (here 0.846). Dilute (packing 0.05, N = 1000), small enough not
   // to cluster. R relaxes from 0 within ~30 collisions per particle; 30 samples two collisions
   // per particle apart (per-sample fluctuation ~4 %, statistical error ~1 %). The theory assumes
-  // uncorrelated Gaussian v and omega; the measured ratio sits ~4 % below it (0.81), the size of
-  // the v-omega correlation effect reported by Brilliantov et al., PRL 98, 128001 (2007). The
+  // uncorrelated Gaussian v and omega; the measured ratio sits 2.6 % below it (0.824), the size
+  // of the v-omega correlation effect reported by Brilliantov et al., PRL 98, 128001 (2007). The
   // tolerance of 7 % still fails for a wrong inertia or lever arm (I with d instead of d/2 gives
   // R = 0.35, a factor 2 in the tangential impulse moves R by > 20 %).
   const double e = 0.8, beta = 0.0, q = 0.4;
