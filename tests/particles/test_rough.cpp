@@ -735,6 +735,54 @@ void check_equipartition(std::size_t N, double packing, double t_eq, double t_en
 TEST(RoughValidation, EquipartitionElasticRoughSpheres) { check_equipartition<3>(4000, 0.1, 15.0, 215.0); }
 TEST(RoughValidation, EquipartitionElasticRoughDisks) { check_equipartition<2>(4000, 0.15, 15.0, 215.0); }
 
+TEST(RoughValidation, ThermalFloorThermalisesRotation) {
+  // Elastic perfectly rough disks (e_n = beta0 = 1, infinite friction: pair collisions conserve
+  // energy) on a thermal floor at T0 under gravity, started without rotation: in equilibrium
+  // (canonical at T0) every particle's velocity and angular velocity are Maxwellian at T0,
+  // independent of height, so T_tr = T_rot = T0 averaged over all particles. This checks that
+  // the thermal wall redraws omega with variance T0/I (a wall keeping omega would still lead
+  // to T_rot = T_tr via the pairs, but a wrong variance would not). Errors from 10 blocks of
+  // 1600 samples (measured 0.7 %); both must lie within 4 standard errors of T0.
+  const double T0 = 2.0;
+  auto p = bed<2>(20.0, WallSpec{WallKind::Thermal, 1.0, T0});
+  p.rough = true;
+  p.restitution = 1.0;
+  p.tangential_restitution = 1.0;
+  p.friction = 1e300;
+  p.seed = 21;
+  const std::size_t N = 200;
+  Simulation<2> sim(p, perturbed_lattice(p, N, 0.2, T0));
+  sim.run_until(50.0);
+  std::vector<double> tr_s, rot_s;
+  for (int k = 1; k <= 1600; ++k) {
+    sim.run_until(50.0 + 0.5 * k);
+    const auto s = sim.snapshot();
+    double tr = 0, rot = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      tr += s.mass[i] * (s.velocity[i][0] * s.velocity[i][0] + s.velocity[i][1] * s.velocity[i][1]) / 2;
+      rot += p.inertia_factor * s.mass[i] * s.diameter[i] * s.diameter[i] / 4 * s.angular_velocity[i] * s.angular_velocity[i];
+    }
+    tr_s.push_back(tr / N);
+    rot_s.push_back(rot / N);
+  }
+  auto mean_se = [](const std::vector<double>& x) {
+    const std::size_t nb = 10, per = x.size() / nb;
+    std::vector<double> b(nb, 0.0);
+    for (std::size_t k = 0; k < nb * per; ++k) b[k / per] += x[k] / static_cast<double>(per);
+    double m = 0, v = 0;
+    for (double y : b) m += y / nb;
+    for (double y : b) v += (y - m) * (y - m) / (nb - 1);
+    return std::pair<double, double>{m, std::sqrt(v / nb)};
+  };
+  const auto [tr, se_tr] = mean_se(tr_s);
+  const auto [rot, se_rot] = mean_se(rot_s);
+  std::printf("thermal floor T0 = %g: T_tr = %.4f +- %.4f, T_rot = %.4f +- %.4f\n", T0, tr, se_tr, rot, se_rot);
+  EXPECT_LT(se_tr, 0.03 * T0);
+  EXPECT_LT(se_rot, 0.03 * T0);
+  EXPECT_NEAR(tr, T0, 4 * se_tr);
+  EXPECT_NEAR(rot, T0, 4 * se_rot);
+}
+
 TEST(RoughValidation, HomogeneousCoolingRatioHuthmannZippelius) {
   // Huthmann-Zippelius / Luding et al. (PRE 58, 3416, 1998), 3D, constant beta0 (infinite
   // friction): with eta = q (1 + beta0) / (2 (1 + q)), A = (1 - e^2)/4 + eta (1 - eta),
