@@ -5,6 +5,7 @@
 #include <hdf5.h>
 
 #include <cstring>
+#include <span>
 #include <string>
 
 #include "gw/common/atomic_file.hpp"
@@ -73,13 +74,19 @@ void read_bytes(hid_t file, const std::string& name, void* data, std::size_t n) 
   H5Dclose(ds);
 }
 
-template <class T>
-void put(hid_t f, const std::string& name, const std::vector<T>& v) {
-  write_bytes(f, name, v.data(), v.size() * sizeof(T));
+template <class Array>
+void put(hid_t f, const std::string& name, const Array& v) {
+  write_bytes(f, name, v.data(), v.size() * sizeof(v[0]));
 }
-template <class T>
-void get(hid_t f, const std::string& name, std::vector<T>& v) {
+/// Resizes v to the dataset's length.
+template <class T, class A>
+void get(hid_t f, const std::string& name, std::vector<T, A>& v) {
   v.resize(bytes_of(f, name) / sizeof(T));
+  read_bytes(f, name, v.data(), v.size() * sizeof(T));
+}
+/// Fills a span of the right length (the dataset must match it exactly).
+template <class T>
+void get(hid_t f, const std::string& name, std::span<T> v) {
   read_bytes(f, name, v.data(), v.size() * sizeof(T));
 }
 template <class T>
@@ -128,7 +135,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "mass", mass_);
     put(f.id, "angular_velocity", omega_);  // empty for smooth particles
     put(f.id, "queue_heap", queue_.heap());
-    put(f.id, "queue_pos", const_cast<EventQueue&>(queue_).positions());
+    put(f.id, "queue_pos", queue_.positions());
     put(f.id, "cell_head", head_);
     put(f.id, "cell_index", cell_);
     put(f.id, "cell_prev", prev_);
@@ -178,6 +185,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get(f.id, "angular_velocity", omega_);
   if (omega_.size() != (params_.rough ? parts_.size() : 0))
     throw InputError("particles: checkpoint " + path.string() + ": angular velocities do not match the particles");
+  queue_.reset(parts_.size());
   get(f.id, "queue_heap", queue_.heap());
   get(f.id, "queue_pos", queue_.positions());
   get(f.id, "cell_head", head_);
@@ -192,6 +200,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
   setup_laws();
+  setup_stencils();
   setup_drive();
   check_state(1e-9);
 }

@@ -138,6 +138,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   }
   setup_laws();
   setup_cells(init);
+  setup_stencils();
   setup_drive();
   check_state(1e-12);  // initial overlaps are user errors; check_state throws gw::Error
   now_ = 0;
@@ -296,12 +297,45 @@ std::uint32_t Simulation<D>::cell_of(const Vec<D>& x) const {
 
 template <int D>
 std::array<std::uint32_t, D> Simulation<D>::coords(std::uint32_t cell) const {
+  // Quotients by reciprocal multiplication (an integer division is ~15 cycles of latency on the
+  // scheduling path); the product can be off by one near exact multiples, which the two
+  // comparisons correct.
   std::array<std::uint32_t, D> c{};
-  for (int k = 0; k < D; ++k) {
-    c[k] = cell % n_[k];
-    cell /= n_[k];
+  std::uint64_t rest = cell;
+  for (int k = 0; k < D - 1; ++k) {
+    auto q = static_cast<std::uint64_t>(static_cast<double>(rest) * inv_n_[k]);
+    if (q * n_[k] > rest) --q;
+    else if ((q + 1) * n_[k] <= rest) ++q;
+    c[k] = static_cast<std::uint32_t>(rest - q * n_[k]);
+    rest = q;
   }
+  c[D - 1] = static_cast<std::uint32_t>(rest);
   return c;
+}
+
+template <int D>
+void Simulation<D>::setup_stencils() {
+  for (int k = 0; k < D; ++k) inv_n_[k] = 1.0 / n_[k];
+  // Offset of the cell at o (each component in -1..1) from the centre cell.
+  auto offset = [&](const std::array<int, D>& o) {
+    std::int64_t off = 0, stride = 1;
+    for (int k = 0; k < D; ++k) {
+      off += o[k] * stride;
+      stride *= n_[k];
+    }
+    return off;
+  };
+  std::array<int, 2 * D> filled{};
+  for (int m = 0; m < kStencil; ++m) {
+    std::array<int, D> o{};
+    for (int k = 0, r = m; k < D; ++k, r /= 3) o[k] = r % 3 - 1;
+    stencil_[static_cast<std::size_t>(m)] = offset(o);
+    for (int k = 0; k < D; ++k)
+      if (o[k] != 0) {
+        const int layer = 2 * k + (o[k] > 0);
+        layer_stencil_[static_cast<std::size_t>(layer)][static_cast<std::size_t>(filled[layer]++)] = offset(o);
+      }
+  }
 }
 
 template <int D>
@@ -378,7 +412,8 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   const Particle& p = parts_[i];
   Vec<D> xi, vi;
   predict(p, now_, xi, vi);
-  const auto c = coords(cell_[i]);
+  const std::uint32_t cell = cell_[i];
+  const auto c = coords(cell);
   const double ri = diam(i) / 2;
 
   Event ev = events_[i];
@@ -415,40 +450,24 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
     }
   }
 
-  // Neighbour cells (or the new layer) with the periodic image shift of each.
-  std::array<int, D> cnt{};
-  std::array<std::array<std::uint32_t, 3>, D> nc{};
-  std::array<std::array<double, 3>, D> sh{};
-  std::uint32_t stride = 1;
-  for (int k = 0; k < D; ++k) {
-    const int o_lo = (k == layer_axis) ? (layer_up ? 1 : -1) : -1;
-    const int o_hi = (k == layer_axis) ? o_lo : 1;
-    for (int o = o_lo; o <= o_hi; ++o) {
-      long q = static_cast<long>(c[k]) + o;
-      double shift = 0;
-      if (q < 0 || q >= static_cast<long>(n_[k])) {
-        if (!periodic_[k]) continue;
-        shift = q < 0 ? -L_[k] : L_[k];
-        q = q < 0 ? q + n_[k] : q - n_[k];
-      }
-      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride;
-      sh[k][cnt[k]] = shift;
-      ++cnt[k];
-    }
-    stride *= n_[k];
-  }
+  Neighbours nb;
+  gather_neighbours(cell, c, layer_axis, layer_up, nb);
+  for (int k = 0; k < nb.count; ++k) __builtin_prefetch(&parts_[nb.head[k]]);
 
-  // Pair candidates of one cell; `gravity` is a compile-time flag so the gravity-free gas pays
-  // nothing for the quadratic terms of the partner's prediction.
-  auto scan = [&](auto gravity, std::uint32_t first, const Vec<D>& shift) {
+  // Pair candidates of one cell. `gravity` and `shifted` are compile-time flags, so the
+  // gravity-free gas pays nothing for the quadratic terms of the partner's prediction and an
+  // interior cell nothing for image shifts.
+  auto scan = [&](auto gravity, auto shifted, std::uint32_t first, const Vec<D>& shift) {
     for (std::uint32_t j = first; j != kNil;) {
       const Particle& q = parts_[j];
       const std::uint32_t jn = q.next;
       if (j != i) {
         const double dt = now_ - q.t;
-        double b = 0, r2 = 0, w2 = 0;
+        Vec<D> r, w;
+        double b = 0;
         for (int k = 0; k < D; ++k) {
-          double xj = q.x[k] + q.v[k] * dt + shift[k];
+          double xj = q.x[k] + q.v[k] * dt;
+          if constexpr (decltype(shifted)::value) xj += shift[k];
           double vj = q.v[k];
           if constexpr (decltype(gravity)::value) {
             if (k == D - 1) {
@@ -456,53 +475,35 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
               vj -= g_ * dt;
             }
           }
-          const double r = xi[k] - xj, w = vi[k] - vj;
-          b += r * w;
-          r2 += r * r;
-          w2 += w * w;
+          r[k] = xi[k] - xj;
+          w[k] = vi[k] - vj;
+          b += r[k] * w[k];
         }
-        if (b < 0) {
+        if (b < 0) {  // approaching: only these need the distances
+          double r2 = 0, w2 = 0;
+          for (int k = 0; k < D; ++k) {
+            r2 += r[k] * r[k];
+            w2 += w[k] * w[k];
+          }
           const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
           // The contact time is at least gap / (2 |b|) (sqrt(disc) <= |b|): skip the root when
           // that bound already exceeds the best pair or wall event (never the crossing, so the
           // kept best stays exact across crossings).
           const double gap = r2 - sigma * sigma;
-          if (gap > 0 && gap >= -2 * b * (ev.time - now_)) {
-            j = jn;
-            continue;
+          if (!(gap > 0 && gap >= -2 * b * (ev.time - now_))) {
+            const double t = now_ + flight::pair_time(b, r2, w2, sigma);
+            if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
           }
-          const double t = now_ + flight::pair_time(b, r2, w2, sigma);
-          if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
         }
       }
       j = jn;
     }
   };
-  // Gather the list heads of all cells first and prefetch their first particles, so the
-  // cache misses of the different cells overlap instead of queueing behind each other.
-  constexpr int kMaxCells = D == 2 ? 9 : 27;
-  std::array<std::uint32_t, kMaxCells> heads;
-  std::array<Vec<D>, kMaxCells> shifts;
-  int ncell = 0;
-  if constexpr (D == 2) {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b) {
-        heads[ncell] = head_[nc[0][a] + nc[1][b]];
-        shifts[ncell] = {sh[0][a], sh[1][b]};
-        ncell += heads[ncell] != kNil;
-      }
-  } else {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b)
-        for (int d = 0; d < cnt[2]; ++d) {
-          heads[ncell] = head_[nc[0][a] + nc[1][b] + nc[2][d]];
-          shifts[ncell] = {sh[0][a], sh[1][b], sh[2][d]};
-          ncell += heads[ncell] != kNil;
-        }
-  }
-  for (int k = 0; k < ncell; ++k) __builtin_prefetch(&parts_[heads[k]]);
   auto all_cells = [&](auto gravity) {
-    for (int k = 0; k < ncell; ++k) scan(gravity, heads[k], shifts[k]);
+    if (nb.shifted)
+      for (int k = 0; k < nb.count; ++k) scan(gravity, std::true_type{}, nb.head[k], nb.shift[k]);
+    else
+      for (int k = 0; k < nb.count; ++k) scan(gravity, std::false_type{}, nb.head[k], nb.shift[0]);
   };
   if (g_ != 0)
     all_cells(std::true_type{});
@@ -528,6 +529,72 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   ev.crossing_first = cross_t < ev.time;
   events_[i] = ev;
   queue_.update(i, ev.crossing_first ? cross_t : ev.time);
+}
+
+template <int D>
+void Simulation<D>::gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis,
+                                      int layer_up, Neighbours& nb) const {
+  bool interior = true;
+  for (int k = 0; k < D; ++k) interior = interior && c[k] > 0 && c[k] + 1 < n_[k];
+  if (interior) {
+    nb.shifted = false;
+    // A local count (not nb.count, which the stores to nb.head could alias) keeps the loop to
+    // a load, a store and an add per cell.
+    auto take = [&](const auto& stencil) {
+      int count = 0;
+      const std::uint32_t* heads = head_.data() + cell;
+      for (const std::int64_t off : stencil) {
+        const std::uint32_t h = heads[off];
+        nb.head[static_cast<std::size_t>(count)] = h;
+        count += h != kNil;
+      }
+      nb.count = count;
+    };
+    if (layer_axis >= 0)
+      take(layer_stencil_[static_cast<std::size_t>(2 * layer_axis + layer_up)]);
+    else
+      take(stencil_);
+    return;
+  }
+  nb.count = 0;
+  // Near the box edge: neighbour coordinates per axis, wrapped with an image shift across a
+  // periodic boundary and dropped across a wall (or above the unbounded top row).
+  nb.shifted = true;
+  std::array<int, D> cnt{};
+  std::array<std::array<std::uint32_t, 3>, D> nc{};
+  std::array<std::array<double, 3>, D> sh{};
+  std::uint32_t stride = 1;
+  for (int k = 0; k < D; ++k) {
+    const int o_lo = (k == layer_axis) ? (layer_up ? 1 : -1) : -1;
+    const int o_hi = (k == layer_axis) ? o_lo : 1;
+    for (int o = o_lo; o <= o_hi; ++o) {
+      long q = static_cast<long>(c[k]) + o;
+      double shift = 0;
+      if (q < 0 || q >= static_cast<long>(n_[k])) {
+        if (!periodic_[k]) continue;
+        shift = q < 0 ? -L_[k] : L_[k];
+        q = q < 0 ? q + n_[k] : q - n_[k];
+      }
+      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride;
+      sh[k][cnt[k]] = shift;
+      ++cnt[k];
+    }
+    stride *= n_[k];
+  }
+  auto add = [&](std::uint32_t index, const Vec<D>& shift) {
+    const std::uint32_t h = head_[index];
+    nb.head[nb.count] = h;
+    nb.shift[nb.count] = shift;
+    nb.count += h != kNil;
+  };
+  if constexpr (D == 2) {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b) add(nc[0][a] + nc[1][b], {sh[0][a], sh[1][b]});
+  } else {
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int d = 0; d < cnt[2]; ++d) add(nc[0][a] + nc[1][b] + nc[2][d], {sh[0][a], sh[1][b], sh[2][d]});
+  }
 }
 
 // ---------------------------------------------------------------- execution
@@ -1034,28 +1101,43 @@ void Simulation<D>::reset_pressure() {
 // ---------------------------------------------------------------- locality
 
 template <int D>
-void Simulation<D>::reorder() {
-  // Morton (Z-order) key of the cell coordinates: neighbouring cells get nearby indices.
-  const std::size_t N = parts_.size();
+void Simulation<D>::setup_curve() {
+  // Morton (Z-order) key of the cell coordinates: neighbouring cells get nearby positions.
   auto spread = [](std::uint64_t v) {
     std::uint64_t r = 0;
     for (int b = 0; b < 21; ++b) r |= ((v >> b) & 1ull) << (D * b);
     return r;
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(N);
-  for (std::uint32_t i = 0; i < N; ++i) {
-    const auto c = coords(cell_[i]);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(head_.size());
+  for (std::uint32_t cell = 0; cell < head_.size(); ++cell) {
+    const auto c = coords(cell);
     std::uint64_t m = 0;
     for (int k = 0; k < D; ++k) m |= spread(c[k]) << k;
-    key[i] = {m, i};
+    key[cell] = {m, cell};
   }
   std::sort(key.begin(), key.end());
+  curve_.resize(key.size());
+  for (std::size_t n = 0; n < key.size(); ++n) curve_[n] = key[n].second;
+}
+
+template <int D>
+void Simulation<D>::reorder() {
+  // New order: the cells along the Morton curve, the particles of each cell together, so that a
+  // pair scan reads few distinct memory regions. O(N + cells) once the curve exists.
+  const std::size_t N = parts_.size();
+  if (curve_.empty()) setup_curve();
+  std::vector<std::uint32_t> order;  // new index -> old index
+  order.reserve(N);
+  for (const std::uint32_t cell : curve_)
+    for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) order.push_back(j);
   std::vector<std::uint32_t> inv(N);  // old index -> new index
-  for (std::uint32_t n = 0; n < N; ++n) inv[key[n].second] = n;
+  for (std::uint32_t n = 0; n < N; ++n) inv[order[n]] = n;
   auto permute = [&](auto& arr) {
     auto tmp = arr;
-    for (std::uint32_t n = 0; n < N; ++n) arr[n] = tmp[key[n].second];
+    for (std::uint32_t n = 0; n < N; ++n) arr[n] = tmp[order[n]];
   };
+  std::vector<double> times(N);  // queued time of each particle, new order
+  for (std::uint32_t n = 0; n < N; ++n) times[n] = queue_.time_of(order[n]);
   permute(parts_);
   permute(events_);
   permute(t_last_);
@@ -1066,19 +1148,8 @@ void Simulation<D>::reorder() {
   if (rough()) permute(omega_);
   for (auto& e : events_)
     if (e.type == kPair) e.partner = inv[e.partner];
-  auto& heap = queue_.heap();
-  auto& pos = queue_.positions();
-  for (std::size_t k = 0; k < heap.size(); ++k) {
-    heap[k].id = inv[heap[k].id];
-    pos[heap[k].id] = static_cast<std::uint32_t>(k);
-  }
-  // Ties are broken by index, which just changed: restore the heap order (O(N)).
-  {
-    std::vector<double> times(N);
-    for (std::uint32_t n = 0; n < N; ++n) times[n] = queue_.time_of(n);
-    queue_.reset(N);
-    for (std::uint32_t n = 0; n < N; ++n) queue_.update(n, times[n]);
-  }
+  // Ties in the queue are broken by index, which just changed: rebuild it (O(N)).
+  queue_.rebuild(times);
   std::fill(head_.begin(), head_.end(), kNil);
   for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, cell_[n]);
   ++stats_.reorders;
@@ -1190,7 +1261,7 @@ double Simulation<D>::bytes_per_particle() const {
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
   if (rough()) b += sizeof(Spin<D>);
-  b += static_cast<double>(head_.size()) * 4.0 / N;
+  b += static_cast<double>(head_.size() + curve_.size()) * 4.0 / N;
   return b;
 }
 

@@ -108,9 +108,9 @@ class Simulation {
   };
 
   SystemParams<D> params_;
-  std::vector<Particle> parts_;
-  std::vector<Event> events_;
-  std::vector<double> t_last_;        // time of each particle's previous collision (TC model)
+  detail::HotVector<Particle> parts_;
+  detail::HotVector<Event> events_;
+  detail::HotVector<double> t_last_;  // time of each particle's previous collision (TC model)
   std::vector<std::uint32_t> ids_;    // original index of each stored particle
   std::vector<double> diam_, mass_;   // only for polydisperse systems
   // Angular velocities of rough particles (same order as parts_), empty for smooth ones: kept
@@ -127,7 +127,22 @@ class Simulation {
   std::array<bool, D> periodic_{};
   bool open_top_ = false;
   double g_ = 0;
-  std::vector<std::uint32_t> head_, prev_, cell_;  // cell_: linear cell index of each particle
+  detail::HotVector<std::uint32_t> head_, prev_, cell_;  // cell_: linear cell index of each particle
+  std::array<double, D> inv_n_{};  // 1 / n_[k], for coords() without integer division
+
+  // The cells a particle's pair scan visits: list heads and, near a periodic boundary, the image
+  // shift of each. For an interior cell (no neighbour across the box edge) they come from fixed
+  // linear-index offsets (the stencils), without shifts.
+  static constexpr int kStencil = D == 2 ? 9 : 27;  // 3^D cells
+  static constexpr int kLayer = D == 2 ? 3 : 9;     // 3^(D-1) cells of a layer
+  struct Neighbours {
+    std::array<std::uint32_t, kStencil> head;
+    std::array<Vec<D>, kStencil> shift;  // only with `shifted`
+    int count = 0;                       // non-empty cells
+    bool shifted = false;
+  };
+  std::array<std::int64_t, kStencil> stencil_{};
+  std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
 
   std::unique_ptr<PairLaw<D>> pair_law_;
   vibration::FloorMotion floor_;
@@ -141,6 +156,7 @@ class Simulation {
   double pressure_t0_ = 0;
   std::array<double, D * D> kin_{}, vir_{};
   std::uint64_t next_reorder_ = 0;
+  std::vector<std::uint32_t> curve_;  // all cells in Morton order (reorder)
   Statistics stats_;
   std::vector<TimeSeriesRow<D>> series_;
   std::vector<Observer<D>*> observers_;
@@ -168,6 +184,7 @@ class Simulation {
   void setup_laws();
   void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
   void setup_cells(const InitialState<D>& init);
+  void setup_stencils();  // after n_ is known (both constructors)
   std::uint32_t cell_of(const Vec<D>& x) const;
   std::array<std::uint32_t, D> coords(std::uint32_t cell) const;
   void cell_insert(std::uint32_t i, std::uint32_t cell);
@@ -177,12 +194,15 @@ class Simulation {
   void add_flight_flux(const Particle& p, double dt, double weight, std::array<double, D * D>& acc) const;
   // Full scan of the 3^D neighbour cells, or (layer_axis >= 0, after a crossing) only the new layer.
   void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
+  void gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis, int layer_up,
+                         Neighbours& nb) const;
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
   void execute_moving_wall(std::uint32_t i, int side);  // vibrated floor (side 0) or lid (1)
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
+  void setup_curve();  // curve_, at the first reorder
   void reorder();
   void check_particle(std::uint32_t i, double tolerance) const;
   void validate_after_event(std::uint32_t i, std::uint32_t j);
