@@ -434,6 +434,18 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
     const double a = (k == D - 1) ? g_ : 0.0;
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool top_row = c[k] == n_[k] - 1;
+    if (a == 0 && (c[k] > 0 || periodic_[k]) && (!top_row || periodic_[k])) {
+      // Free flight between two crossing faces: the face ahead is the one the velocity points
+      // to. Branch-free, since the sign of v is unpredictable; the same values as time_down /
+      // time_up (v = 0 gives inf or NaN, neither of which is taken).
+      const bool up = vi[k] >= 0;
+      const double ahead[2] = {xi[k] - lo, lo + h_[k] - xi[k]};  // indexed: no jump
+      const double t = now_ + std::max(ahead[up], 0.0) / std::fabs(vi[k]);
+      const bool earlier = t < cross_t;
+      cross_t = earlier ? t : cross_t;
+      cross = earlier ? static_cast<std::uint8_t>(2 * k + up) : cross;
+      continue;
+    }
     if (c[k] > 0 || periodic_[k]) {
       const double t = now_ + flight::time_down(xi[k] - lo, vi[k], a);
       if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k);
@@ -454,48 +466,64 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   gather_neighbours(cell, c, layer_axis, layer_up, nb);
   for (int k = 0; k < nb.count; ++k) __builtin_prefetch(&parts_[nb.head[k]]);
 
-  // Pair candidates of one cell. `gravity` and `shifted` are compile-time flags, so the
-  // gravity-free gas pays nothing for the quadratic terms of the partner's prediction and an
-  // interior cell nothing for image shifts.
+  // Pair candidates in two passes. Pass 1 computes b = r.w for every candidate and keeps the
+  // approaching ones (b < 0) by a conditional increment instead of a branch: about half of the
+  // candidates approach, at random, so a branch would be mispredicted half of the time. Pass 2
+  // finds the contact times of the kept ones. `gravity` and `shifted` are compile-time flags:
+  // the gravity-free gas pays nothing for the quadratic terms of the partner's prediction and
+  // an interior cell nothing for image shifts.
+  struct Approaching {
+    Vec<D> r, w;
+    double b;
+    std::uint32_t j;
+  };
+  constexpr int kBatch = 64;  // flushed when full (dense or polydisperse neighbourhoods)
+  std::array<Approaching, kBatch + 1> kept;
+  int n_kept = 0;
+  auto flush = [&] {
+    for (int m = 0; m < n_kept; ++m) {
+      const Approaching& a = kept[static_cast<std::size_t>(m)];
+      double r2 = 0, w2 = 0;
+      for (int k = 0; k < D; ++k) {
+        r2 += a.r[k] * a.r[k];
+        w2 += a.w[k] * a.w[k];
+      }
+      const double sigma = poly_d_ ? ri + diam(a.j) / 2 : d0_;
+      // The contact time is at least gap / (2 |b|) (sqrt(disc) <= |b|): skip the root when
+      // that bound already exceeds the best pair or wall event (never the crossing, so the
+      // kept best stays exact across crossings).
+      const double gap = r2 - sigma * sigma;
+      if (gap > 0 && gap >= -2 * a.b * (ev.time - now_)) continue;
+      const double t = now_ + flight::pair_time(a.b, r2, w2, sigma);
+      if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = a.j, ev.partner_count = parts_[a.j].count;
+    }
+    n_kept = 0;
+  };
   auto scan = [&](auto gravity, auto shifted, std::uint32_t first, const Vec<D>& shift) {
     for (std::uint32_t j = first; j != kNil;) {
       const Particle& q = parts_[j];
       const std::uint32_t jn = q.next;
-      if (j != i) {
-        const double dt = now_ - q.t;
-        Vec<D> r, w;
-        double b = 0;
-        for (int k = 0; k < D; ++k) {
-          double xj = q.x[k] + q.v[k] * dt;
-          if constexpr (decltype(shifted)::value) xj += shift[k];
-          double vj = q.v[k];
-          if constexpr (decltype(gravity)::value) {
-            if (k == D - 1) {
-              xj -= 0.5 * g_ * dt * dt;
-              vj -= g_ * dt;
-            }
-          }
-          r[k] = xi[k] - xj;
-          w[k] = vi[k] - vj;
-          b += r[k] * w[k];
-        }
-        if (b < 0) {  // approaching: only these need the distances
-          double r2 = 0, w2 = 0;
-          for (int k = 0; k < D; ++k) {
-            r2 += r[k] * r[k];
-            w2 += w[k] * w[k];
-          }
-          const double sigma = poly_d_ ? ri + diam(j) / 2 : d0_;
-          // The contact time is at least gap / (2 |b|) (sqrt(disc) <= |b|): skip the root when
-          // that bound already exceeds the best pair or wall event (never the crossing, so the
-          // kept best stays exact across crossings).
-          const double gap = r2 - sigma * sigma;
-          if (!(gap > 0 && gap >= -2 * b * (ev.time - now_))) {
-            const double t = now_ + flight::pair_time(b, r2, w2, sigma);
-            if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = j, ev.partner_count = q.count;
+      const double dt = now_ - q.t;
+      Approaching& a = kept[static_cast<std::size_t>(n_kept)];
+      double b = 0;
+      for (int k = 0; k < D; ++k) {
+        double xj = q.x[k] + q.v[k] * dt;
+        if constexpr (decltype(shifted)::value) xj += shift[k];
+        double vj = q.v[k];
+        if constexpr (decltype(gravity)::value) {
+          if (k == D - 1) {
+            xj -= 0.5 * g_ * dt * dt;
+            vj -= g_ * dt;
           }
         }
+        a.r[k] = xi[k] - xj;
+        a.w[k] = vi[k] - vj;
+        b += a.r[k] * a.w[k];
       }
+      a.b = b;
+      a.j = j;
+      n_kept += (b < 0) & (j != i);
+      if (n_kept == kBatch) flush();
       j = jn;
     }
   };
@@ -504,6 +532,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
       for (int k = 0; k < nb.count; ++k) scan(gravity, std::true_type{}, nb.head[k], nb.shift[k]);
     else
       for (int k = 0; k < nb.count; ++k) scan(gravity, std::false_type{}, nb.head[k], nb.shift[0]);
+    flush();
   };
   if (g_ != 0)
     all_cells(std::true_type{});

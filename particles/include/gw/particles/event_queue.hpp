@@ -79,8 +79,10 @@ class EventQueue {
   Entry* slots() { return store_.data() + kPad; }
   const Entry* slots() const { return store_.data() + kPad; }
 
+  // Bitwise, not logical, operators: the outcome is data-dependent and unpredictable, so a
+  // branch-free compare (and cmov selections below) beats short-circuit jumps.
   static bool less(const Entry& a, const Entry& b) {
-    return a.time < b.time || (a.time == b.time && a.id < b.id);
+    return (a.time < b.time) | ((a.time == b.time) & (a.id < b.id));
   }
   void place(std::uint32_t k, const Entry& e) {
     slots()[k] = e;
@@ -106,9 +108,11 @@ class EventQueue {
       if (first >= n) break;
       std::uint32_t c = first;
       if (first + 4 <= n) {  // a full node: tournament of the four (independent compares)
-        const std::uint32_t a = less(h[first + 1], h[first]) ? first + 1 : first;
-        const std::uint32_t b = less(h[first + 3], h[first + 2]) ? first + 3 : first + 2;
-        c = less(h[b], h[a]) ? b : a;
+        // Index arithmetic rather than ?: so the compiler cannot turn the selections into
+        // (unpredictable) jumps.
+        const std::uint32_t a = first + static_cast<std::uint32_t>(less(h[first + 1], h[first]));
+        const std::uint32_t b = first + 2 + static_cast<std::uint32_t>(less(h[first + 3], h[first + 2]));
+        c = a + (b - a) * static_cast<std::uint32_t>(less(h[b], h[a]));
       } else {
         for (std::uint32_t q = first + 1; q < n; ++q)
           if (less(h[q], h[c])) c = q;
