@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,42 @@ TEST(EventQueue, OrderAndUpdates) {
     ASSERT_TRUE(q.check());
   }
   EXPECT_TRUE(std::is_sorted(out.begin(), out.end()));
+}
+
+// The queue against a reference (a sorted set of (time, id)) under random updates, with ties
+// (times on a coarse grid), rebuilds and heap sizes that leave the last node partly filled.
+TEST(EventQueue, MatchesReferenceUnderRandomUpdatesTiesAndRebuilds) {
+  for (const std::uint32_t n : {1u, 2u, 5u, 6u, 97u, 1000u}) {
+    EventQueue q;
+    q.reset(n);
+    std::vector<double> t(n, 0.0);
+    std::set<std::pair<double, std::uint32_t>> ref;
+    for (std::uint32_t i = 0; i < n; ++i) ref.insert({0.0, i});
+    std::uint64_t state = 12345;
+    auto next = [&] { return (state = state * 6364136223846793005ull + 1442695040888963407ull) >> 33; };
+    for (int step = 0; step < 20000; ++step) {
+      const auto i = static_cast<std::uint32_t>(next() % n);
+      const double time = static_cast<double>(next() % 50);  // many exact ties
+      ref.erase({t[i], i});
+      ref.insert({time, i});
+      t[i] = time;
+      q.update(i, time);
+      if (step % 5000 == 4999) q.rebuild(t);
+      ASSERT_EQ(q.top().time, ref.begin()->first);
+      ASSERT_EQ(q.top().id, ref.begin()->second);
+      ASSERT_EQ(q.time_of(i), time);
+    }
+    ASSERT_TRUE(q.check());
+  }
+}
+
+// The speed layout: the four children of every node start a 64-byte cache line.
+TEST(EventQueue, ChildrenOfANodeShareOneCacheLine) {
+  EventQueue q;
+  q.reset(1000);
+  const auto heap = q.heap();
+  for (std::size_t k = 0; 4 * k + 4 < heap.size(); ++k)
+    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(&heap[4 * k + 1]) % 64, 0u) << "node " << k;
 }
 
 // A single particle dropped from rest at height z0 on an elastic floor: period
