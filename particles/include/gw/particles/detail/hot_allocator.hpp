@@ -3,7 +3,8 @@
 // touches them at random places, so at N ~ 1e5-1e6 a large share of the time is address
 // translation: with 4 KiB pages the arrays span 10^4-10^5 pages, far more than the TLB holds.
 // Arrays of 2 MiB and more are therefore 2 MiB-aligned and marked for transparent huge pages
-// (MADV_HUGEPAGE; a no-op where THP is disabled). Smaller arrays are cache-line aligned, which
+// (MADV_HUGEPAGE; a no-op where THP is disabled; GW_NO_THP=1 in the environment skips the advice,
+// for A/B measurements). Smaller arrays are cache-line aligned, which
 // the event queue relies on to keep the four children of a heap node in one line.
 #include <sys/mman.h>
 
