@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--S", s_list,
                  "vibrated cases: shaking strengths, e.g. 5,10,15 (a family over d for each; implies --container wide)");
   app.add_option("--container", container,
-                 "column (base scales with d, D_e = 1) | wide (l_x fixed, D_e = 2) | auto (wide with --S, else column)");
+                 "column (base scales with d, D_e = 1) | wide (l_x fixed, D_e = 2) | auto (wide with --S or for a 3D box "
+                 "with l_x >= 4 l_y, else column)");
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     if (!member_case.empty()) {
@@ -64,7 +65,11 @@ int main(int argc, char** argv) {
     if (study_name.empty()) study_name = reference.info.name + "-scaling";
     gw::compare::study::PlanOptions po;
     if (!s_list.empty()) po.strengths = gw::compare::study::parse_strength_list(s_list, "--S");
-    if (container == "wide" || (container == "auto" && !po.strengths.empty())) {
+    // auto: a study over S is a convection study (wide box); so is a 3D box much wider than deep
+    // (the wide-box geometry of thesis Fig. 5.1). The table's first line says which was chosen.
+    const auto& l = reference.system.lateral_size;
+    const bool looks_wide = l.size() == 2 && l[0] >= 4 * l[1];
+    if (container == "wide" || (container == "auto" && (!po.strengths.empty() || looks_wide))) {
       po.container = gw::compare::scaling::Container::wide;
     } else if (container != "column" && container != "auto") {
       throw gw::InputError("--container '" + container + "': expected column, wide or auto");

@@ -913,6 +913,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     r.w0 = j.at("w0").get<double>();
     r.w0_error = j.at("w0_error").get<double>();
     r.I0 = j.at("I0").get<double>();
+    r.w0_resolved = j.value("w0_resolved", true);
     r.events = j.at("events").get<std::uint64_t>();
     r.cpu_seconds = j.at("cpu_seconds").get<double>();
     r.events_per_cpu_second = j.at("events_per_cpu_second").get<double>();
@@ -1021,6 +1022,7 @@ std::string to_json(const VibratedReport& r) {
                         {"w0", jnum(m.w0)},
                         {"w0_error", jnum(m.w0_error)},
                         {"I0", jnum(m.I0)},
+                        {"w0_resolved", m.w0_resolved},
                         {"events", m.events},
                         {"cpu_seconds", m.cpu_seconds},
                         {"events_per_cpu_second", m.events_per_cpu_second},
@@ -1052,14 +1054,15 @@ std::string to_markdown(const VibratedReport& r) {
   o << "# Vibrated scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, container `"
     << r.container << "`. Reference units (d_ref, m_ref, g). a0 = std(z_cm), w0 = LFO spectral peak, both with "
     << "block standard errors; C = eq. (5.39) of the time-averaged x-z v_z map (rows with packing >= "
-    << r.min_packing << "). Definitions: docs/scaling.md, \"Vibrated studies\".\n\n";
+    << r.min_packing << "). Definitions: docs/scaling.md, \"Vibrated studies\". \"(edge)\": the spectral peak sits on "
+    << "the edge of the search range (run too short to resolve the LFO; w0 is not measured).\n\n";
   o << "| member | d | S | N | r | w_f | a0 | w0 | I0 | C | k_B T_t / m | events | CPU s | events / CPU s | "
        "periods / CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : r.members) {
     o << fmt::format("| {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {} ± {} | {} ± {} | {} | {} | {} | {} | {:.1f} | "
                      "{:.3g} | {:.3g} |\n",
-                     m.label, m.d, m.S, m.N, m.r, m.w_f, json_num(m.a0), json_num(m.a0_error), json_num(m.w0),
-                     json_num(m.w0_error), json_num(m.I0),
+                     m.label, m.d, m.S, m.N, m.r, m.w_f, json_num(m.a0), json_num(m.a0_error),
+                     json_num(m.w0) + (m.w0_resolved ? "" : " (edge)"), json_num(m.w0_error), json_num(m.I0),
                      m.has_C ? json_num(m.C) + " ± " + json_num(m.C_error) : std::string("-"),
                      m.has_C ? std::string("-") : json_num(m.total_temperature), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);

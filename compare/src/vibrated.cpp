@@ -83,6 +83,7 @@ LfoEstimate estimate_lfo(const lfo::Series& z, double t_transient, double omega_
     po.omega_drive = omega_drive;
     const auto peak = lfo::find_lfo_peak(spec, po);
     e.w0 = peak.omega;
+    e.w0_resolved = peak.local_maximum;
     e.I0 = lfo::relative_intensity(spec, peak, po).I0;
   }
   std::vector<double> a0s, w0s;
@@ -412,6 +413,7 @@ class VibratedRun {
     j["w0"] = e.w0 * W;
     j["w0_error"] = e.w0_error * W;
     j["I0"] = e.I0;
+    j["w0_resolved"] = e.w0_resolved;
     j["a0_particle"] = e.a0;
     j["w0_particle"] = e.w0;
     j["lfo_blocks"] = e.blocks;
@@ -441,6 +443,13 @@ void run_vibrated_member(const config::Case& c, const fs::path& output_dir, cons
   if (!(c.coarsegrain.z_max > 0))
     throw InputError(fmt::format("case '{}': coarsegrain.z_max must be set (> 0) for a vibrated study member",
                                  c.info.name));
+  // estimate_lfo needs >= 16 samples per block: refuse before the run, not after it.
+  const double samples = c.run.duration / c.run.sample_interval;
+  if (samples < 16.0 * static_cast<double>(options.lfo_blocks))
+    throw InputError(fmt::format("case '{}': key 'run.duration' = {}: {} z_cm samples (every run.sample_interval = "
+                                 "{}) are fewer than 16 per block for the {} LFO error blocks",
+                                 c.info.name, c.run.duration, std::floor(samples), c.run.sample_interval,
+                                 options.lfo_blocks));
   fs::create_directories(output_dir);
   install_interrupt_handler();
   if (c.system.dimension == 2) {

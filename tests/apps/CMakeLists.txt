@@ -84,3 +84,7 @@ gw_cli_test(cli.scaling.dissipative_floor unit 2 "collision.wall_restitution_flo
      --output ${OUT}/scaling-floor)
 gw_cli_test(cli.scaling.bad_container unit 2 "--container 'box'" --absent ${OUT}/scaling-container
   -- $<TARGET_FILE:scaling> --case column-vibrated --container box --dry-run --output ${OUT}/scaling-container)
+gw_cli_test(cli.scaling.auto_container_wide unit 0 "3D wide, D_e = 2" --
+  $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --dry-run --output ${OUT}/scaling-auto-wide)
+gw_cli_test(cli.scaling.container_override unit 0 "3D column, D_e = 1" --
+  $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --container column --dry-run --output ${OUT}/scaling-override)

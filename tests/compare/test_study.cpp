@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <algorithm>
 #include <sstream>
 
@@ -353,6 +354,7 @@ TEST(StudyVibratedLfo, SineSeriesGivesItsAmplitudeAndFrequency) {
   EXPECT_LT(e.a0_error, 1e-12);
   EXPECT_NEAR(e.w0, w, 1e-9 * w);
   EXPECT_LT(e.w0_error, 1e-9 * w);
+  EXPECT_TRUE(e.w0_resolved);
   EXPECT_THROW(st::estimate_lfo(z, 0, 30.0, 1), InputError);
   EXPECT_THROW(st::estimate_lfo(z, z.time(n - 20), 30.0, 2), InputError);
 }
@@ -524,12 +526,14 @@ TEST(StudyVibratedValidation, ColumnStudyGivesA0AndW0WithErrors) {
   EXPECT_EQ(st::run_members(plan, ro), plan.members.size());
   EXPECT_EQ(st::run_members(plan, ro), 0u) << "a complete study resumes with nothing to do";
   const auto rep = st::analyse_vibrated(plan);
+  std::cout << st::to_markdown(rep);  // the measured a0, w0 and fits in the test log
   ASSERT_EQ(rep.members.size(), plan.members.size());
   for (const auto& m : rep.members) {
     EXPECT_TRUE(std::isfinite(m.a0) && m.a0 > 0) << m.label;
     EXPECT_TRUE(std::isfinite(m.a0_error) && m.a0_error > 0 && m.a0_error < 0.3 * m.a0) << m.label;
     EXPECT_TRUE(std::isfinite(m.w0) && m.w0 > 0 && m.w0 < m.w_f) << m.label;
     EXPECT_TRUE(std::isfinite(m.w0_error) && m.w0_error > 0 && m.w0_error < 0.5 * m.w0) << m.label;
+    EXPECT_TRUE(m.w0_resolved) << m.label;
     EXPECT_FALSE(m.has_C);
     EXPECT_GT(m.total_temperature, 0.0);
     EXPECT_GT(m.events_per_cpu_second, 0.0);
@@ -564,6 +568,14 @@ TEST(StudyVibratedValidation, InterruptedMemberResumesBitForBit) {
   }
   st::run_vibrated_member(c, split, o);
   EXPECT_FALSE(fs::exists(split / "checkpoint"));
+  // Too short for the LFO error blocks: refused before anything runs, naming the key.
+  const auto tiny = config::load_case("column-vibrated", {"run.equilibration=1", "run.duration=1"});
+  try {
+    st::run_vibrated_member(tiny, scratch("vib-tiny"), o);
+    FAIL() << "expected a refusal";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'run.duration'"), std::string::npos) << e.what();
+  }
   const auto a = fields::read((whole / "fields.h5").string()), b = fields::read((split / "fields.h5").string());
   for (const char* name : {"packing_fraction", "temperature", "velocity_z"}) {
     const auto &va = a.at(name).value, &vb = b.at(name).value;  // empty cells are NaN in both

@@ -48,6 +48,8 @@ struct LfoEstimate {
   double a0 = 0.0, a0_error = 0.0;  // std(z_cm) over the analysed series; error from blocks
   double w0 = 0.0, w0_error = 0.0;  // spectral peak (angular); error from blocks
   double I0 = 0.0;                  // relative peak intensity of the whole series
+  bool w0_resolved = false;         // the peak is a local maximum, not the edge of the search range
+                                    // (false: the run is too short to resolve the LFO; w0 is a bound)
   std::size_t blocks = 0, samples = 0;
 };
 
