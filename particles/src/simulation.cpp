@@ -466,23 +466,31 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   gather_neighbours(cell, c, layer_axis, layer_up, nb);
   for (int k = 0; k < nb.count; ++k) __builtin_prefetch(&parts_[nb.head[k]]);
 
-  // Pair candidates in two passes. Pass 1 computes b = r.w for every candidate and keeps the
-  // approaching ones (b < 0) by a conditional increment instead of a branch: about half of the
-  // candidates approach, at random, so a branch would be mispredicted half of the time. Pass 2
-  // finds the contact times of the kept ones. `gravity` and `shifted` are compile-time flags:
-  // the gravity-free gas pays nothing for the quadratic terms of the partner's prediction and
-  // an interior cell nothing for image shifts.
-  struct Approaching {
+  // Pair candidates in three steps. (1) Every candidate's relative state and b = r.w go into
+  // its own slot of a small buffer: the slot index does not depend on earlier candidates, so
+  // their (often missing) particle loads stay in flight together. (2) The approaching ones
+  // (b < 0) are compacted by a conditional increment, on L1 data: about half of the candidates
+  // approach, at random, and a branch on b < 0 was mispredicted half of the time. (3) Contact
+  // times of those. `gravity` and `shifted` are compile-time flags: the gravity-free gas pays
+  // nothing for the quadratic terms of the partner's prediction and an interior cell nothing for
+  // image shifts.
+  struct Candidate {
     Vec<D> r, w;
     double b;
     std::uint32_t j;
   };
   constexpr int kBatch = 64;  // flushed when full (dense or polydisperse neighbourhoods)
-  std::array<Approaching, kBatch + 1> kept;
-  int n_kept = 0;
+  std::array<Candidate, kBatch> cand;
+  int n_cand = 0;
   auto flush = [&] {
-    for (int m = 0; m < n_kept; ++m) {
-      const Approaching& a = kept[static_cast<std::size_t>(m)];
+    std::array<std::uint8_t, kBatch> approaching;
+    int n = 0;
+    for (int m = 0; m < n_cand; ++m) {
+      approaching[static_cast<std::size_t>(n)] = static_cast<std::uint8_t>(m);
+      n += cand[static_cast<std::size_t>(m)].b < 0;
+    }
+    for (int m = 0; m < n; ++m) {
+      const Candidate& a = cand[approaching[static_cast<std::size_t>(m)]];
       double r2 = 0, w2 = 0;
       for (int k = 0; k < D; ++k) {
         r2 += a.r[k] * a.r[k];
@@ -497,14 +505,14 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
       const double t = now_ + flight::pair_time(a.b, r2, w2, sigma);
       if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = a.j, ev.partner_count = parts_[a.j].count;
     }
-    n_kept = 0;
+    n_cand = 0;
   };
   auto scan = [&](auto gravity, auto shifted, std::uint32_t first, const Vec<D>& shift) {
     for (std::uint32_t j = first; j != kNil;) {
       const Particle& q = parts_[j];
       const std::uint32_t jn = q.next;
       const double dt = now_ - q.t;
-      Approaching& a = kept[static_cast<std::size_t>(n_kept)];
+      Candidate& a = cand[static_cast<std::size_t>(n_cand)];
       double b = 0;
       for (int k = 0; k < D; ++k) {
         double xj = q.x[k] + q.v[k] * dt;
@@ -520,10 +528,9 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
         a.w[k] = vi[k] - vj;
         b += a.r[k] * a.w[k];
       }
-      a.b = b;
+      a.b = j != i ? b : 0.0;  // the particle itself: never "approaching"
       a.j = j;
-      n_kept += (b < 0) & (j != i);
-      if (n_kept == kBatch) flush();
+      if (++n_cand == kBatch) flush();
       j = jn;
     }
   };

@@ -79,10 +79,8 @@ class EventQueue {
   Entry* slots() { return store_.data() + kPad; }
   const Entry* slots() const { return store_.data() + kPad; }
 
-  // Bitwise, not logical, operators: the outcome is data-dependent and unpredictable, so a
-  // branch-free compare (and cmov selections below) beats short-circuit jumps.
   static bool less(const Entry& a, const Entry& b) {
-    return (a.time < b.time) | ((a.time == b.time) & (a.id < b.id));
+    return a.time < b.time || (a.time == b.time && a.id < b.id);
   }
   void place(std::uint32_t k, const Entry& e) {
     slots()[k] = e;
@@ -107,16 +105,12 @@ class EventQueue {
       const std::uint32_t first = 4 * k + 1;
       if (first >= n) break;
       std::uint32_t c = first;
-      if (first + 4 <= n) {  // a full node: tournament of the four (independent compares)
-        // Index arithmetic rather than ?: so the compiler cannot turn the selections into
-        // (unpredictable) jumps.
-        const std::uint32_t a = first + static_cast<std::uint32_t>(less(h[first + 1], h[first]));
-        const std::uint32_t b = first + 2 + static_cast<std::uint32_t>(less(h[first + 3], h[first + 2]));
-        c = a + (b - a) * static_cast<std::uint32_t>(less(h[b], h[a]));
-      } else {
-        for (std::uint32_t q = first + 1; q < n; ++q)
-          if (less(h[q], h[c])) c = q;
-      }
+      // Branches, not a branch-free tournament: the choice is mispredicted often, but a
+      // predicted path lets the next level's (often missing) line load early; a branch-free
+      // choice made every level wait for the last and was slower from N ~ 1e5 on.
+      const std::uint32_t last = first + 4 < n ? first + 4 : n;
+      for (std::uint32_t q = first + 1; q < last; ++q)
+        if (less(h[q], h[c])) c = q;
       if (!less(h[c], e)) break;
       place(k, h[c]);
       k = c;
