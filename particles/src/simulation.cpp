@@ -812,34 +812,7 @@ void Simulation<D>::execute_wall(std::uint32_t i, int axis, int side) {
     p.v[axis] = sign * 1e-12;
     ++stats_.wall_speed_floor;
   }
-  ++p.count;
-  t_last_[i] = now_;
-  ++stats_.wall_collisions;
-  {
-    double e = 0;
-    for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
-    stats_.wall_energy_input += 0.5 * c.m * e;
-    if (rough()) stats_.wall_energy_input += rotational_energy(i) - erot0;
-  }
-  if (collision_observers_) {
-    CollisionRecord<D> rec;
-    rec.time = now_;
-    rec.i = ids_[i];
-    rec.j = kWall;
-    rec.position_i = p.x;
-    rec.branch[axis] = sign * diam(i) / 2;
-    double e = 0;
-    for (int k = 0; k < D; ++k) {
-      rec.impulse[k] = c.m * (p.v[k] - v0[k]);
-      e += p.v[k] * p.v[k] - v0[k] * v0[k];
-    }
-    rec.energy_change_i = 0.5 * c.m * e;
-    if (rough()) rec.energy_change_i += rotational_energy(i) - erot0;
-    for (auto* o : observers_)
-      if (o->wants_collisions()) o->on_collision(rec);
-  }
-  schedule(i);
-  if (params_.validate != Validation::Off) validate_after_event(i, kNil);
+  finish_wall_collision(i, axis, sign, v0, erot0);
 }
 
 // Collision with the vibrated floor (side 0) or the lid moving with it (side 1): the wall law
@@ -898,6 +871,16 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
     ++stats_.wall_speed_floor;
   }
   p.v[z] += u_w;
+  finish_wall_collision(i, z, sign, v0, erot0);
+}
+
+// Common end of every wall collision of i (fixed or moving wall on `axis`, inward normal `sign`;
+// v0, erot0: velocity and rotational energy before): counters, energy injected by the wall,
+// collision record, rescheduling.
+template <int D>
+void Simulation<D>::finish_wall_collision(std::uint32_t i, int axis, int sign, const Vec<D>& v0, double erot0) {
+  Particle& p = parts_[i];
+  const double m = mass(i);
   ++p.count;
   t_last_[i] = now_;
   ++stats_.wall_collisions;
@@ -911,7 +894,7 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
     rec.i = ids_[i];
     rec.j = kWall;
     rec.position_i = p.x;
-    rec.branch[z] = sign * r;
+    rec.branch[axis] = sign * diam(i) / 2;
     for (int k = 0; k < D; ++k) rec.impulse[k] = m * (p.v[k] - v0[k]);
     rec.energy_change_i = 0.5 * m * e + de_rot;  // energy injected by the wall in this collision
     for (auto* o : observers_)

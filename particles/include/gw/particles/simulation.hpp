@@ -200,6 +200,7 @@ class Simulation {
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
   void execute_moving_wall(std::uint32_t i, int side);  // vibrated floor (side 0) or lid (1)
+  void finish_wall_collision(std::uint32_t i, int axis, int sign, const Vec<D>& v0, double erot0);
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
   void setup_curve();  // curve_, at the first reorder
