@@ -3,6 +3,7 @@ add_library(gw_continuum
   src/closure.cpp
   src/closure_sets.cpp
   src/steady.cpp
-  src/dynamic.cpp)
+  src/dynamic.cpp
+  src/column_fields.cpp)
 target_include_directories(gw_continuum PUBLIC include)
 target_link_libraries(gw_continuum PUBLIC gw_common gw_fields PRIVATE gw_sundials gw_warnings)

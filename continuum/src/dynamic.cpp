@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 
+#include "column_fields.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 
@@ -705,7 +706,6 @@ gw::fields::FieldSet DynamicSolution::native_fields() const {
 }
 
 gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const {
-  namespace fn = gw::fields::names;
   if (grid.dimension() != 1) throw gw::Error("dynamic solution: fields() needs a 1D z grid");
   const Closure& c = *closure_;
   const std::size_t nz = grid.nz(), M = n.size();
@@ -748,43 +748,18 @@ gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const
   gw::fields::FieldSet fs;
   fs.grid = grid;
   fs.provenance = gw::make_provenance("continuum", "gw::continuum::solve_dynamic");
-  const std::string Ds = std::to_string(params.dimension);
-  auto add = [&](const char* name, const std::string& units, const std::string& desc, bool derived,
-                 std::vector<double> val) {
-    gw::fields::Field f;
-    f.name = name;
-    f.units = units;
-    f.description = desc;
-    f.derived = derived;
-    f.value = std::move(val);
-    fs.add(std::move(f));
-  };
-  add(fn::number_density, "d^-" + Ds, "cell average of n (exact: mass in the cell / cell height)", false, vn);
-  add(fn::packing_fraction, "1", "phi = n v_D, v_2 = pi d^2/4, v_3 = pi d^3/6", true, vphi);
-  add(fn::temperature, "m g d", "granular temperature per degree of freedom, density weighted", true, vT);
-  add(fn::nT, "m g d^(1-" + Ds + ")", "cell average of n T", false, vnT);
-  add(fn::pressure, "m g d^(1-" + Ds + ")", "cell average of the equation-of-state pressure p(n, T)", false, vp);
-  add(fn::heat_flux_z, "m g d sqrt(g d) d^(1-" + Ds + ")", "upward heat flux -kappa dT/dz, cell average", false, vq);
-  add(fn::dissipation, "m g d sqrt(g/d) d^(1-" + Ds + ")", "collisional energy loss per volume and time, cell average",
-      false, vI);
-  add(fn::sound_speed, "sqrt(g d)", "isothermal c = sqrt((dp/drho)_T), thesis (6.6)-(6.7), cell average", true, vc);
-  add(fn::velocity_z, "sqrt(g d)", "vertical velocity, mass weighted (momentum / mass)", true, vu);
-  add(fn::mach_number, "1", "|u|/c from the cell-averaged u and c", true, vM);
+  detail::add_column_fields(fs, params.dimension,
+                            {std::move(vn), std::move(vphi), std::move(vT), std::move(vnT), std::move(vp),
+                             std::move(vq), std::move(vI), std::move(vc), std::move(vu), std::move(vM)},
+                            {"cell average of n T", "cell average of the equation-of-state pressure p(n, T)",
+                             "|u|/c from the cell-averaged u and c"});
 
   auto& md = fs.metadata;
   md["solver"] = std::string("dynamic (Lagrangian mass coordinates, CVODE BDF, banded DQ Jacobian)");
-  md["closure"] = params.closure;
-  md["dimension"] = std::int64_t{params.dimension};
-  md["diameter"] = params.diameter;
-  md["mass"] = params.mass;
-  md["gravity"] = params.gravity;
-  md["filling"] = params.filling;
-  md["restitution"] = params.restitution;
+  detail::put_column_parameters(md, params);
   md["prandtl"] = params.prandtl;
   md["bottom_wall"] = std::string("thermal");
   md["T0"] = params.T0;
-  md["cells"] = std::int64_t{params.cells};
-  md["grid_stretch"] = params.grid_stretch;
   md["initial_profile"] = std::string(initial_name(params.initial));
   md["temperature_convention"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
   md["steps"] = stats.steps;

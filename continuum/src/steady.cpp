@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "column_fields.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 
@@ -714,7 +715,6 @@ gw::fields::FieldSet SteadySolution::fields(const gw::fields::Grid& grid) const 
 }
 
 gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, const std::vector<double>& sig) const {
-  namespace fn = gw::fields::names;
   if (grid.dimension() != 1) throw gw::Error("steady solution: fields() needs a 1D z grid");
   const Closure& c = *closure_;
   const double mg = params.mass * params.gravity;
@@ -809,43 +809,18 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   fs.grid = grid;
   fs.provenance.source = "continuum";
   fs.provenance.program = "gw::continuum::solve_steady";
-  const std::string L = "d^" + std::to_string(-params.dimension);
-  auto add = [&](const char* name, const std::string& units, const std::string& desc, bool derived,
-                 std::vector<double> val) {
-    gw::fields::Field f;
-    f.name = name;
-    f.units = units;
-    f.description = desc;
-    f.derived = derived;
-    f.value = std::move(val);
-    fs.add(std::move(f));
-  };
-  add(fn::number_density, L, "cell average of n (exact: mass in the cell / cell height)", false, vn);
-  add(fn::packing_fraction, "1", "phi = n v_D, v_2 = pi d^2/4, v_3 = pi d^3/6", true, vphi);
-  add(fn::temperature, "m g d", "granular temperature per degree of freedom, density weighted", true, vT);
-  add(fn::nT, "m g d^(1-" + std::to_string(params.dimension) + ")", "cell average of n Tx", false, vnT);
-  add(fn::pressure, "m g d^(1-" + std::to_string(params.dimension) + ")", "cell average of p = m g sigma", false, vp);
-  add(fn::heat_flux_z, "m g d sqrt(g d) d^(1-" + std::to_string(params.dimension) + ")",
-      "upward heat flux -kappa dT/dz, cell average", false, vq);
-  add(fn::dissipation, "m g d sqrt(g/d) d^(1-" + std::to_string(params.dimension) + ")",
-      "collisional energy loss per volume and time, cell average", false, vI);
-  add(fn::sound_speed, "sqrt(g d)", "isothermal c = sqrt((dp/drho)_T), thesis (6.6)-(6.7), cell average", true, vc);
-  add(fn::mach_number, "1", "|u|/c; zero in the static steady state", true, vM);
+  detail::add_column_fields(fs, params.dimension,
+                            {std::move(vn), std::move(vphi), std::move(vT), std::move(vnT), std::move(vp),
+                             std::move(vq), std::move(vI), std::move(vc), std::nullopt, std::move(vM)},
+                            {"cell average of n Tx", "cell average of p = m g sigma",
+                             "|u|/c; zero in the static steady state"});
 
   auto& md = fs.metadata;
   md["solver"] = std::string("steady (KINSOL Newton, banded DQ Jacobian, line search)");
-  md["closure"] = params.closure;
-  md["dimension"] = std::int64_t{params.dimension};
-  md["diameter"] = params.diameter;
-  md["mass"] = params.mass;
-  md["gravity"] = params.gravity;
-  md["filling"] = params.filling;
-  md["restitution"] = params.restitution;
+  detail::put_column_parameters(md, params);
   md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal ? "thermal" : "vibrating");
   if (params.bottom == BottomWall::thermal) md["T0"] = params.T0;
   else md["wall_velocity"] = params.wall_velocity;
-  md["cells"] = std::int64_t{params.cells};
-  md["grid_stretch"] = params.grid_stretch;
   md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
   md["newton_iterations"] = stats.newton_iterations;
   md["residual_evaluations"] = stats.residual_evaluations;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "gw/continuum/closure.hpp"
+#include "gw/continuum/column.hpp"
 #include "gw/continuum/steady.hpp"
 #include "gw/fields/field_set.hpp"
 
@@ -102,22 +103,18 @@ struct DynamicStats {
   std::string cvode_flag;   // flag name of the last CVode call
 };
 
-/// The relaxed state. Native arrays run over the M cells from the wall (index 0) to the top.
-class DynamicSolution {
+/// The relaxed state. Native arrays (ColumnProfile's and velocity) run over the M cells from the
+/// wall (index 0) to the top; the faces likewise (sigma_faces[0] = N at the wall, [M] = 0 at top).
+class DynamicSolution : public ColumnProfile {
  public:
   DynamicParams params;
   DynamicStats stats;
   std::vector<double> z_faces;        // M + 1, z_faces[0] = 0 (wall), z_faces[M] = free surface
   std::vector<double> u_faces;        // M + 1, u_faces[0] = 0
   std::vector<double> q_faces;        // M + 1 upward heat flux, q_faces[M] = 0
-  std::vector<double> sigma_faces;    // M + 1 mass coordinate of the faces (N at the wall, 0 at top)
   std::vector<double> cell_mass;      // mu_j
-  std::vector<double> sigma, z, n, phi, T, p, nT, heat_flux, dissipation, sound_speed, velocity, mach;
-  double wall_heat_flux = 0.0;       // q into the bed at the wall
-  double total_dissipation = 0.0;    // sum I_j h_j
+  std::vector<double> velocity;       // cell velocity (mean of its two faces)
   DynamicSample final_sample;
-
-  const Closure& closure() const { return *closure_; }
 
   /// Fields on the native grid (edges = face heights; last edge = free surface).
   gw::fields::FieldSet native_fields() const;
@@ -126,8 +123,6 @@ class DynamicSolution {
   /// momentum/mass), nT, pressure, heat flux, dissipation and sound speed volume weighted,
   /// Mach number = |u|/c from the averaged fields. Above the free surface n = 0.
   gw::fields::FieldSet fields(const gw::fields::Grid& grid) const;
-
-  std::shared_ptr<const Closure> closure_;
 };
 
 /// The steady problem with the same physics and sigma grid (thermal wall), for comparisons.

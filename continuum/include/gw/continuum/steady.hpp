@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "gw/continuum/closure.hpp"
+#include "gw/continuum/column.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::continuum {
@@ -67,24 +68,18 @@ struct SteadyStats {
 
 /// A steady profile. Native arrays are at the cell centres of the sigma grid, ordered from the top
 /// (sigma ~ 0) to the wall (sigma ~ N).
-class SteadySolution {
+/// sigma_faces[0] = 0 (top), sigma_faces[M] = N (wall).
+class SteadySolution : public ColumnProfile {
  public:
   SteadyParams params;
   SteadyStats stats;
-  std::vector<double> sigma_faces;  // M + 1, sigma_faces[0] = 0, sigma_faces[M] = N
   std::vector<double> heat_flux_faces;  // q at faces; [0] = 0 (top), [M] = wall heat flux
-
-  std::vector<double> sigma, z, n, phi, T, p, nT, heat_flux, dissipation, sound_speed, mach;
 
   double wall_temperature = 0.0;
   double wall_density = 0.0;
   double wall_pressure = 0.0;      // = m g N
-  double wall_heat_flux = 0.0;     // q into the bed at the wall
-  double total_dissipation = 0.0;  // sum over cells of int I dz (discrete, = wall heat flux at convergence)
   /// Temperature of the isothermal atmosphere above the top cell centre (continuation upward).
   double top_temperature() const { return T.front(); }
-
-  const Closure& closure() const { return *closure_; }
 
   /// Bed height: z where the mass above is 1e-16 N (end of the exponential tail; n = 0 above).
   double bed_height() const { return bed_height_; }
@@ -109,7 +104,6 @@ class SteadySolution {
 
   // Internals used by the solver.
   gw::fields::FieldSet fields_impl(const gw::fields::Grid& grid, const std::vector<double>& sigma_edges) const;
-  std::shared_ptr<const Closure> closure_;
   std::vector<double> node_sigma_, node_z_, node_T_;  // interpolation nodes: centres + wall
   double bed_height_ = std::numeric_limits<double>::infinity();
 };
