@@ -16,6 +16,7 @@
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 #include "gw/common/progress.hpp"
+#include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/particles/simulation.hpp"
 
@@ -161,10 +162,9 @@ std::string series_table(const std::vector<lfo::Series>& runs) {
   return o.str();
 }
 
-std::string spectrum_script(const std::string& terminal, const std::string& out, const std::string& title,
-                            const lfo::Analysis& a, double omega_drive) {
+// The plot commands of the two images (run_gnuplot adds the terminal and output lines).
+std::string spectrum_script(const std::string& title, const lfo::Analysis& a, double omega_drive) {
   std::ostringstream s;
-  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
   s << "set title '" << title << " - power spectrum of z_cm (" << a.runs << " runs x " << a.segments
     << " segments)'\nset xlabel 'omega (angular frequency, sqrt(g/d))'\nset ylabel 'power spectral density'\n";
   s << "set logscale y\nset format y '%.0e'\nset key top right\n";
@@ -180,10 +180,8 @@ std::string spectrum_script(const std::string& terminal, const std::string& out,
   return s.str();
 }
 
-std::string series_script(const std::string& terminal, const std::string& out, const std::string& title,
-                          std::size_t runs) {
+std::string series_script(const std::string& title, std::size_t runs) {
   std::ostringstream s;
-  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
   s << "set title '" << title << " - centre of mass after the transient'\nset xlabel 't / sqrt(d/g)'\n"
     << "set ylabel 'z_cm / d'\nset key top right\nplot ";
   for (std::size_t r = 0; r < runs; ++r)
@@ -200,26 +198,9 @@ std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& ti
   fs::create_directories(work);
   write_text_atomically(work / "spectrum.dat", spectrum_table(a.spectrum));
   write_text_atomically(work / "zcm.dat", series_table(a.series));
-  std::vector<fs::path> images;
-  for (const std::string stem : {"spectrum", "zcm"}) {
-    for (auto [ext, term] : {std::pair{"png", "pngcairo size 1200,800 font ',11'"},
-                             std::pair{"svg", "svg size 1200,800 dynamic font ',11'"}}) {
-      const fs::path target = dir / (stem + "." + ext);
-      const fs::path tmp = temporary_path_for(target);
-      const std::string gp = stem + "-" + ext + ".gp";
-      const std::string out = fs::absolute(tmp).string();
-      write_text_atomically(work / gp, stem == "spectrum" ? spectrum_script(term, out, title, a, omega_drive)
-                                                          : series_script(term, out, title, a.series.size()));
-      const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
-      if (std::system(cmd.c_str()) != 0) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
-      }
-      fs::rename(tmp, target);
-      images.push_back(target);
-    }
-  }
+  std::vector<fs::path> images = run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
+  for (auto& image : run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size())))
+    images.push_back(std::move(image));
   return images;
 }
 

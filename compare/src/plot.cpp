@@ -18,6 +18,29 @@ bool plotting_available() {
   return std::system("gnuplot -e \"set terminal pngcairo; set terminal svg\" >/dev/null 2>&1") == 0;
 }
 
+std::vector<fs::path> run_gnuplot(const fs::path& dir, const std::string& stem, const std::string& size,
+                                  const std::string& body) {
+  const fs::path work = dir / "plot-data";
+  std::vector<fs::path> images;
+  for (auto [ext, term] : {std::pair{"png", "pngcairo size " + size + " font ',11'"},
+                           std::pair{"svg", "svg size " + size + " dynamic font ',11'"}}) {
+    const fs::path target = dir / (stem + "." + ext);
+    const fs::path tmp = temporary_path_for(target);
+    const std::string gp = stem + "-" + ext + ".gp";
+    write_text_atomically(work / gp, "set terminal " + term + " noenhanced\nset output '" +
+                                         fs::absolute(tmp).string() + "'\n" + body);
+    const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
+    }
+    fs::rename(tmp, target);
+    images.push_back(target);
+  }
+  return images;
+}
+
 namespace {
 
 // One whitespace-separated table per file: z, particle value, error, then one column per closure.
@@ -43,10 +66,9 @@ std::string data_table(const fields::FieldSet& p, const std::vector<NamedFieldSe
   return o.str();
 }
 
-std::string script(const std::string& terminal, const std::string& out, const std::string& title,
-                   const std::vector<NamedFieldSet>& cont, bool deviations) {
+/// The plot commands (run_gnuplot adds the terminal and output lines).
+std::string script(const std::string& title, const std::vector<NamedFieldSet>& cont, bool deviations) {
   std::ostringstream s;
-  s << "set terminal " << terminal << " noenhanced\nset output '" << out << "'\n";
   s << "set multiplot layout 2,2 title '" << title << (deviations ? " — deviation / standard error" : "")
     << "'\nset key top right\nset xlabel 'z / d'\n";
   for (const auto& field : compared_fields()) {
@@ -82,25 +104,9 @@ std::vector<fs::path> write_plots(const fs::path& dir, const std::string& title,
   for (const auto& field : compared_fields())
     write_text_atomically(work / (field + ".dat"), data_table(particles, cont, field));
   std::vector<fs::path> images;
-  for (bool dev : {false, true}) {
-    const std::string stem = dev ? "deviations" : "profiles";
-    for (auto [ext, term] : {std::pair{"png", "pngcairo size 1400,1000 font ',11'"},
-                             std::pair{"svg", "svg size 1400,1000 dynamic font ',11'"}}) {
-      const fs::path target = dir / (stem + "." + ext);
-      const fs::path tmp = temporary_path_for(target);
-      const std::string gp = stem + "-" + ext + ".gp";
-      write_text_atomically(work / gp, script(term, fs::absolute(tmp).string(), title, cont, dev));
-      const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
-      if (std::system(cmd.c_str()) != 0) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() +
-                    ")");
-      }
-      fs::rename(tmp, target);
-      images.push_back(target);
-    }
-  }
+  for (bool dev : {false, true})
+    for (auto& image : run_gnuplot(dir, dev ? "deviations" : "profiles", "1400,1000", script(title, cont, dev)))
+      images.push_back(std::move(image));
   return images;
 }
 

@@ -560,30 +560,6 @@ std::string plot_table(const std::vector<double>& z, const std::vector<std::vect
   return o.str();
 }
 
-/// Runs one gnuplot script per terminal (PNG, SVG) for dir/<stem>.<ext>; `body` is the plot part.
-std::vector<fs::path> run_gnuplot(const fs::path& dir, const std::string& stem, const std::string& size,
-                                  const std::string& body) {
-  const fs::path work = dir / "plot-data";
-  std::vector<fs::path> images;
-  for (auto [ext, term] : {std::pair{"png", "pngcairo size " + size + " font ',11'"},
-                           std::pair{"svg", "svg size " + size + " dynamic font ',11'"}}) {
-    const fs::path target = dir / (stem + "." + ext);
-    const fs::path tmp = temporary_path_for(target);
-    const std::string gp = stem + "-" + ext + ".gp";
-    write_text_atomically(work / gp, "set terminal " + term + " noenhanced\nset output '" +
-                                         fs::absolute(tmp).string() + "'\n" + body);
-    const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
-    if (std::system(cmd.c_str()) != 0) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
-    }
-    fs::rename(tmp, target);
-    images.push_back(target);
-  }
-  return images;
-}
-
 /// Thesis Fig. 5.3: I_d / d, k_B T_t / m and their ratio d k_B T_t / (m I_d) against d.
 std::vector<fs::path> write_totals_plot(const fs::path& dir, const std::string& title,
                                         const std::vector<MemberResult>& members, double continuum_T) {
@@ -614,39 +590,37 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& 
   fs::create_directories(work);
   write_text_atomically(work / "packing_fraction.dat", plot_table(z, phi));
   write_text_atomically(work / "temperature_per_mass.dat", plot_table(z, T));
-  std::vector<fs::path> images;
-  for (auto [ext, term] : {std::pair{"png", "pngcairo size 1400,600 font ',11'"},
-                           std::pair{"svg", "svg size 1400,600 dynamic font ',11'"}}) {
-    const fs::path target = dir / (std::string("profiles.") + ext);
-    const fs::path tmp = temporary_path_for(target);
-    std::ostringstream s;
-    s << "set terminal " << term << " noenhanced\nset output '" << fs::absolute(tmp).string() << "'\n";
-    s << "set multiplot layout 1,2 title '" << title << "'\nset key top right\nset xlabel 'z / d_ref'\n";
-    const std::pair<const char*, const char*> panels[] = {{"packing_fraction.dat", "packing fraction"},
-                                                          {"temperature_per_mass.dat", "k_B T / m"}};
-    for (const auto& [file, ylabel] : panels) {
-      s << "set title '" << ylabel << "'\nset ylabel '" << ylabel << "'\nplot ";
-      for (std::size_t k = 0; k < labels.size(); ++k)
-        s << fmt::format("{}'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}'", k ? ", " : "", file, 2 + k,
-                         labels[k]);
-      if (!closure.empty())
-        s << fmt::format(", '{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'", file,
-                         2 + labels.size(), closure);
-      s << "\n";
-    }
-    s << "unset multiplot\n";
-    const std::string gp = std::string("profiles-") + ext + ".gp";
-    write_text_atomically(work / gp, s.str());
-    const std::string cmd = "cd '" + work.string() + "' && gnuplot '" + gp + "' >gnuplot.log 2>&1";
-    if (std::system(cmd.c_str()) != 0) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
-    }
-    fs::rename(tmp, target);
-    images.push_back(target);
+  std::ostringstream s;
+  s << "set multiplot layout 1,2 title '" << title << "'\nset key top right\nset xlabel 'z / d_ref'\n";
+  const std::pair<const char*, const char*> panels[] = {{"packing_fraction.dat", "packing fraction"},
+                                                        {"temperature_per_mass.dat", "k_B T / m"}};
+  for (const auto& [file, ylabel] : panels) {
+    s << "set title '" << ylabel << "'\nset ylabel '" << ylabel << "'\nplot ";
+    for (std::size_t k = 0; k < labels.size(); ++k)
+      s << fmt::format("{}'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}'", k ? ", " : "", file, 2 + k,
+                       labels[k]);
+    if (!closure.empty())
+      s << fmt::format(", '{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'", file,
+                       2 + labels.size(), closure);
+    s << "\n";
   }
-  return images;
+  s << "unset multiplot\n";
+  return run_gnuplot(dir, "profiles", "1400,600", s.str());
+}
+
+/// Writes report.json and report.md into `dir`; then, if gnuplot is there, `make_plots()` (returns
+/// the images it wrote) and both files again, now naming the plots.
+template <class Report, class MakePlots>
+void write_report(const fs::path& dir, Report& rep, MakePlots make_plots) {
+  write_text_atomically(dir / "report.json", to_json(rep));
+  write_text_atomically(dir / "report.md", to_markdown(rep));
+  if (!plotting_available()) {
+    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
+    return;
+  }
+  rep.plots = make_plots();
+  write_text_atomically(dir / "report.json", to_json(rep));
+  write_text_atomically(dir / "report.md", to_markdown(rep));
 }
 
 }  // namespace
@@ -729,16 +703,12 @@ StudyReport analyse(const Plan& plan) {
   phi_cols.push_back(phi_c);
   T_cols.push_back(T_c);
 
-  write_text_atomically(plan.dir / "report.json", to_json(rep));
-  write_text_atomically(plan.dir / "report.md", to_markdown(rep));
-  if (plotting_available()) {
-    rep.plots = write_study_plots(plan.dir, plan.name, labels, grid.z_centres(), phi_cols, T_cols, rep.closure);
+  write_report(plan.dir, rep, [&] {
+    auto plots = write_study_plots(plan.dir, plan.name, labels, grid.z_centres(), phi_cols, T_cols, rep.closure);
     for (auto& p : write_totals_plot(plan.dir, plan.name, rep.members, rep.continuum_total_temperature))
-      rep.plots.push_back(std::move(p));
-    write_text_atomically(plan.dir / "report.json", to_json(rep));
-  } else {
-    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
-  }
+      plots.push_back(std::move(p));
+    return plots;
+  });
   return rep;
 }
 
@@ -978,20 +948,15 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     }
     rep.onsets.push_back({d, critical_strength(S, C, Ce)});
   }
-  write_text_atomically(plan.dir / "report.json", to_json(rep));
-  write_text_atomically(plan.dir / "report.md", to_markdown(rep));
-  if (plotting_available()) {
-    rep.plots = write_lfo_scaling_plot(plan.dir, rep);
+  write_report(plan.dir, rep, [&] {
+    auto plots = write_lfo_scaling_plot(plan.dir, rep);
     if (!labels.empty())
       for (auto& p : write_study_plots(plan.dir, plan.name, labels, z, phi_cols, T_cols, ""))
-        rep.plots.push_back(std::move(p));
+        plots.push_back(std::move(p));
     if (!ds.empty())
-      for (auto& p : write_convection_plot(plan.dir, rep)) rep.plots.push_back(std::move(p));
-    write_text_atomically(plan.dir / "report.json", to_json(rep));
-    write_text_atomically(plan.dir / "report.md", to_markdown(rep));
-  } else {
-    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
-  }
+      for (auto& p : write_convection_plot(plan.dir, rep)) plots.push_back(std::move(p));
+    return plots;
+  });
   return rep;
 }
 

@@ -18,6 +18,14 @@ struct NamedFieldSet {
 /// Whether gnuplot with the pngcairo and svg terminals is available.
 bool plotting_available();
 
+/// Makes dir/<stem>.png and dir/<stem>.svg (canvas `size`, e.g. "1400,600") with one gnuplot
+/// script per terminal, dir/plot-data/<stem>-<ext>.gp: the terminal and output lines, then `body`
+/// (the plot commands; data files are read from dir/plot-data). Each image is written to a
+/// temporary file and renamed into place. Returns the images; throws gw::Error naming the log if
+/// gnuplot fails.
+std::vector<std::filesystem::path> run_gnuplot(const std::filesystem::path& dir, const std::string& stem,
+                                               const std::string& size, const std::string& body);
+
 /// Writes profiles.{png,svg} and deviations.{png,svg} (and the gnuplot data and script that made
 /// them) into `dir`, atomically per file. Returns the image paths written. Throws gw::Error if
 /// gnuplot fails.
