@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "chunked_run.hpp"
 #include "gw/coarsegrain/coarse_grainer.hpp"
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
@@ -273,27 +274,9 @@ class ParticleRun {
       progress = std::make_unique<Progress>(label, t_end);
       sim_->set_progress(progress.get());
     }
-    const double interval = c_.run.checkpoint_interval;
-    auto last_save = std::chrono::steady_clock::now();
-    // Chunks of simulated time of ~0.25 s wall time each (the first one: one sample interval).
-    double chunk = sim_->params().sample_interval > 0 ? sim_->params().sample_interval : 1.0;
-    while (sim_->time() < t_end) {
-      double target = std::min(t_end, sim_->time() + chunk);
-      const bool stopping = sim_->time() < stop_at_ && stop_at_ <= target;
-      if (stopping) target = stop_at_;
-      const auto t0 = std::chrono::steady_clock::now();
-      const double sim0 = sim_->time();
-      sim_->run_until(target);
-      if (sim_->interrupted()) stop("interrupted", label);
-      if (stopping) stop("interrupted (stop_at reached)", label);
-      const auto now = std::chrono::steady_clock::now();
-      if (interval > 0 && std::chrono::duration<double>(now - last_save).count() >= interval) {
-        save_checkpoint();
-        last_save = std::chrono::steady_clock::now();
-      }
-      const double spent = std::max(std::chrono::duration<double>(now - t0).count(), 1e-6);
-      if (target > sim0) chunk = std::clamp(0.25 / spent * (target - sim0), 0.5 * chunk, 4.0 * chunk);
-    }
+    detail::run_in_chunks(
+        *sim_, t_end, stop_at_, c_.run.checkpoint_interval, [&](const char* why) { stop(why, label); },
+        [&] { save_checkpoint(); });
     sim_->set_progress(nullptr);
     if (progress) progress->finish();
   }
