@@ -17,6 +17,7 @@
 #include "gw/particles/simulation.hpp"
 #include "gw/particles/vibration.hpp"
 #include "helpers.hpp"
+#include "wall_roots.hpp"
 
 namespace gw::particles {
 namespace {
@@ -24,44 +25,14 @@ namespace {
 using vibration::FloorMotion;
 using vibration::MovingWall;
 constexpr double kPi = std::numbers::pi;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ------------------------------------------------------------------ lid root finders
 
+using test::WallSide;
 // Gap lid - particle top at t0 + s, for a particle whose upper surface is h (relative to the
 // lid's rest level) with velocity v at t0.
 double lid_gap(const FloorMotion& f, double t0, double h, double v, double g, double s) {
-  return f.position(t0 + s) - (h + v * s - 0.5 * g * s * s);
-}
-
-struct Start {
-  double t0, h, v;
-};
-
-// Adversarial starts below the lid: ordinary throws (some too slow to arrive), starts inside the
-// band moving up or down, and near-tangent paths touching the lid from below at t* with offsets
-// +1e-9 (into the lid), -1e-9 (just below it) and 0.
-std::vector<Start> lid_starts(const FloorMotion& f, double g, unsigned seed) {
-  std::vector<Start> out;
-  std::uint64_t state = seed;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53;
-  };
-  const double A = f.amplitude(), T = f.period();
-  for (int k = 0; k < 300; ++k) {
-    const double t0 = 100 * uniform();
-    out.push_back({t0, f.position(t0) - 3 * A * uniform() * uniform(), 4 * (uniform() - 0.3)});
-  }
-  for (int k = 0; k < 300; ++k) {
-    const double t0 = 100 * uniform(), s_star = T * (0.05 + 2 * uniform());
-    const double ts = t0 + s_star;
-    const double delta = (k % 3 == 0) ? 1e-9 : (k % 3 == 1) ? -1e-9 : 0.0;
-    const double vs = f.velocity(ts), hs = f.position(ts) + delta;
-    const double v0 = vs + g * s_star, h0 = hs - v0 * s_star + 0.5 * g * s_star * s_star;
-    if (lid_gap(f, t0, h0, v0, g, 0) > 0) out.push_back({t0, h0, v0});
-  }
-  return out;
+  return test::wall_gap(f, WallSide::lid, t0, h, v, g, s);
 }
 
 // Against a dense scan: no penetration deeper than 1e-10 before the returned time (or within the
@@ -71,7 +42,7 @@ void check_lid_roots(DriveShape shape, double A, double w) {
   const double g = 1.0;
   const FloorMotion f(shape, A, w);
   int found = 0, checked = 0;
-  for (const auto& c : lid_starts(f, g, 11u + static_cast<unsigned>(w))) {
+  for (const auto& c : test::adversarial_starts(f, WallSide::lid, g, 11u + static_cast<unsigned>(w))) {
     const double window = 4 * f.period() + std::max(0.0, 2 * c.v / g);
     const double t = f.first_contact(c.t0, c.h, c.v, g, c.t0 + window, nullptr, MovingWall::Lid);
     const double end = std::isfinite(t) ? t : c.t0 + window;
@@ -82,14 +53,7 @@ void check_lid_roots(DriveShape shape, double A, double w) {
       ++found;
     }
     const int n = std::max(20000, static_cast<int>(200 * s / f.period()));
-    double first_pen = kInf;
-    for (int k = 0; k <= n; ++k) {
-      const double sk = s * k / n;
-      if (lid_gap(f, c.t0, c.h, c.v, g, sk) <= -1e-10) {
-        first_pen = c.t0 + sk;
-        break;
-      }
-    }
+    const double first_pen = test::first_penetration(f, WallSide::lid, c.t0, c.h, c.v, g, s, 1e-10, n);
     EXPECT_FALSE(first_pen < end) << "missed lid root before " << t << ": penetration at " << first_pen;
     ++checked;
   }

@@ -14,6 +14,7 @@
 #include "gw/particles/simulation.hpp"
 #include "gw/particles/vibration.hpp"
 #include "helpers.hpp"
+#include "wall_roots.hpp"
 
 namespace gw::particles {
 namespace {
@@ -23,58 +24,16 @@ constexpr double kPi = std::numbers::pi;
 
 // ------------------------------------------------------------------ root finders
 
-// The gap particle - floor at time t0 + s, for a particle at height h with velocity v at t0.
+using test::WallSide;
 double gap(const FloorMotion& f, double t0, double h, double v, double g, double s) {
-  return h + v * s - 0.5 * g * s * s - f.position(t0 + s);
-}
-
-// Dense brute-force scan: the first grid time at which the gap is <= -depth (a penetration the
-// finder must have caught before). Returns infinity if none.
-double first_penetration(const FloorMotion& f, double t0, double h, double v, double g, double span,
-                         double depth, int n) {
-  for (int k = 0; k <= n; ++k) {
-    const double s = span * k / n;
-    if (gap(f, t0, h, v, g, s) <= -depth) return t0 + s;
-  }
-  return std::numeric_limits<double>::infinity();
-}
-
-struct Case1 {
-  double t0, h, v;
-};
-
-// Adversarial start states: ordinary drops, starts in the band moving up and down, near-tangent
-// paths that dip by 1e-9 below the floor or pass 1e-9 above it, grazing exactly.
-std::vector<Case1> adversarial_cases(const FloorMotion& f, double g, unsigned seed) {
-  std::vector<Case1> out;
-  std::uint64_t state = seed;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53;
-  };
-  const double A = f.amplitude(), T = f.period();
-  for (int k = 0; k < 300; ++k) {
-    const double t0 = 100 * uniform();
-    out.push_back({t0, f.position(t0) + 3 * A * uniform() * uniform(), 4 * (uniform() - 0.5)});
-  }
-  for (int k = 0; k < 300; ++k) {
-    // Tangent to the floor at t* = t0 + s*, offset by delta: h(t*) = z_w(t*) + delta, v(t*) = u_w(t*).
-    const double t0 = 100 * uniform(), s_star = T * (0.05 + 2 * uniform());
-    const double ts = t0 + s_star;
-    const double delta = (k % 3 == 0) ? -1e-9 : (k % 3 == 1) ? 1e-9 : 0.0;
-    const double vs = f.velocity(ts), hs = f.position(ts) + delta;
-    // Back-propagate the free flight to t0.
-    const double v0 = vs + g * s_star, h0 = hs - v0 * s_star + 0.5 * g * s_star * s_star;
-    if (gap(f, t0, h0, v0, g, 0) > 0) out.push_back({t0, h0, v0});
-  }
-  return out;
+  return test::wall_gap(f, WallSide::floor, t0, h, v, g, s);
 }
 
 void check_root_finder(DriveShape shape, double A, double w) {
   const double g = 1.0;
   const FloorMotion f(shape, A, w);
   int checked = 0;
-  for (const auto& c : adversarial_cases(f, g, 7u + static_cast<unsigned>(w))) {
+  for (const auto& c : test::adversarial_starts(f, WallSide::floor, g, 7u + static_cast<unsigned>(w))) {
     const double t = f.first_contact(c.t0, c.h, c.v, g, std::numeric_limits<double>::infinity());
     ASSERT_TRUE(std::isfinite(t));
     const double s = t - c.t0;
@@ -85,7 +44,7 @@ void check_root_finder(DriveShape shape, double A, double w) {
     // No earlier penetration deeper than 1e-10 on a dense grid (200 points per period, and
     // 10^5 points in total at least).
     const int n = std::max(20000, static_cast<int>(200 * s / f.period()));
-    const double tp = first_penetration(f, c.t0, c.h, c.v, g, s, 1e-10, n);
+    const double tp = test::first_penetration(f, WallSide::floor, c.t0, c.h, c.v, g, s, 1e-10, n);
     EXPECT_FALSE(tp < t) << "missed root before " << t << ": penetration at " << tp;
     ++checked;
   }
