@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "column_fields.hpp"
+#include "solver_common.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 
@@ -317,13 +318,6 @@ int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data
   return 0;
 }
 
-void cvode_error_handler(int code, const char* module, const char* function, char* msg, void* data) {
-  auto* out = static_cast<std::string*>(data);
-  std::ostringstream os;
-  os << module << "/" << function << " (" << code << "): " << msg;
-  *out = os.str();
-}
-
 /// Owns the CVODE objects.
 class Cvode {
  public:
@@ -350,7 +344,7 @@ class Cvode {
     check(CVodeSVtolerances(mem_, P.prm.rtol, atol_), "CVodeSVtolerances");
     check(CVodeSetLinearSolver(mem_, LS_, J_), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem_, cvode_jacobian), "CVodeSetJacFn");
-    check(CVodeSetErrHandlerFn(mem_, cvode_error_handler, &last_error_), "CVodeSetErrHandlerFn");
+    check(CVodeSetErrHandlerFn(mem_, detail::keep_last_error, &last_error_), "CVodeSetErrHandlerFn");
     check(CVodeSetMaxOrd(mem_, P.prm.max_order), "CVodeSetMaxOrd");
     // Sound waves in the dense layer put eigenvalues near the imaginary axis, where BDF orders
     // 3-5 are unstable: let CVODE detect that and lower the order.
@@ -558,15 +552,9 @@ std::vector<double> initial_state(const Problem& P) {
 DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& observer) {
   const auto t_start = std::chrono::steady_clock::now();
   validate(prm);
-  ClosureParams cp;
-  cp.dimension = prm.dimension;
-  cp.diameter = prm.diameter;
-  cp.mass = prm.mass;
-  cp.restitution = prm.restitution;
-  cp.prandtl = prm.prandtl;
 
   Problem P;
-  P.closure = make_closure(prm.closure, cp);  // validates name, dimension, d, m, r, Pr
+  P.closure = detail::closure_of(prm, prm.restitution);  // validates name, dimension, d, m, r, Pr
   P.prm = prm;
   P.M = prm.cells;
   P.D = prm.dimension;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "column_fields.hpp"
+#include "solver_common.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 
@@ -227,13 +228,6 @@ int kinsol_residual(N_Vector u, N_Vector f, void* data) {
   return P->residual(N_VGetArrayPointer(u), N_VGetArrayPointer(f)) ? 0 : 1;  // 1 = recoverable
 }
 
-void kinsol_error_handler(int code, const char* module, const char* function, char* msg, void* data) {
-  auto* out = static_cast<std::string*>(data);
-  std::ostringstream os;
-  os << module << "/" << function << " (" << code << "): " << msg;
-  *out = os.str();
-}
-
 /// Owns the SUNDIALS objects for one problem size.
 class Kinsol {
  public:
@@ -252,7 +246,7 @@ class Kinsol {
     // Analytic Jacobian for the thermal wall; the coupled vibrating-wall polish keeps KINSOL's
     // banded difference quotients.
     if (!P.vibrating && P.prm.analytic_jacobian) check(KINSetJacFn(mem_, kinsol_jacobian), "KINSetJacFn");
-    check(KINSetErrHandlerFn(mem_, kinsol_error_handler, &last_error_), "KINSetErrHandlerFn");
+    check(KINSetErrHandlerFn(mem_, detail::keep_last_error, &last_error_), "KINSetErrHandlerFn");
     check(KINSetFuncNormTol(mem_, P.prm.tolerance), "KINSetFuncNormTol");
     check(KINSetScaledStepTol(mem_, 1e-15), "KINSetScaledStepTol");
     check(KINSetNumMaxIters(mem_, 100), "KINSetNumMaxIters");
@@ -306,16 +300,6 @@ double max_abs_residual(Problem& P, const std::vector<double>& u) {
   return m;
 }
 
-std::shared_ptr<const Closure> closure_for(const SteadyParams& p, double r) {
-  ClosureParams c;
-  c.dimension = p.dimension;
-  c.diameter = p.diameter;
-  c.mass = p.mass;
-  c.restitution = r;
-  c.prandtl = p.prandtl;
-  return make_closure(p.closure, c);
-}
-
 /// The bed ends where the mass above is this fraction of N (the exponential tail beyond holds
 /// less than double precision can resolve against N).
 constexpr double kTailFraction = 1e-16;
@@ -338,7 +322,7 @@ bool solve_thermal(Problem& P, Kinsol& kin, std::vector<double>& u, bool warm, S
   const SteadyParams& prm = P.prm;
   const int nu = P.unknowns();
   auto attempt = [&](double r, std::vector<double>& guess) {
-    P.closure = closure_for(prm, r);
+    P.closure = detail::closure_of(prm, r);
     long its = 0;
     flag = kin.solve(guess, its);
     stats.newton_iterations += its;
@@ -405,7 +389,7 @@ bool solve_thermal(Problem& P, Kinsol& kin, std::vector<double>& u, bool warm, S
     }
   }
   u = u_done;
-  P.closure = closure_for(prm, prm.restitution);
+  P.closure = detail::closure_of(prm, prm.restitution);
   return true;
 }
 
@@ -419,14 +403,14 @@ Problem make_problem(const SteadyParams& prm, bool vibrating) {
   P.sf = make_faces(P.N, P.M, prm.grid_stretch);
   P.sc.resize(P.M);
   for (int i = 0; i < P.M; ++i) P.sc[i] = 0.5 * (P.sf[i] + P.sf[i + 1]);
-  P.closure = closure_for(prm, prm.restitution);
+  P.closure = detail::closure_of(prm, prm.restitution);
   return P;
 }
 
 SteadySolution solve_steady(const SteadyParams& prm) {
   const auto t_start = std::chrono::steady_clock::now();
   validate(prm);
-  (void)closure_for(prm, prm.restitution);  // validates closure name / dimension / r up front
+  (void)detail::closure_of(prm, prm.restitution);  // validates closure name / dimension / r up front
 
   SteadyStats stats;
   int flag = 0;
