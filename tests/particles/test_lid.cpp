@@ -29,11 +29,6 @@ constexpr double kPi = std::numbers::pi;
 // ------------------------------------------------------------------ lid root finders
 
 using test::WallSide;
-// Gap lid - particle top at t0 + s, for a particle whose upper surface is h (relative to the
-// lid's rest level) with velocity v at t0.
-double lid_gap(const FloorMotion& f, double t0, double h, double v, double g, double s) {
-  return test::wall_gap(f, WallSide::lid, t0, h, v, g, s);
-}
 
 // Against a dense scan: no penetration deeper than 1e-10 before the returned time (or within the
 // search window when none is returned); at a returned time the particle touches the lid and
@@ -48,7 +43,8 @@ void check_lid_roots(DriveShape shape, double A, double w) {
     const double end = std::isfinite(t) ? t : c.t0 + window;
     const double s = end - c.t0;
     if (std::isfinite(t)) {
-      EXPECT_NEAR(lid_gap(f, c.t0, c.h, c.v, g, s), 0.0, 1e-10) << c.t0 << " " << c.h << " " << c.v;
+      EXPECT_NEAR(test::wall_gap(f, WallSide::lid, c.t0, c.h, c.v, g, s), 0.0, 1e-10)
+          << c.t0 << " " << c.h << " " << c.v;
       EXPECT_GE(c.v - g * s - f.velocity(t), -1e-9);  // moving up relative to the lid
       ++found;
     }

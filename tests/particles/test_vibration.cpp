@@ -25,9 +25,6 @@ constexpr double kPi = std::numbers::pi;
 // ------------------------------------------------------------------ root finders
 
 using test::WallSide;
-double gap(const FloorMotion& f, double t0, double h, double v, double g, double s) {
-  return test::wall_gap(f, WallSide::floor, t0, h, v, g, s);
-}
 
 void check_root_finder(DriveShape shape, double A, double w) {
   const double g = 1.0;
@@ -39,7 +36,8 @@ void check_root_finder(DriveShape shape, double A, double w) {
     const double s = t - c.t0;
     // At the returned time the particle touches the floor (to the finder's tolerance) and
     // approaches it (relative velocity <= 0).
-    EXPECT_NEAR(gap(f, c.t0, c.h, c.v, g, s), 0.0, 1e-10) << c.t0 << " " << c.h << " " << c.v;
+    EXPECT_NEAR(test::wall_gap(f, WallSide::floor, c.t0, c.h, c.v, g, s), 0.0, 1e-10)
+        << c.t0 << " " << c.h << " " << c.v;
     EXPECT_LE(c.v - g * s - f.velocity(t), 1e-9);
     // No earlier penetration deeper than 1e-10 on a dense grid (200 points per period, and
     // 10^5 points in total at least).
@@ -72,7 +70,7 @@ TEST(VibrationRoots, GrazingDipIsCaughtAndTouchIsNot) {
     for (double delta : {-1e-9, 1e-9}) {
       const double ts = t0 + s_star, vs = f.velocity(ts), hs = f.position(ts) + delta;
       const double v0 = vs + g * s_star, h0 = hs - v0 * s_star + 0.5 * g * s_star * s_star;
-      if (gap(f, t0, h0, v0, g, 0) <= 0) continue;
+      if (test::wall_gap(f, WallSide::floor, t0, h0, v0, g, 0) <= 0) continue;
       const double t = f.first_contact(t0, h0, v0, g, std::numeric_limits<double>::infinity());
       if (delta < 0)
         EXPECT_LE(t, ts + 1e-9);
