@@ -40,12 +40,8 @@ particles::WallSpec floor_wall(const config::Case& c) {
       w.temperature = units::scale_of(c).to_particle(c.drive.temperature, units::energy);
       break;
     case config::DriveType::none:
-      w.kind = c.collision.wall_restitution_floor < 1.0 ? particles::WallKind::Dissipative
-                                                        : particles::WallKind::Elastic;
-      w.restitution = c.collision.wall_restitution_floor;
-      break;
     case config::DriveType::vibration:
-      // The floor moves with the box; its restitution acts on the velocity relative to it.
+      // A vibrated floor moves with the box; its restitution acts on the velocity relative to it.
       w.kind = c.collision.wall_restitution_floor < 1.0 ? particles::WallKind::Dissipative
                                                         : particles::WallKind::Elastic;
       w.restitution = c.collision.wall_restitution_floor;
