@@ -1,6 +1,7 @@
 // Checkpoints: the complete engine state in one HDF5 file, so that a continued run executes
 // exactly the same events as an uninterrupted one (bit for bit). Every internal array is stored
-// verbatim (queue order and cell-list order included: they decide ties), plus readable copies of
+// verbatim (cell-list order included: it decides ties; the queue's pop order is a function of its
+// times, so it is stored as one time per particle and rebuilt), plus readable copies of
 // positions, velocities, local times and counters for inspection. Same binary/platform only.
 #include <hdf5.h>
 
@@ -32,7 +33,8 @@ struct CheckpointScalars {
 };
 
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
-constexpr int kFormatVersion = 2;
+// 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
+constexpr int kFormatVersion = 3;
 
 struct File {
   hid_t id;
@@ -134,8 +136,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "diameter", diam_);
     put(f.id, "mass", mass_);
     put(f.id, "angular_velocity", omega_);  // empty for smooth particles
-    put(f.id, "queue_heap", queue_.heap());
-    put(f.id, "queue_pos", queue_.positions());
+    put(f.id, "queue_times", queue_.times());
     put(f.id, "cell_head", head_);
     put(f.id, "cell_index", cell_);
     put(f.id, "cell_prev", prev_);
@@ -172,7 +173,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   int dim = 0, version = 0;
   get_value(f.id, "format_version", version);
   get_value(f.id, "dimension", dim);
-  if (version != kFormatVersion || dim != D)
+  if ((version != kFormatVersion && version != 2) || dim != D)
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
@@ -185,9 +186,24 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get(f.id, "angular_velocity", omega_);
   if (omega_.size() != (params_.rough ? parts_.size() : 0))
     throw InputError("particles: checkpoint " + path.string() + ": angular velocities do not match the particles");
-  queue_.reset(parts_.size());
-  get(f.id, "queue_heap", queue_.heap());
-  get(f.id, "queue_pos", queue_.positions());
+  std::vector<double> queue_times;
+  if (version == 2) {
+    // The 4-ary heap of version 2: entries {time, id} (16 bytes) in heap order.
+    struct HeapEntry {
+      double time;
+      std::uint32_t id;
+    };
+    std::vector<HeapEntry> heap;
+    get(f.id, "queue_heap", heap);
+    queue_times.assign(heap.size(), 0.0);
+    for (const HeapEntry& e : heap)
+      if (e.id < queue_times.size()) queue_times[e.id] = e.time;
+  } else {
+    get(f.id, "queue_times", queue_times);
+  }
+  if (queue_times.size() != parts_.size())
+    throw InputError("particles: checkpoint " + path.string() + ": event queue does not match the particles");
+  queue_.rebuild(queue_times);
   get(f.id, "cell_head", head_);
   get(f.id, "cell_index", cell_);
   get(f.id, "cell_prev", prev_);

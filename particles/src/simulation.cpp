@@ -157,6 +157,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
                       : static_cast<std::uint64_t>(params_.reorder_interval);
   queue_.reset(N);
   for (std::uint32_t i = 0; i < N; ++i) schedule(i);
+  queue_.retune();  // bucket width from the first real event times (reset() had all at 0)
 }
 
 template <int D>
@@ -947,10 +948,14 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
     }
     if (top.time > t_end || stop()) break;
     now_ = top.time;
+    // The next event's particle, event and cell index (mostly missing lines) load while this
+    // event executes; the queue's guess is right unless this event schedules an earlier one.
+    if (const std::uint32_t ahead = queue_.likely_next(); ahead != EventQueue::kNil) {
+      __builtin_prefetch(&parts_[ahead]);
+      __builtin_prefetch(&events_[ahead]);
+      __builtin_prefetch(&cell_[ahead]);
+    }
     execute(top.id);
-    // Start loading the next event's particle while the bookkeeping below runs.
-    __builtin_prefetch(&parts_[queue_.top().id]);
-    __builtin_prefetch(&events_[queue_.top().id]);
     if (stats_.events >= next_reorder_) {
       reorder();
       next_reorder_ = stats_.events + (params_.reorder_interval == 0
@@ -1276,7 +1281,7 @@ template <int D>
 double Simulation<D>::bytes_per_particle() const {
   const double N = static_cast<double>(parts_.size());
   double b = sizeof(Particle) + sizeof(Event) + sizeof(double) /*t_last*/ + 4 /*ids*/ +
-             8 /*cell, prev*/ + sizeof(EventQueue::Entry) + 4 /*heap pos*/;
+             8 /*cell, prev*/ + static_cast<double>(queue_.bytes()) / N;
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
   if (rough()) b += sizeof(Spin<D>);

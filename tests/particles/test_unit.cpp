@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -86,13 +87,82 @@ TEST(EventQueue, MatchesReferenceUnderRandomUpdatesTiesAndRebuilds) {
   }
 }
 
-// The speed layout: the four children of every node start a 64-byte cache line.
-TEST(EventQueue, ChildrenOfANodeShareOneCacheLine) {
-  EventQueue q;
-  q.reset(1000);
-  const auto heap = q.heap();
-  for (std::size_t k = 0; 4 * k + 4 < heap.size(); ++k)
-    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(&heap[4 * k + 1]) % 64, 0u) << "node " << k;
+// The calendar queue's special paths against the same reference: infinite and very late times
+// (overflow list, jumps over empty laps), times spread over many orders of magnitude, an event
+// rate that drifts by 1e6 (self-retuning), and a check of the whole structure at every step.
+TEST(EventQueue, MatchesReferenceAcrossOverflowInfinityAndDrift) {
+  for (const std::uint32_t n : {1u, 3u, 64u, 2000u}) {
+    EventQueue q;
+    q.reset(n);
+    std::vector<double> t(n, 0.0);
+    std::set<std::pair<double, std::uint32_t>> ref;
+    for (std::uint32_t i = 0; i < n; ++i) ref.insert({0.0, i});
+    std::uint64_t state = 987654321;
+    auto uniform = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(state >> 11) * 0x1p-53;
+    };
+    double now = 0, scale = 1;
+    for (int step = 0; step < 40000; ++step) {
+      // Pop the least entry like the engine does, and give it a later time.
+      const auto top = q.top();
+      ASSERT_EQ(top.time, ref.begin()->first);
+      ASSERT_EQ(top.id, ref.begin()->second);
+      now = top.time;
+      if (step % 10000 == 5000) scale *= 1e3;  // the event rate falls by 1e3, twice
+      const double u = uniform();
+      double next = now + scale * -std::log(1 - u);
+      if (u < 0.01) next = std::numeric_limits<double>::infinity();  // e.g. resting for ever
+      if (u > 0.995) next = now + 1e6 * scale;                        // far beyond the ring
+      // A second particle is updated too (the pair partner): any time from now on.
+      const auto other = static_cast<std::uint32_t>(uniform() * n);
+      const double other_t = now + scale * uniform();
+      for (const auto& [id, time] : {std::pair{top.id, next}, std::pair{other, other_t}}) {
+        ref.erase({t[id], id});
+        ref.insert({time, id});
+        t[id] = time;
+        q.update(id, time);
+      }
+      if (step % 997 == 0) {
+        ASSERT_TRUE(q.check()) << "n " << n << " step " << step;
+      }
+      if (ref.begin()->first == std::numeric_limits<double>::infinity()) {
+        // Everything resting: bring all back (the queue must find them again).
+        for (std::uint32_t i = 0; i < n; ++i) {
+          ref.erase({t[i], i});
+          t[i] = now + scale * uniform();
+          ref.insert({t[i], i});
+          q.update(i, t[i]);
+        }
+      }
+    }
+    ASSERT_TRUE(q.check());
+    for (std::uint32_t i = 0; i < n; ++i) ASSERT_EQ(q.time_of(i), t[i]);
+  }
+}
+
+// Rebuilding (reordering, checkpoints) changes the bucket width but not the pop order.
+TEST(EventQueue, PopOrderDoesNotDependOnTheBucketWidth) {
+  const std::uint32_t n = 500;
+  std::vector<double> t(n);
+  for (std::uint32_t i = 0; i < n; ++i) t[i] = std::fmod(i * 0.618034, 1.0) + (i % 7 == 0 ? 0.5 : 0.0);
+  EventQueue a, b;
+  a.rebuild(t);
+  std::vector<double> clustered(n, 0.0);  // a very different width first
+  clustered[0] = 1e-9;
+  b.rebuild(clustered);
+  for (std::uint32_t i = 0; i < n; ++i) b.update(i, t[i]);
+  EXPECT_NE(a.bucket_width(), b.bucket_width());
+  for (int k = 0; k < 3000; ++k) {
+    ASSERT_EQ(a.top().id, b.top().id);
+    ASSERT_EQ(a.top().time, b.top().time);
+    const double next = a.top().time + 0.25 + std::fmod(k * 0.414, 0.5);
+    const std::uint32_t id = a.top().id;
+    a.update(id, next);
+    b.update(id, next);
+  }
+  EXPECT_TRUE(a.check());
+  EXPECT_TRUE(b.check());
 }
 
 // A single particle dropped from rest at height z0 on an elastic floor: period

@@ -1,11 +1,20 @@
 #pragma once
-// Indexed 4-ary min-heap (half the depth of a binary heap; the four children of a node share one
-// cache line, see kPad) of one next-event time per particle. Entries carry the time next to
-// the index so sifting touches only the heap array; pos_ maps particle -> heap slot so an
-// event time can be changed in O(log N). Ties are broken by particle index, which makes the
-// pop order a function of the contents only (needed for bit-exact checkpoint restarts).
+// Calendar queue of one next-event time per particle (docs/particles.md, "Event queue").
+//
+// The time axis is cut into buckets of width w. A ring of B buckets holds the entries of the
+// next B buckets as doubly linked lists through the particles' nodes, later entries wait in an
+// overflow list, and the entries of the current bucket sit in a small indexed binary heap (the
+// front) ordered by (time, id). Changing a time unlinks the node and links it where its new
+// bucket says: O(1), a few independent cache lines, where a heap over all N particles walks
+// log N levels of mostly missing lines with mispredicted branches in between.
+//
+// Ordering: the bucket number of t (t / w truncated) is monotonic in t, so every entry outside
+// the front is later than every entry in it, and top() is the least (time, id) of all entries.
+// The pop order is therefore a function of the times only (not of w or of the update history),
+// which bit-exact checkpoint restarts rely on. w is tuned from the spread of the times (about
+// kPerBucket entries per bucket) at every rebuild(), and the queue retunes itself when the event
+// rate has drifted (cooling, heating) so far that buckets are crowded or mostly empty.
 #include <cstdint>
-#include <span>
 #include <vector>
 
 #include "gw/particles/detail/hot_allocator.hpp"
@@ -14,109 +23,122 @@ namespace gw::particles {
 
 class EventQueue {
  public:
+  static constexpr std::uint32_t kNil = 0xffffffffu;
   struct Entry {
     double time;
     std::uint32_t id;
   };
 
-  /// n entries {time 0, id i} (a valid heap).
-  void reset(std::size_t n) {
-    store_.assign(n + kPad, Entry{});
-    pos_.resize(n);
-    Entry* h = slots();
-    for (std::uint32_t i = 0; i < n; ++i) {
-      h[i] = {0.0, i};
-      pos_[i] = i;
-    }
-  }
-  /// Entries {times[i], i} in heap order (Floyd's bottom-up construction, O(n)).
-  void rebuild(const std::vector<double>& times) {
-    reset(times.size());
-    Entry* h = slots();
-    for (std::uint32_t i = 0; i < times.size(); ++i) h[i].time = times[i];
-    for (std::size_t k = size() / 4 + 1; k-- > 0;)
-      if (k < size()) sift_down(static_cast<std::uint32_t>(k));
-  }
-  std::size_t size() const { return pos_.size(); }
-  const Entry& top() const { return slots()[0]; }
-  double time_of(std::uint32_t id) const { return slots()[pos_[id]].time; }
+  /// n entries {time 0, id i}.
+  void reset(std::size_t n) { rebuild(std::vector<double>(n, 0.0)); }
+  /// Entries {times[i], i}; chooses the bucket width from the times (O(n + B)).
+  void rebuild(const std::vector<double>& times);
+  /// Rebuilds from the current times, retuning the bucket width (the order is unchanged).
+  void retune() { rebuild(times()); }
 
-  /// Sets the time of `id` and restores the heap order.
+  std::size_t size() const { return nodes_.size(); }
+  /// The least (time, id); size() must be > 0.
+  const Entry& top() const { return front_[0]; }
+  double time_of(std::uint32_t id) const { return nodes_[id].time; }
+  /// The id that will most likely follow top() (a hint for prefetching; kNil if none at hand).
+  std::uint32_t likely_next() const {
+    if (front_.size() > 2) return less(front_[2], front_[1]) ? front_[2].id : front_[1].id;
+    if (front_.size() == 2) return front_[1].id;
+    return bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
+  }
+  /// The time of every id (checkpoints, reordering).
+  std::vector<double> times() const;
+  double bucket_width() const { return 1.0 / inv_width_; }
+  /// Bytes held (nodes, ring, front).
+  std::size_t bytes() const;
+
+  /// Sets the time of `id` (amortised O(1)).
   void update(std::uint32_t id, double t) {
-    std::uint32_t k = pos_[id];
-    const double old = slots()[k].time;
-    slots()[k].time = t;
-    if (t < old)
-      sift_up(k);
-    else
-      sift_down(k);
+    remove(id);
+    nodes_[id].time = t;
+    insert(id);
+    while (front_.empty()) advance();
+    if (++updates_ >= next_tuning_check_) check_tuning();
   }
 
-  /// Raw access for reordering and checkpoints (size() entries; reset() first to resize).
-  std::span<Entry> heap() { return {slots(), size()}; }
-  std::span<const Entry> heap() const { return {slots(), size()}; }
-  std::span<std::uint32_t> positions() { return pos_; }
-  std::span<const std::uint32_t> positions() const { return pos_; }
-
-  bool check() const {
-    const Entry* h = slots();
-    for (std::size_t k = 1; k < size(); ++k)
-      if (less(h[k], h[(k - 1) / 4])) return false;
-    for (std::size_t k = 0; k < size(); ++k)
-      if (pos_[h[k].id] != k) return false;
-    return true;
-  }
+  /// Internal consistency: every id exactly once, where its bucket number says; the lists and
+  /// the front heap consistent with the nodes.
+  bool check() const;
 
  private:
-  // The children of node k are 4k+1 .. 4k+4. Node k lives in slot k + kPad of the cache-line
-  // aligned store, so the children occupy slots 4(k+1) .. 4(k+1)+3: one 64-byte line, and a
-  // sift step costs one cache miss instead of two.
-  static constexpr std::size_t kPad = 3;
-  static_assert(sizeof(Entry) * 4 == detail::kCacheLine, "four heap entries per cache line");
-  detail::HotVector<Entry> store_;
-  detail::HotVector<std::uint32_t> pos_;
+  struct Node {
+    double time;
+    std::uint32_t next;  // list: next node (kNil: last)
+    std::uint32_t prev;  // list: previous node (kNil: first); front: position in the heap
+  };
 
-  Entry* slots() { return store_.data() + kPad; }
-  const Entry* slots() const { return store_.data() + kPad; }
+  detail::HotVector<Node> nodes_;            // one per id
+  detail::HotVector<std::uint32_t> bucket_;  // ring: first node of each bucket
+  std::uint64_t mask_ = 0;                   // B - 1 (B a power of two)
+  std::uint32_t overflow_ = kNil;            // entries with bucket >= lap_end_
+  std::vector<Entry> front_;                 // min-heap by (time, id): entries with bucket <= now_bucket_
+  std::int64_t now_bucket_ = 0;              // the bucket being executed
+  std::int64_t lap_end_ = 0;                 // the ring holds buckets now_bucket_ + 1 .. lap_end_ - 1
+  std::uint64_t ring_count_ = 0;             // entries in ring buckets
+  double inv_width_ = 1.0;
+  // Self-tuning: buckets stepped and entries pushed into the front since the last tuning.
+  std::uint64_t updates_ = 0, next_tuning_check_ = 0, stepped_ = 0, pushed_ = 0;
 
+  // Truncation of t / w: monotonic in t; huge times and NaN share one last bucket.
+  std::int64_t bucket_of(double t) const {
+    constexpr double kHuge = 0x1p62;
+    const double x = t * inv_width_;
+    if (x < kHuge && x > -kHuge) return static_cast<std::int64_t>(x);
+    return x <= -kHuge ? -static_cast<std::int64_t>(kHuge) : static_cast<std::int64_t>(kHuge);
+  }
   static bool less(const Entry& a, const Entry& b) {
     return a.time < b.time || (a.time == b.time && a.id < b.id);
   }
-  void place(std::uint32_t k, const Entry& e) {
-    slots()[k] = e;
-    pos_[e.id] = k;
+  std::uint32_t& list_head(std::int64_t k) {
+    return k < lap_end_ ? bucket_[static_cast<std::uint64_t>(k) & mask_] : overflow_;
   }
-  void sift_up(std::uint32_t k) {
-    const Entry* h = slots();
-    const Entry e = h[k];
-    while (k > 0) {
-      const std::uint32_t p = (k - 1) / 4;
-      if (!less(e, h[p])) break;
-      place(k, h[p]);
-      k = p;
+
+  /// Links id where its bucket number says: front, ring bucket or overflow list.
+  void insert(std::uint32_t id) {
+    const std::int64_t k = bucket_of(nodes_[id].time);
+    if (k <= now_bucket_) {
+      front_push(id);
+      return;
     }
-    place(k, e);
+    ring_count_ += k < lap_end_;
+    std::uint32_t& head = list_head(k);
+    nodes_[id].next = head;
+    nodes_[id].prev = kNil;
+    if (head != kNil) nodes_[head].prev = id;
+    head = id;
   }
-  void sift_down(std::uint32_t k) {
-    const Entry* h = slots();
-    const Entry e = h[k];
-    const std::uint32_t n = static_cast<std::uint32_t>(size());
-    while (true) {
-      const std::uint32_t first = 4 * k + 1;
-      if (first >= n) break;
-      std::uint32_t c = first;
-      // Branches, not a branch-free tournament: the choice is mispredicted often, but a
-      // predicted path lets the next level's (often missing) line load early; a branch-free
-      // choice made every level wait for the last and was slower from N ~ 1e5 on.
-      const std::uint32_t last = first + 4 < n ? first + 4 : n;
-      for (std::uint32_t q = first + 1; q < last; ++q)
-        if (less(h[q], h[c])) c = q;
-      if (!less(h[c], e)) break;
-      place(k, h[c]);
-      k = c;
+  /// Unlinks id from where its bucket number says it is.
+  void remove(std::uint32_t id) {
+    const Node& x = nodes_[id];
+    const std::int64_t k = bucket_of(x.time);
+    if (k <= now_bucket_) {
+      front_remove(x.prev);
+      return;
     }
-    place(k, e);
+    ring_count_ -= k < lap_end_;
+    if (x.prev != kNil)
+      nodes_[x.prev].next = x.next;
+    else
+      list_head(k) = x.next;
+    if (x.next != kNil) nodes_[x.next].prev = x.prev;
   }
+
+  void front_place(std::size_t k, const Entry& e) {
+    front_[k] = e;
+    nodes_[e.id].prev = static_cast<std::uint32_t>(k);
+  }
+  void front_push(std::uint32_t id);
+  void front_remove(std::size_t k);
+  void front_sift(std::size_t k);  // restores the heap order around position k
+
+  void advance();       // the next bucket into the front (at a new lap: overflow into the ring)
+  void redistribute();  // start of a lap: the overflow entries of the new lap into the ring
+  void check_tuning();  // retune when the buckets are much fuller or emptier than intended
 };
 
 }  // namespace gw::particles
