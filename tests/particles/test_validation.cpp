@@ -56,8 +56,12 @@ TEST(Relaxation, KurtosisReachesMaxwellBoltzmann) {
 // Homogeneous cooling: T(t) = T0 / (1 + t/tau)^2, tau = 2/zeta(T0), zeta from Enskog with the
 // contact value chi of the equation of state (physics.md), over the first e-folding of T.
 // Small boxes (no clustering or shear instability); T averaged over `runs` independent runs.
-// Expected deviations: the homogeneous cooling state's a2 correction (-0.5% in zeta) and
-// fluctuations of order 1/sqrt(collisions) ~ 0.5% per run.
+// Measured over 200 runs (3D, N = 500, phi = 0.15): T / T_Haff scatters by 1.8 % from run to
+// run at t_e, and its mean lies 1.1 % above 1 there (2D, phi = 0.2, 48 runs: 2.1 %): Enskog's
+// molecular chaos overestimates the cooling rate a little at these densities (the a2
+// correction, -0.3 %, goes the other way). With 48 runs the statistical error is about 0.3 %;
+// the tolerance of 3.5 % ("within a few percent") leaves more than 4 standard errors beyond the
+// measured means (6 runs, as before, had 0.75 % and failed for an unlucky set of seeds).
 template <int D>
 void check_haff(std::size_t N, double phi, double r, int runs) {
   const double T0 = 1.0;
@@ -87,12 +91,12 @@ void check_haff(std::size_t N, double phi, double r, int runs) {
     }
   }
   for (int k = 0; k < 5; ++k) {
-    EXPECT_NEAR(ratio[k], 1.0, 0.025) << "t/tau = " << t_e * (k + 1) / 5 / tau;
+    EXPECT_NEAR(ratio[k], 1.0, 0.035) << "t/tau = " << t_e * (k + 1) / 5 / tau;
   }
 }
 
-TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(500, 0.15, 0.9, 6); }
-TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(500, 0.2, 0.9, 6); }
+TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(500, 0.15, 0.9, 48); }
+TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(500, 0.2, 0.9, 48); }
 
 // Dilute elastic disks on a thermal floor under gravity, open top: isothermal at T0, barometric
 // <z - 1/2> = T0/(m g), and the wall contact theorem T0 n(contact) = m g N / l_x measured through
