@@ -86,16 +86,20 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.v0 = u.to_particle(c.collision.v0, units::velocity);
   }
   if (c.collision.model == config::CollisionModel::rough) {
-    // Walton model with the case's normal restitution, beta0 and mu (static = dynamic), solid
-    // spheres / disks. The case has no separate wall roughness keys: walls are of the particles'
-    // material (same beta0 and mu; their own normal restitution). Thermal walls redraw omega.
+    // Walton model with the case's normal restitution, beta0, static mu and dynamic mu_d, solid
+    // spheres / disks. Every real wall (floor, lid, side walls) gets the case's wall beta_w and
+    // mu_w (they default to the pairs' values in the config; the engine's wall law uses mu_w for
+    // both sticking and sliding), and its own normal restitution. Periodic and open boundaries
+    // are no contact and keep the smooth defaults. Thermal walls redraw omega.
     p.rough = true;
     p.tangential_restitution = c.collision.tangential_restitution;
     p.friction = c.collision.friction;
+    p.friction_dynamic = c.collision.friction_dynamic;
     for (auto& axis : p.walls)
       for (auto& w : axis) {
-        w.tangential_restitution = c.collision.tangential_restitution;
-        w.friction = c.collision.friction;
+        if (w.kind == particles::WallKind::Periodic || w.kind == particles::WallKind::Open) continue;
+        w.tangential_restitution = c.collision.wall_tangential_restitution;
+        w.friction = c.collision.wall_friction;
       }
   }
   if (c.drive.type == config::DriveType::vibration) {

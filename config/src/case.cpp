@@ -266,8 +266,17 @@ Collision read_collision(Reader& r, const System& s) {
     c.tangential_restitution =
         number(r, "collision.tangential_restitution", std::nullopt, closed(-1, 1), "required for " + model);
     c.friction = number(r, "collision.friction", std::nullopt, non_negative(), "required for " + model);
+    // Sliding never resists more than sticking allows: mu_d <= mu (the engine's Walton law).
+    const Range up_to_friction{0, c.friction, false, false,
+                               fmt::format("must be in [0, collision.friction = {}]", c.friction)};
+    c.friction_dynamic = number(r, "collision.friction_dynamic", c.friction, up_to_friction);
+    // Walls default to the particles' material; these keys give them their own roughness.
+    c.wall_tangential_restitution =
+        number(r, "collision.wall_tangential_restitution", c.tangential_restitution, closed(-1, 1));
+    c.wall_friction = number(r, "collision.wall_friction", c.friction, non_negative());
   } else {
-    for (const char* k : {"collision.tangential_restitution", "collision.friction"}) {
+    for (const char* k : {"collision.tangential_restitution", "collision.friction", "collision.friction_dynamic",
+                          "collision.wall_tangential_restitution", "collision.wall_friction"}) {
       r.forbid(k, "collision.model", "only allowed with collision.model = \"rough\", not " + model);
     }
   }

@@ -93,6 +93,14 @@ TEST(Overrides, ChangingTheModelDropsTheOldModelsKeys) {
   const Case c = parse(rough, {"collision.model=constant"});
   EXPECT_EQ(c.collision.model, CollisionModel::constant);
   EXPECT_EQ(c.collision.friction, 0.0);
+  // A resolved rough case (all five rough keys written) switches to constant the same way.
+  const Case resolved = parse(to_toml(parse(rough, {"collision.wall_friction=0.4"})), {"collision.model=constant"});
+  EXPECT_EQ(resolved.collision, c.collision);
+  // And --set reaches the new keys with the same checks.
+  EXPECT_EQ(parse(rough, {"collision.friction_dynamic=0.05"}).collision.friction_dynamic, 0.05);
+  EXPECT_CONTAINS(error_of(rough, {"collision.friction_dynamic=0.2"}),
+                  "key 'collision.friction_dynamic' = 0.2 (from --set collision.friction_dynamic=0.2): must be in "
+                  "[0, collision.friction = 0.1]");
   // Without the override the same keys would be an error; and keys of the wrong model given by
   // --set are always errors.
   EXPECT_CONTAINS(error_of(minimal, {"collision.friction=0.1"}),

@@ -118,6 +118,40 @@ closures = ["kinetic"]
   expect_round_trip(c);
 }
 
+TEST(RoundTrip, RoughWallAndDynamicFriction) {
+  const std::string base = R"(
+[system]
+dimension = 2
+lateral_size = [8.0]
+lateral_boundary = ["dissipative"]
+wall_restitution = 0.9
+top = "wall"
+height = 40
+n_particles = 50
+[collision]
+model = "rough"
+restitution = 0.8
+tangential_restitution = 0.4
+friction = 0.3
+)";
+  const std::string rest = "[drive]\ntype = \"none\"\n[run]\nduration = 10\n";
+  // Defaults: the resolved text carries the pairs' values for the three keys.
+  const Case defaults = parse(base + rest);
+  EXPECT_CONTAINS(to_toml(defaults), "friction = 0.3\nfriction_dynamic = 0.3\nwall_tangential_restitution = 0.4\n"
+                                     "wall_friction = 0.3\n");
+  expect_round_trip(defaults);
+  // Own values, including ones with no short decimal form.
+  const Case own = parse(base + "friction_dynamic = 0.1\nwall_tangential_restitution = -0.30000000000000004\n"
+                                "wall_friction = 1.7\n" + rest);
+  EXPECT_EQ(own.collision.wall_tangential_restitution, -0.30000000000000004);
+  EXPECT_CONTAINS(to_toml(own), "friction_dynamic = 0.1\nwall_tangential_restitution = -0.30000000000000004\n"
+                                "wall_friction = 1.7\n");
+  expect_round_trip(own);
+  EXPECT_NE(own, defaults);
+  // A smooth case writes none of the rough keys.
+  EXPECT_EQ(to_toml(parse(minimal)).find("friction"), std::string::npos);
+}
+
 TEST(RoundTrip, FloatsKeepEveryBit) {
   Case c = parse(minimal, {"collision.restitution=0.1", "drive.temperature=3.0000000000000004",
                            "run.duration=1e300", "collision.tc=2.2250738585072014e-308"});

@@ -201,6 +201,59 @@ TEST(CaseValidation, CollisionModelKeys) {
                   "key 'collision.friction' = 0.3: only allowed with collision.model = \"rough\"");
 }
 
+// Rough particles: dynamic friction and the walls' own roughness (issue 4). Each key is optional,
+// defaults to the pairs' value, has its range, and is only allowed with model = "rough".
+TEST(CaseValidation, RoughDynamicFrictionAndWallKeys) {
+  const std::string pair = "model = \"rough\"\ntangential_restitution = -0.5\nfriction = 0.2";
+  const Case defaults = parse(with("collision", pair));
+  EXPECT_EQ(defaults.collision.friction_dynamic, 0.2);
+  EXPECT_EQ(defaults.collision.wall_tangential_restitution, -0.5);
+  EXPECT_EQ(defaults.collision.wall_friction, 0.2);
+
+  const Case own = parse(with("collision", pair + "\nfriction_dynamic = 0.15\nwall_tangential_restitution = 0.7"
+                                                  "\nwall_friction = 0.6"));
+  EXPECT_EQ(own.collision.friction, 0.2);
+  EXPECT_EQ(own.collision.tangential_restitution, -0.5);
+  EXPECT_EQ(own.collision.friction_dynamic, 0.15);
+  EXPECT_EQ(own.collision.wall_tangential_restitution, 0.7);
+  EXPECT_EQ(own.collision.wall_friction, 0.6);
+  // Range ends are allowed: mu_d = 0 or mu, beta_w = -1 or 1, mu_w = 0.
+  const Case ends = parse(with("collision", pair + "\nfriction_dynamic = 0.2\nwall_tangential_restitution = -1"
+                                                   "\nwall_friction = 0"));
+  EXPECT_EQ(ends.collision.friction_dynamic, 0.2);
+  EXPECT_EQ(ends.collision.wall_tangential_restitution, -1.0);
+  EXPECT_EQ(ends.collision.wall_friction, 0.0);
+  EXPECT_EQ(parse(with("collision", pair + "\nfriction_dynamic = 0\nwall_tangential_restitution = 1"))
+                .collision.wall_tangential_restitution,
+            1.0);
+
+  EXPECT_EQ(error_of(with("collision", pair + "\nfriction_dynamic = 0.25")),
+            "cases/test.toml: key 'collision.friction_dynamic' = 0.25: must be in [0, collision.friction = 0.2]");
+  EXPECT_CONTAINS(error_of(with("collision", pair + "\nfriction_dynamic = -0.1")),
+                  "key 'collision.friction_dynamic' = -0.1: must be in [0, collision.friction = 0.2]");
+  EXPECT_CONTAINS(error_of(with("collision", pair + "\nwall_tangential_restitution = 1.5")),
+                  "key 'collision.wall_tangential_restitution' = 1.5: must be in [-1, 1]");
+  EXPECT_CONTAINS(error_of(with("collision", pair + "\nwall_tangential_restitution = -1.01")),
+                  "key 'collision.wall_tangential_restitution' = -1.01: must be in [-1, 1]");
+  EXPECT_CONTAINS(error_of(with("collision", pair + "\nwall_friction = -2")),
+                  "key 'collision.wall_friction' = -2: must be >= 0");
+  EXPECT_CONTAINS(error_of(with("collision", pair + "\nwall_friction = inf")),
+                  "key 'collision.wall_friction' = inf: must be >= 0");
+
+  for (const char* key : {"friction_dynamic", "wall_tangential_restitution", "wall_friction"}) {
+    EXPECT_EQ(error_of(with("collision", std::string(key) + " = 0.1")),
+              "cases/test.toml: key 'collision." + std::string(key) +
+                  "' = 0.1: only allowed with collision.model = \"rough\", not collision.model = \"constant\"")
+        << key;
+    EXPECT_CONTAINS(error_of(with("collision", "model = \"velocity-dependent\"\nr0 = 0.7\nv0 = 0.5\n" +
+                                                   std::string(key) + " = 0.1")),
+                    "key 'collision." + std::string(key) +
+                        "' = 0.1: only allowed with collision.model = \"rough\", not collision.model = "
+                        "\"velocity-dependent\"")
+        << key;
+  }
+}
+
 std::string vibrated(const std::string& drive_keys) {
   return replace(minimal, "type = \"thermal\"\ntemperature = 30", "type = \"vibration\"\nshape = \"sine\"\n" + drive_keys);
 }

@@ -71,7 +71,10 @@ struct Collision {
   double r0 = 1.0;                      // velocity-dependent only: r(v >= v0) = r0 (v/v0)^(-1/4)
   double v0 = 1.0;                      // velocity-dependent only
   double tangential_restitution = -1.0; // rough only, in [-1, 1] (-1 = smooth)
-  double friction = 0.0;                // rough only, Coulomb coefficient
+  double friction = 0.0;                // rough only, Coulomb coefficient (static)
+  double friction_dynamic = 0.0;        // rough only, sliding coefficient in [0, friction] (default friction)
+  double wall_tangential_restitution = -1.0;  // rough only, walls' beta_w (default tangential_restitution)
+  double wall_friction = 0.0;           // rough only, walls' mu_w (default friction)
   double tc = 0.0;                      // TC model time, 0 = off
   double v_min = 0.0;                   // velocity cut-off (r = 1 below it), 0 = off
   double wall_restitution_floor = 1.0;  // elastic/dissipative floors
