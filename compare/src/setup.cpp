@@ -94,12 +94,12 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
     p.rough = true;
     p.tangential_restitution = c.collision.tangential_restitution;
     p.friction = c.collision.friction;
-    p.friction_dynamic = c.collision.friction_dynamic;
+    p.friction_dynamic = c.collision.resolved_friction_dynamic();
     for (auto& axis : p.walls)
       for (auto& w : axis) {
         if (w.kind == particles::WallKind::Periodic || w.kind == particles::WallKind::Open) continue;
-        w.tangential_restitution = c.collision.wall_tangential_restitution;
-        w.friction = c.collision.wall_friction;
+        w.tangential_restitution = c.collision.resolved_wall_tangential_restitution();
+        w.friction = c.collision.resolved_wall_friction();
       }
   }
   if (c.drive.type == config::DriveType::vibration) {

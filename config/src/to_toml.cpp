@@ -92,9 +92,9 @@ std::string to_toml(const Case& c) {
   if (col.model == CollisionModel::rough) {
     w.num("tangential_restitution", col.tangential_restitution);
     w.num("friction", col.friction);
-    w.num("friction_dynamic", col.friction_dynamic);
-    w.num("wall_tangential_restitution", col.wall_tangential_restitution);
-    w.num("wall_friction", col.wall_friction);
+    w.num("friction_dynamic", col.resolved_friction_dynamic());
+    w.num("wall_tangential_restitution", col.resolved_wall_tangential_restitution());
+    w.num("wall_friction", col.resolved_wall_friction());
   }
   w.num("tc", col.tc);
   w.num("v_min", col.v_min);

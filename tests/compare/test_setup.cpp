@@ -138,4 +138,28 @@ duration = 1
 }
 
 }  // namespace
+// A rough Case built in code, not read from a file, leaves the optional keys at their
+// "not given" defaults: the engine must still get the pairs' values (not mu_d = 0, which would be
+// frictionless sliding), and the resolved case must write them.
+TEST(RoughSetup, CaseBuiltInCodeResolvesTheOptionalKeysToThePairValues) {
+  config::Case c = closed_case({});
+  const config::Collision given = c.collision;
+  c.collision = config::Collision{};
+  c.collision.model = config::CollisionModel::rough;
+  c.collision.restitution = given.restitution;
+  c.collision.tangential_restitution = 0.4;
+  c.collision.friction = 0.3;
+  c.collision.wall_restitution_floor = given.wall_restitution_floor;
+  c.collision.wall_restitution_lid = given.wall_restitution_lid;
+  const auto p = compare::particle_params<3>(c);
+  EXPECT_EQ(p.friction_dynamic, 0.3);
+  EXPECT_EQ(p.walls[1][0].tangential_restitution, 0.4);
+  EXPECT_EQ(p.walls[1][0].friction, 0.3);
+  EXPECT_EQ(p.walls[2][0].friction, 0.3);
+  const config::Case back = config::parse_case(config::to_toml(c), "resolved.toml", {});
+  EXPECT_EQ(back.collision.friction_dynamic, 0.3);
+  EXPECT_EQ(back.collision.wall_tangential_restitution, 0.4);
+  EXPECT_EQ(back.collision.wall_friction, 0.3);
+}
+
 }  // namespace gw

@@ -15,8 +15,8 @@ namespace gw::compare {
 // coarse-grainer run in particle units (d = m = g = 1). Every parameter below is converted through
 // gw/compare/units.hpp; the continuum side stays in case units.
 
-/// Engine parameters for the case, in particle units. Throws gw::InputError for settings the engine does not
-/// support yet (naming the key), e.g. a vibrated floor or rough particles.
+/// Engine parameters for the case, in particle units (every case setting has an engine
+/// counterpart). Throws gw::Error if the case's dimension is not D.
 template <int D>
 particles::SystemParams<D> particle_params(const config::Case& c);
 

@@ -72,9 +72,16 @@ struct Collision {
   double v0 = 1.0;                      // velocity-dependent only
   double tangential_restitution = -1.0; // rough only, in [-1, 1] (-1 = smooth)
   double friction = 0.0;                // rough only, Coulomb coefficient (static)
-  double friction_dynamic = 0.0;        // rough only, sliding coefficient in [0, friction] (default friction)
-  double wall_tangential_restitution = -1.0;  // rough only, walls' beta_w (default tangential_restitution)
-  double wall_friction = 0.0;           // rough only, walls' mu_w (default friction)
+  // Optional rough keys. The reader stores resolved values; a negative value (the default of a
+  // Case built in code, below -1 for beta_w) means "the pairs' value": use the resolved_*().
+  double friction_dynamic = -1.0;             // rough only, sliding coefficient in [0, friction]
+  double wall_tangential_restitution = -2.0;  // rough only, walls' beta_w in [-1, 1]
+  double wall_friction = -1.0;                // rough only, walls' mu_w
+  double resolved_friction_dynamic() const { return friction_dynamic < 0 ? friction : friction_dynamic; }
+  double resolved_wall_tangential_restitution() const {
+    return wall_tangential_restitution < -1 ? tangential_restitution : wall_tangential_restitution;
+  }
+  double resolved_wall_friction() const { return wall_friction < 0 ? friction : wall_friction; }
   double tc = 0.0;                      // TC model time, 0 = off
   double v_min = 0.0;                   // velocity cut-off (r = 1 below it), 0 = off
   double wall_restitution_floor = 1.0;  // elastic/dissipative floors
