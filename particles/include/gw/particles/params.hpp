@@ -87,7 +87,7 @@ struct SystemParams {
   // grid_top = 0 means: twice the initial height of the highest particle plus 4 diameters.
   double grid_top = 0.0;
 
-  // Reorder particles along a Morton curve every reorder_interval events (0 = 4 N, <0 = never).
+  // Reorder particles along a Morton curve every reorder_interval events (0 = 16 N, <0 = never).
   double reorder_interval = 0.0;
 
   Validation validate = Validation::Off;

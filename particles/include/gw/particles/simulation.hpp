@@ -205,6 +205,7 @@ class Simulation {
   void sample(double t);
   void setup_curve();  // curve_, at the first reorder
   void reorder();
+  std::uint64_t reorder_period() const;  // events between reorderings (params_.reorder_interval)
   void check_particle(std::uint32_t i, double tolerance) const;
   void validate_after_event(std::uint32_t i, std::uint32_t j);
   template <class Stop>
