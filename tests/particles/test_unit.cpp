@@ -60,30 +60,40 @@ TEST(EventQueue, OrderAndUpdates) {
   EXPECT_TRUE(std::is_sorted(out.begin(), out.end()));
 }
 
-// The queue against a reference (a sorted set of (time, id)) under random updates, with ties
-// (times on a coarse grid), rebuilds and heap sizes that leave the last node partly filled.
+// An EventQueue and a reference (a sorted set of (time, id)) updated together.
+struct QueueAndReference {
+  explicit QueueAndReference(std::uint32_t n) : t(n, 0.0) {
+    q.reset(n);
+    for (std::uint32_t i = 0; i < n; ++i) ref.insert({0.0, i});
+  }
+  void update(std::uint32_t id, double time) {
+    ref.erase({t[id], id});
+    ref.insert({time, id});
+    t[id] = time;
+    q.update(id, time);
+  }
+  bool agree() const { return q.top().time == ref.begin()->first && q.top().id == ref.begin()->second; }
+  EventQueue q;
+  std::vector<double> t;
+  std::set<std::pair<double, std::uint32_t>> ref;
+};
+
+// The queue against the reference under random updates, with ties (times on a coarse grid),
+// rebuilds and sizes that leave the last bucket or heap level partly filled.
 TEST(EventQueue, MatchesReferenceUnderRandomUpdatesTiesAndRebuilds) {
   for (const std::uint32_t n : {1u, 2u, 5u, 6u, 97u, 1000u}) {
-    EventQueue q;
-    q.reset(n);
-    std::vector<double> t(n, 0.0);
-    std::set<std::pair<double, std::uint32_t>> ref;
-    for (std::uint32_t i = 0; i < n; ++i) ref.insert({0.0, i});
+    QueueAndReference x(n);
     std::uint64_t state = 12345;
     auto next = [&] { return (state = state * 6364136223846793005ull + 1442695040888963407ull) >> 33; };
     for (int step = 0; step < 20000; ++step) {
       const auto i = static_cast<std::uint32_t>(next() % n);
       const double time = static_cast<double>(next() % 50);  // many exact ties
-      ref.erase({t[i], i});
-      ref.insert({time, i});
-      t[i] = time;
-      q.update(i, time);
-      if (step % 5000 == 4999) q.rebuild(t);
-      ASSERT_EQ(q.top().time, ref.begin()->first);
-      ASSERT_EQ(q.top().id, ref.begin()->second);
-      ASSERT_EQ(q.time_of(i), time);
+      x.update(i, time);
+      if (step % 5000 == 4999) x.q.rebuild(x.t);
+      ASSERT_TRUE(x.agree()) << "n " << n << " step " << step;
+      ASSERT_EQ(x.q.time_of(i), time);
     }
-    ASSERT_TRUE(q.check());
+    ASSERT_TRUE(x.q.check());
   }
 }
 
@@ -92,11 +102,7 @@ TEST(EventQueue, MatchesReferenceUnderRandomUpdatesTiesAndRebuilds) {
 // rate that drifts by 1e6 (self-retuning), and a check of the whole structure at every step.
 TEST(EventQueue, MatchesReferenceAcrossOverflowInfinityAndDrift) {
   for (const std::uint32_t n : {1u, 3u, 64u, 2000u}) {
-    EventQueue q;
-    q.reset(n);
-    std::vector<double> t(n, 0.0);
-    std::set<std::pair<double, std::uint32_t>> ref;
-    for (std::uint32_t i = 0; i < n; ++i) ref.insert({0.0, i});
+    QueueAndReference x(n);
     std::uint64_t state = 987654321;
     auto uniform = [&] {
       state = state * 6364136223846793005ull + 1442695040888963407ull;
@@ -105,9 +111,8 @@ TEST(EventQueue, MatchesReferenceAcrossOverflowInfinityAndDrift) {
     double now = 0, scale = 1;
     for (int step = 0; step < 40000; ++step) {
       // Pop the least entry like the engine does, and give it a later time.
-      const auto top = q.top();
-      ASSERT_EQ(top.time, ref.begin()->first);
-      ASSERT_EQ(top.id, ref.begin()->second);
+      ASSERT_TRUE(x.agree()) << "n " << n << " step " << step;
+      const auto top = x.q.top();
       now = top.time;
       if (step % 10000 == 5000) scale *= 1e3;  // the event rate falls by 1e3, twice
       const double u = uniform();
@@ -117,27 +122,20 @@ TEST(EventQueue, MatchesReferenceAcrossOverflowInfinityAndDrift) {
       // A second particle is updated too (the pair partner): any time from now on.
       const auto other = static_cast<std::uint32_t>(uniform() * n);
       const double other_t = now + scale * uniform();
-      for (const auto& [id, time] : {std::pair{top.id, next}, std::pair{other, other_t}}) {
-        ref.erase({t[id], id});
-        ref.insert({time, id});
-        t[id] = time;
-        q.update(id, time);
-      }
+      x.update(top.id, next);
+      x.update(other, other_t);
       if (step % 997 == 0) {
-        ASSERT_TRUE(q.check()) << "n " << n << " step " << step;
+        ASSERT_TRUE(x.q.check()) << "n " << n << " step " << step;
       }
-      if (ref.begin()->first == std::numeric_limits<double>::infinity()) {
+      if (x.ref.begin()->first == std::numeric_limits<double>::infinity()) {
         // Everything resting: bring all back (the queue must find them again).
         for (std::uint32_t i = 0; i < n; ++i) {
-          ref.erase({t[i], i});
-          t[i] = now + scale * uniform();
-          ref.insert({t[i], i});
-          q.update(i, t[i]);
+          x.update(i, now + scale * uniform());
         }
       }
     }
-    ASSERT_TRUE(q.check());
-    for (std::uint32_t i = 0; i < n; ++i) ASSERT_EQ(q.time_of(i), t[i]);
+    ASSERT_TRUE(x.q.check());
+    for (std::uint32_t i = 0; i < n; ++i) ASSERT_EQ(x.q.time_of(i), x.t[i]);
   }
 }
 
