@@ -6,7 +6,6 @@
 #include <hdf5.h>
 
 #include <cstring>
-#include <span>
 #include <string>
 
 #include "gw/common/atomic_file.hpp"
@@ -84,11 +83,6 @@ void put(hid_t f, const std::string& name, const Array& v) {
 template <class T, class A>
 void get(hid_t f, const std::string& name, std::vector<T, A>& v) {
   v.resize(bytes_of(f, name) / sizeof(T));
-  read_bytes(f, name, v.data(), v.size() * sizeof(T));
-}
-/// Fills a span of the right length (the dataset must match it exactly).
-template <class T>
-void get(hid_t f, const std::string& name, std::span<T> v) {
   read_bytes(f, name, v.data(), v.size() * sizeof(T));
 }
 template <class T>

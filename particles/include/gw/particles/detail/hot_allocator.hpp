@@ -4,8 +4,8 @@
 // translation: with 4 KiB pages the arrays span 10^4-10^5 pages, far more than the TLB holds.
 // Arrays of 2 MiB and more are therefore 2 MiB-aligned and marked for transparent huge pages
 // (MADV_HUGEPAGE; a no-op where THP is disabled; GW_NO_THP=1 in the environment skips the advice,
-// for A/B measurements). Smaller arrays are cache-line aligned, which
-// the event queue relies on to keep the four children of a heap node in one line.
+// for A/B measurements). Smaller arrays are cache-line aligned, so that no element of a 64-byte
+// record (the particle line) straddles two lines.
 #include <sys/mman.h>
 
 #include <cstddef>
@@ -43,9 +43,7 @@ struct HotAllocator {
   }
 };
 
-}  // namespace gw::particles::detail
-
-namespace gw::particles::detail {
 template <class T>
 using HotVector = std::vector<T, HotAllocator<T>>;
+
 }  // namespace gw::particles::detail
