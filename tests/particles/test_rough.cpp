@@ -689,6 +689,18 @@ std::pair<double, double> temperatures(const Snapshot<D>& s, double q) {
   return {tr / (D * static_cast<double>(N)), rot / (kSpin<D> * static_cast<double>(N))};
 }
 
+/// Mean of a series and its standard error from 10 consecutive blocks (a remainder of fewer
+/// than 10 values is dropped).
+std::pair<double, double> block_mean_se(const std::vector<double>& x) {
+  const std::size_t nb = 10, per = x.size() / nb;
+  std::vector<double> b(nb, 0.0);
+  for (std::size_t k = 0; k < nb * per; ++k) b[k / per] += x[k] / static_cast<double>(per);
+  double m = 0, v = 0;
+  for (double y : b) m += y / nb;
+  for (double y : b) v += (y - m) * (y - m) / (nb - 1);
+  return {m, std::sqrt(v / nb)};
+}
+
 template <int D>
 void check_equipartition(std::size_t N, double packing, double t_eq, double t_end) {
   // Elastic perfectly rough gas (e_n = 1, beta0 = 1, always sticking: every collision conserves
@@ -714,16 +726,10 @@ void check_equipartition(std::size_t N, double packing, double t_eq, double t_en
     const auto [tr, rot] = temperatures(sim.snapshot(), p.inertia_factor);
     ratios.push_back(rot / tr);
   }
-  const std::size_t nb = 10, per = ratios.size() / nb;
-  std::vector<double> blocks(nb, 0.0);
-  for (std::size_t k = 0; k < nb * per; ++k) blocks[k / per] += ratios[k] / static_cast<double>(per);
-  double mean = 0, var = 0;
-  for (double x : blocks) mean += x / nb;
-  for (double x : blocks) var += (x - mean) * (x - mean) / (nb - 1);
-  const double se = std::sqrt(var / nb);
+  const auto [mean, se] = block_mean_se(ratios);
   const double expected = static_cast<double>(N) / static_cast<double>(N - 1);
   std::printf("equipartition D = %d: T_rot / T_tr = %.4f +- %.4f (expected %.4f) over %zu samples\n", D, mean,
-              se, expected, nb * per);
+              se, expected, ratios.size() / 10 * 10);
   EXPECT_LT(se, 0.008);
   EXPECT_NEAR(mean, expected, 4 * se);
   EXPECT_NEAR(total_energy(sim), E0, 1e-9 * E0);
@@ -765,17 +771,8 @@ TEST(RoughValidation, ThermalFloorThermalisesRotation) {
     tr_s.push_back(tr / N);
     rot_s.push_back(rot / N);
   }
-  auto mean_se = [](const std::vector<double>& x) {
-    const std::size_t nb = 10, per = x.size() / nb;
-    std::vector<double> b(nb, 0.0);
-    for (std::size_t k = 0; k < nb * per; ++k) b[k / per] += x[k] / static_cast<double>(per);
-    double m = 0, v = 0;
-    for (double y : b) m += y / nb;
-    for (double y : b) v += (y - m) * (y - m) / (nb - 1);
-    return std::pair<double, double>{m, std::sqrt(v / nb)};
-  };
-  const auto [tr, se_tr] = mean_se(tr_s);
-  const auto [rot, se_rot] = mean_se(rot_s);
+  const auto [tr, se_tr] = block_mean_se(tr_s);
+  const auto [rot, se_rot] = block_mean_se(rot_s);
   std::printf("thermal floor T0 = %g: T_tr = %.4f +- %.4f, T_rot = %.4f +- %.4f\n", T0, tr, se_tr, rot, se_rot);
   EXPECT_LT(se_tr, 0.03 * T0);
   EXPECT_LT(se_rot, 0.03 * T0);
