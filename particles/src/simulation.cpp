@@ -462,87 +462,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
 
   Neighbours nb;
   gather_neighbours(cell, c, layer_axis, layer_up, nb);
-  for (int k = 0; k < nb.count; ++k) __builtin_prefetch(&parts_[nb.head[k]]);
-
-  // Pair candidates in three steps. (1) Every candidate's relative state and b = r.w go into
-  // its own slot of a small buffer: the slot index does not depend on earlier candidates, so
-  // their (often missing) particle loads stay in flight together. (2) The approaching ones
-  // (b < 0) are compacted by a conditional increment, on L1 data: about half of the candidates
-  // approach, at random, and a branch on b < 0 was mispredicted half of the time. (3) Contact
-  // times of those. `gravity` and `shifted` are compile-time flags: the gravity-free gas pays
-  // nothing for the quadratic terms of the partner's prediction and an interior cell nothing for
-  // image shifts.
-  struct Candidate {
-    Vec<D> r, w;
-    double b;
-    std::uint32_t j;
-  };
-  constexpr int kBatch = 64;  // flushed when full (dense or polydisperse neighbourhoods)
-  std::array<Candidate, kBatch> cand;
-  int n_cand = 0;
-  auto flush = [&] {
-    std::array<std::uint8_t, kBatch> approaching;
-    int n = 0;
-    for (int m = 0; m < n_cand; ++m) {
-      approaching[static_cast<std::size_t>(n)] = static_cast<std::uint8_t>(m);
-      n += cand[static_cast<std::size_t>(m)].b < 0;
-    }
-    for (int m = 0; m < n; ++m) {
-      const Candidate& a = cand[approaching[static_cast<std::size_t>(m)]];
-      double r2 = 0, w2 = 0;
-      for (int k = 0; k < D; ++k) {
-        r2 += a.r[k] * a.r[k];
-        w2 += a.w[k] * a.w[k];
-      }
-      const double sigma = poly_d_ ? ri + diam(a.j) / 2 : d0_;
-      // The contact time is at least gap / (2 |b|) (sqrt(disc) <= |b|): skip the root when
-      // that bound already exceeds the best pair or wall event (never the crossing, so the
-      // kept best stays exact across crossings).
-      const double gap = r2 - sigma * sigma;
-      if (gap > 0 && gap >= -2 * a.b * (ev.time - now_)) continue;
-      const double t = now_ + flight::pair_time(a.b, r2, w2, sigma);
-      if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = a.j, ev.partner_count = parts_[a.j].count;
-    }
-    n_cand = 0;
-  };
-  auto scan = [&](auto gravity, auto shifted, std::uint32_t first, const Vec<D>& shift) {
-    for (std::uint32_t j = first; j != kNil;) {
-      const Particle& q = parts_[j];
-      const std::uint32_t jn = q.next;
-      const double dt = now_ - q.t;
-      Candidate& a = cand[static_cast<std::size_t>(n_cand)];
-      double b = 0;
-      for (int k = 0; k < D; ++k) {
-        double xj = q.x[k] + q.v[k] * dt;
-        if constexpr (decltype(shifted)::value) xj += shift[k];
-        double vj = q.v[k];
-        if constexpr (decltype(gravity)::value) {
-          if (k == D - 1) {
-            xj -= 0.5 * g_ * dt * dt;
-            vj -= g_ * dt;
-          }
-        }
-        a.r[k] = xi[k] - xj;
-        a.w[k] = vi[k] - vj;
-        b += a.r[k] * a.w[k];
-      }
-      a.b = j != i ? b : 0.0;  // the particle itself: never "approaching"
-      a.j = j;
-      if (++n_cand == kBatch) flush();
-      j = jn;
-    }
-  };
-  auto all_cells = [&](auto gravity) {
-    if (nb.shifted)
-      for (int k = 0; k < nb.count; ++k) scan(gravity, std::true_type{}, nb.head[k], nb.shift[k]);
-    else
-      for (int k = 0; k < nb.count; ++k) scan(gravity, std::false_type{}, nb.head[k], nb.shift[0]);
-    flush();
-  };
-  if (g_ != 0)
-    all_cells(std::true_type{});
-  else
-    all_cells(std::false_type{});
+  scan_pairs(i, xi, vi, nb, ev);
 
   if (floor_.active() && c[D - 1] < floor_rows_) {
     // Vibrated floor, searched only up to the earliest other event: any later contact is found
@@ -563,6 +483,106 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   ev.crossing_first = cross_t < ev.time;
   events_[i] = ev;
   queue_.update(i, ev.crossing_first ? cross_t : ev.time);
+}
+
+// The cell lists are walked level by level: first the head of every non-empty cell, then every
+// second member, and so on. The loads of one level do not depend on each other, so their (often
+// missing) particle lines are in flight together, and no branch depends on a list's length.
+// Candidates go two at a time through the lanes of one vector register (the same operations in
+// the same order as one at a time, so the same bits), each reduced without a branch to what its
+// contact time needs. Kept for the root are the approaching ones whose lower bound on the
+// contact time, gap / (2 |b|) (sqrt(disc) <= |b|), is below the best pair or wall event so far
+// (never pruned against the crossing, so the kept best stays exact across crossings); a few per
+// scan. The choice is the least time, the first found on a tie, which pruning cannot change.
+template <int D>
+void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb,
+                               Event& ev) const {
+  const double ri = diam(i) / 2;
+  struct Root {
+    double b, r2, w2;
+    std::uint32_t j;
+  };
+  std::array<Root, kStencil + 1> roots;
+  // The levels in turn: particle indices (the first level is nb.head) and the cell in nb (image
+  // shift) of each one's list.
+  std::array<std::uint32_t, kStencil + 1> ids_a, ids_b;
+  std::array<std::array<std::uint8_t, kStencil + 1>, 2> cells;
+  cells[0] = kFirstLevelCells;
+  std::uint32_t* level = nb.head.data();
+  std::uint32_t* next = ids_a.data();
+  int n_level = nb.count;
+  // `gravity` and `shifted` are compile-time flags: the gravity-free gas pays nothing for the
+  // quadratic terms of the partner's prediction and an interior cell nothing for image shifts.
+  using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
+  auto walk = [&](auto gravity, auto shifted) {
+    for (int cur = 0; n_level > 0; cur ^= 1) {
+      auto& level_cell = cells[static_cast<std::size_t>(cur)];
+      auto& next_cell = cells[static_cast<std::size_t>(cur ^ 1)];
+      // An odd level is padded with i itself, which is never kept (j != i) and has no successor.
+      level[n_level] = i;
+      level_cell[static_cast<std::size_t>(n_level)] = 0;
+      const double horizon = ev.time - now_;
+      int n_next = 0, n_roots = 0;
+      for (int m = 0; m < n_level; m += 2) {
+        const std::uint32_t j0 = level[m], j1 = level[m + 1];
+        const Particle& q0 = parts_[j0];
+        const Particle& q1 = parts_[j1];
+        const std::uint32_t n0 = q0.next, n1 = q1.next;
+        next[n_next] = n0;
+        next_cell[static_cast<std::size_t>(n_next)] = level_cell[static_cast<std::size_t>(m)];
+        n_next += n0 != kNil;
+        next[n_next] = n1;
+        next_cell[static_cast<std::size_t>(n_next)] = level_cell[static_cast<std::size_t>(m + 1)];
+        n_next += (n1 != kNil) & (m + 1 < n_level);
+        const v2 dt = now_ - v2{q0.t, q1.t};
+        v2 b = {0, 0}, r2 = {0, 0}, w2 = {0, 0};
+        for (int k = 0; k < D; ++k) {
+          const v2 v = {q0.v[k], q1.v[k]};
+          v2 xj = v2{q0.x[k], q1.x[k]} + v * dt;
+          if constexpr (decltype(shifted)::value)
+            xj += v2{nb.shift[level_cell[static_cast<std::size_t>(m)]][k],
+                     nb.shift[level_cell[static_cast<std::size_t>(m + 1)]][k]};
+          v2 vj = v;
+          if constexpr (decltype(gravity)::value) {
+            if (k == D - 1) {
+              xj -= 0.5 * g_ * dt * dt;
+              vj -= g_ * dt;
+            }
+          }
+          const v2 r = xi[k] - xj, w = vi[k] - vj;
+          b += r * w;
+          r2 += r * r;
+          w2 += w * w;
+        }
+        const v2 sigma = poly_d_ ? v2{ri + diam(j0) / 2, ri + diam(j1) / 2} : v2{d0_, d0_};
+        const v2 gap = r2 - sigma * sigma;
+        const auto far = (gap > 0) & (gap >= -2 * b * horizon);
+        const auto keep = (b < 0) & ~far;  // lanes: 0 or -1
+        roots[static_cast<std::size_t>(n_roots)] = Root{b[0], r2[0], w2[0], j0};
+        n_roots += static_cast<int>(keep[0] & (j0 != i));
+        roots[static_cast<std::size_t>(n_roots)] = Root{b[1], r2[1], w2[1], j1};
+        n_roots += static_cast<int>(keep[1] & (j1 != i));
+      }
+      for (int m = 0; m < n_roots; ++m) {
+        const Root& a = roots[static_cast<std::size_t>(m)];
+        const double sigma = poly_d_ ? ri + diam(a.j) / 2 : d0_;
+        const double gap = a.r2 - sigma * sigma;
+        if (gap > 0 && gap >= -2 * a.b * (ev.time - now_)) continue;  // the best improved since
+        const double t = now_ + flight::pair_time(a.b, a.r2, a.w2, sigma);
+        if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = a.j, ev.partner_count = parts_[a.j].count;
+      }
+      n_level = n_next;
+      level = next;
+      next = next == ids_a.data() ? ids_b.data() : ids_a.data();
+    }
+  };
+  if (g_ != 0) {
+    if (nb.shifted) walk(std::true_type{}, std::true_type{});
+    else walk(std::true_type{}, std::false_type{});
+  } else {
+    if (nb.shifted) walk(std::false_type{}, std::true_type{});
+    else walk(std::false_type{}, std::false_type{});
+  }
 }
 
 template <int D>
@@ -640,7 +660,13 @@ void Simulation<D>::execute(std::uint32_t i) {
   if (ev.crossing_first) {
     execute_cell(i, ev.cross / 2, ev.cross % 2);
   } else if (ev.type == kPair) {
-    if (parts_[ev.partner].count != ev.partner_count) {
+    // The partner's other lines (needed when it is rescheduled, after i's scan) load meanwhile.
+    const std::uint32_t j = ev.partner;
+    __builtin_prefetch(&events_[j]);
+    __builtin_prefetch(&cell_[j]);
+    __builtin_prefetch(&t_last_[j]);
+    queue_.prefetch(j);
+    if (parts_[j].count != ev.partner_count) {
       ++stats_.stale_events;
       schedule(i);
     } else {

@@ -46,6 +46,8 @@ class EventQueue {
     if (front_.size() == 2) return front_[1].id;
     return bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
   }
+  /// Starts loading id's node (before an update of id).
+  void prefetch(std::uint32_t id) const { __builtin_prefetch(&nodes_[id]); }
   /// The time of every id (checkpoints, reordering).
   std::vector<double> times() const;
   double bucket_width() const { return 1.0 / inv_width_; }

@@ -136,12 +136,18 @@ class Simulation {
   static constexpr int kStencil = D == 2 ? 9 : 27;  // 3^D cells
   static constexpr int kLayer = D == 2 ? 3 : 9;     // 3^(D-1) cells of a layer
   struct Neighbours {
-    std::array<std::uint32_t, kStencil> head;
+    std::array<std::uint32_t, kStencil + 1> head;  // + 1: room for the scan's padding
     std::array<Vec<D>, kStencil> shift;  // only with `shifted`
     int count = 0;                       // non-empty cells
     bool shifted = false;
   };
   std::array<std::int64_t, kStencil> stencil_{};
+  // Cell of each entry of the scan's first level (entry k: nb.head[k]); the last is padding.
+  static constexpr std::array<std::uint8_t, kStencil + 1> kFirstLevelCells = [] {
+    std::array<std::uint8_t, kStencil + 1> a{};
+    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k);
+    return a;
+  }();
   std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
 
   std::unique_ptr<PairLaw<D>> pair_law_;
@@ -196,6 +202,8 @@ class Simulation {
   void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
   void gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis, int layer_up,
                          Neighbours& nb) const;
+  // Best pair event of i (state xi, vi now) among the particles of the cells in nb, improving ev.
+  void scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb, Event& ev) const;
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
