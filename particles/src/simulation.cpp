@@ -190,6 +190,7 @@ void Simulation<D>::setup_laws() {
   } else {
     pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
   }
+  track_times_ = pair_law_->uses_collision_times();
   // A rough wall acts on rotation; beta_w = -1 or mu_w = 0 is a smooth wall (rotation untouched).
   auto reflecting = [&](const WallSpec& w, double r_w, double v_min) -> std::unique_ptr<WallLaw<D>> {
     if (params_.rough && w.tangential_restitution > -1 && w.friction > 0)
@@ -219,7 +220,10 @@ void Simulation<D>::setup_laws() {
 template <int D>
 void Simulation<D>::set_pair_law(std::unique_ptr<PairLaw<D>> law) {
   if (!law) throw Error("particles: null pair law");
+  // Times kept by the old law are stale if it kept none: the new one starts without history.
+  if (law->uses_collision_times() && !track_times_) t_last_.assign(parts_.size(), -flight::kNever);
   pair_law_ = std::move(law);
+  track_times_ = pair_law_->uses_collision_times();
 }
 
 template <int D>
@@ -664,7 +668,7 @@ void Simulation<D>::execute(std::uint32_t i) {
     const std::uint32_t j = ev.partner;
     __builtin_prefetch(&events_[j]);
     __builtin_prefetch(&cell_[j]);
-    __builtin_prefetch(&t_last_[j]);
+    if (track_times_) __builtin_prefetch(&t_last_[j]);
     queue_.prefetch(j);
     if (parts_[j].count != ev.partner_count) {
       ++stats_.stale_events;
@@ -725,8 +729,8 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
   c.v_j = &pj.v;
   c.m_i = mi;
   c.m_j = mj;
-  c.since_i = now_ - t_last_[i];
-  c.since_j = now_ - t_last_[j];
+  c.since_i = track_times_ ? now_ - t_last_[i] : flight::kNever;
+  c.since_j = track_times_ ? now_ - t_last_[j] : flight::kNever;
   double erot_i0 = 0, erot_j0 = 0;  // rotational energies before (rough only)
   if (rough()) {
     c.w_i = &omega_[i];
@@ -747,7 +751,7 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
     for (int b = 0; b < D; ++b) vir_[a * D + b] += r[a] * dp[b];
   ++pi.count;
   ++pj.count;
-  t_last_[i] = t_last_[j] = now_;
+  if (track_times_) t_last_[i] = t_last_[j] = now_;
   ++stats_.pair_collisions;
   {
     double ei = 0, ej = 0;
@@ -906,7 +910,7 @@ void Simulation<D>::finish_wall_collision(std::uint32_t i, int axis, int sign, c
   Particle& p = parts_[i];
   const double m = mass(i);
   ++p.count;
-  t_last_[i] = now_;
+  if (track_times_) t_last_[i] = now_;
   ++stats_.wall_collisions;
   double e = 0;
   for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -298,6 +299,26 @@ TEST(Reproducibility, SameSeedSameTrajectory) {
   bool differ = false;
   for (std::size_t i = 0; i < a.size(); ++i) differ = differ || a[i][1] != c[i][1];
   EXPECT_TRUE(differ);
+}
+
+// The engine keeps last-collision times only for a law with the TC model. A TC law set after a
+// law without it starts without history: times from before the gap would be stale.
+TEST(TcModel, HistoryStartsAfterAPeriodWithoutTheModel) {
+  const double L = periodic_box_side<3>(200, 0.3);
+  auto p = periodic_box<3>(L);
+  p.restitution = 0.9;
+  p.tc = 1e9;  // every collision of a particle after its first one is elastic
+  Simulation<3> sim(p, perturbed_lattice(p, 200, 0.3, 1.0));
+  sim.run_for_events(4000);
+  ASSERT_GT(sim.stats().elastic_by_tc, 0u);
+  sim.set_pair_law(std::make_unique<SmoothPairLaw<3>>(0.9, 0.0, 0.0));
+  sim.run_for_events(4000);
+  sim.set_pair_law(std::make_unique<SmoothPairLaw<3>>(0.9, 1e9, 0.0));
+  const Statistics before = sim.stats();
+  while (sim.stats().pair_collisions == before.pair_collisions) sim.run_for_events(1);
+  EXPECT_EQ(sim.stats().elastic_by_tc, before.elastic_by_tc);  // both partners: no history
+  sim.run_for_events(4000);
+  EXPECT_GT(sim.stats().elastic_by_tc, before.elastic_by_tc);  // their second collisions are
 }
 
 TEST(Observers, CollisionRecordsCloseTheEnergyBudget) {

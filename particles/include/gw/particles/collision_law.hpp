@@ -36,6 +36,9 @@ class PairLaw {
   virtual ~PairLaw() = default;
   /// Changes *v_i, *v_j. Precondition: approaching, (v_i - v_j).n < 0.
   virtual void collide(PairContact<D>& c) const = 0;
+  /// Whether collide() reads since_i / since_j (the TC model). The engine keeps each particle's
+  /// last collision time only for laws that do: one cache line fewer per partner and event.
+  virtual bool uses_collision_times() const { return true; }
 };
 
 namespace detail {
@@ -74,6 +77,7 @@ class SmoothPairLaw final : public PairLaw<D> {
     const double r = r_;
     detail::collide_smooth(c, tc_, v_min_, [r](double) { return r; });
   }
+  bool uses_collision_times() const override { return tc_ > 0; }
 
  private:
   double r_, tc_, v_min_;
@@ -98,6 +102,7 @@ class VelocityDependentPairLaw final : public PairLaw<D> {
     const double r0 = r0_, v0 = v0_;
     detail::collide_smooth(c, tc_, v_min_, [r0, v0](double v) { return restitution(v, r0, v0); });
   }
+  bool uses_collision_times() const override { return tc_ > 0; }
 
  private:
   double r0_, v0_, tc_, v_min_;
@@ -237,6 +242,7 @@ class RoughPairLaw final : public PairLaw<D> {
       detail::collide_rough(c, tc_, v_min_, [e](double) { return e; }, tan_);
     }
   }
+  bool uses_collision_times() const override { return tc_ > 0; }
 
  private:
   bool velocity_dependent_ = false;

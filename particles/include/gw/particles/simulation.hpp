@@ -111,6 +111,7 @@ class Simulation {
   detail::HotVector<Particle> parts_;
   detail::HotVector<Event> events_;
   detail::HotVector<double> t_last_;  // time of each particle's previous collision (TC model)
+  bool track_times_ = true;           // t_last_ is kept up to date (the pair law reads it)
   std::vector<std::uint32_t> ids_;    // original index of each stored particle
   std::vector<double> diam_, mass_;   // only for polydisperse systems
   // Angular velocities of rough particles (same order as parts_), empty for smooth ones: kept
