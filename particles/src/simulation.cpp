@@ -494,10 +494,12 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
 // missing) particle lines are in flight together, and no branch depends on a list's length.
 // Candidates go two at a time through the lanes of one vector register (the same operations in
 // the same order as one at a time, so the same bits), each reduced without a branch to what its
-// contact time needs. Kept for the root are the approaching ones whose lower bound on the
-// contact time, gap / (2 |b|) (sqrt(disc) <= |b|), is below the best pair or wall event so far
-// (never pruned against the crossing, so the kept best stays exact across crossings); a few per
-// scan. The choice is the least time, the first found on a tie, which pruning cannot change.
+// contact time needs. Kept for the root are the approaching ones that do not miss (disc > 0,
+// the test of pair_time) and whose lower bound on the contact time, gap / (2 |b|)
+// (sqrt(disc) <= |b|), is below the best pair or wall event so far (never pruned against the
+// crossing, so the kept best stays exact across crossings): about 3 of the 26 candidates per event
+// in the gas at packing 0.3. The choice is the least time, the first found on a tie, which
+// pruning cannot change.
 template <int D>
 void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb,
                                Event& ev) const {
@@ -560,8 +562,9 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
         }
         const v2 sigma = poly_d_ ? v2{ri + diam(j0) / 2, ri + diam(j1) / 2} : v2{d0_, d0_};
         const v2 gap = r2 - sigma * sigma;
+        const auto hit = (gap <= 0) | (b * b - w2 * gap > 0);  // as pair_time decides a miss
         const auto far = (gap > 0) & (gap >= -2 * b * horizon);
-        const auto keep = (b < 0) & ~far;  // lanes: 0 or -1
+        const auto keep = (b < 0) & hit & ~far;  // lanes: 0 or -1
         roots[static_cast<std::size_t>(n_roots)] = Root{b[0], r2[0], w2[0], j0};
         n_roots += static_cast<int>(keep[0] & (j0 != i));
         roots[static_cast<std::size_t>(n_roots)] = Root{b[1], r2[1], w2[1], j1};
