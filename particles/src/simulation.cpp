@@ -520,6 +520,7 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
   // `gravity` and `shifted` are compile-time flags: the gravity-free gas pays nothing for the
   // quadratic terms of the partner's prediction and an interior cell nothing for image shifts.
   using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
+  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
   auto walk = [&](auto gravity, auto shifted) {
     for (int cur = 0; n_level > 0; cur ^= 1) {
       auto& level_cell = cells[static_cast<std::size_t>(cur)];
@@ -534,6 +535,9 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
         const Particle& q0 = parts_[j0];
         const Particle& q1 = parts_[j1];
         const std::uint32_t n0 = q0.next, n1 = q1.next;
+        // The next level's lines start loading now (an end of list prefetches a line at hand).
+        __builtin_prefetch(&parts_[n0 != kNil ? n0 : j0]);
+        __builtin_prefetch(&parts_[n1 != kNil ? n1 : j1]);
         next[n_next] = n0;
         next_cell[static_cast<std::size_t>(n_next)] = level_cell[static_cast<std::size_t>(m)];
         n_next += n0 != kNil;
