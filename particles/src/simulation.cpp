@@ -984,12 +984,19 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
     now_ = top.time;
     // The next event's particle, event and cell index (mostly missing lines) load while this
     // event executes; the queue's guess is right unless this event schedules an earlier one.
-    if (const std::uint32_t ahead = queue_.likely_next(); ahead != EventQueue::kNil) {
+    const std::uint32_t ahead = queue_.likely_next();
+    if (ahead != EventQueue::kNil) {
       __builtin_prefetch(&parts_[ahead]);
       __builtin_prefetch(&events_[ahead]);
       __builtin_prefetch(&cell_[ahead]);
     }
     execute(top.id);
+    if (ahead != EventQueue::kNil) {
+      // Its event line has arrived by now: the partner of a pair event starts loading too (its
+      // counter is the first thing the event reads).
+      const Event& e = events_[ahead];
+      if (e.type == kPair && !e.crossing_first) __builtin_prefetch(&parts_[e.partner]);
+    }
     if (stats_.events >= next_reorder_) {
       reorder();
       next_reorder_ = stats_.events + reorder_period();
