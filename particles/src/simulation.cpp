@@ -989,13 +989,18 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
       __builtin_prefetch(&parts_[ahead]);
       __builtin_prefetch(&events_[ahead]);
       __builtin_prefetch(&cell_[ahead]);
+      queue_.prefetch(ahead);
     }
     execute(top.id);
     if (ahead != EventQueue::kNil) {
-      // Its event line has arrived by now: the partner of a pair event starts loading too (its
-      // counter is the first thing the event reads).
+      // Its lines have arrived by now: the partner of a pair event starts loading too (its
+      // counter is the first thing the event reads), and the queue nodes its update unlinks.
       const Event& e = events_[ahead];
-      if (e.type == kPair && !e.crossing_first) __builtin_prefetch(&parts_[e.partner]);
+      if (e.type == kPair && !e.crossing_first) {
+        __builtin_prefetch(&parts_[e.partner]);
+        queue_.prefetch(e.partner);
+      }
+      queue_.prefetch_links(ahead);
     }
     if (stats_.events >= next_reorder_) {
       reorder();

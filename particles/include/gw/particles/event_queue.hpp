@@ -48,6 +48,18 @@ class EventQueue {
   }
   /// Starts loading id's node (before an update of id).
   void prefetch(std::uint32_t id) const { __builtin_prefetch(&nodes_[id]); }
+  /// Starts loading what unlinking id will touch, once its node is at hand: its neighbours in
+  /// its bucket list, or the bucket's head.
+  void prefetch_links(std::uint32_t id) const {
+    const Node& x = nodes_[id];
+    const std::int64_t k = bucket_of(x.time);
+    if (k <= now_bucket_) return;  // in the front (L1)
+    if (x.prev != kNil)
+      __builtin_prefetch(&nodes_[x.prev]);
+    else
+      __builtin_prefetch(&list_head_at(k));
+    if (x.next != kNil) __builtin_prefetch(&nodes_[x.next]);
+  }
   /// The time of every id (checkpoints, reordering).
   std::vector<double> times() const;
   double bucket_width() const { return 1.0 / inv_width_; }
@@ -97,6 +109,9 @@ class EventQueue {
     return a.time < b.time || (a.time == b.time && a.id < b.id);
   }
   std::uint32_t& list_head(std::int64_t k) {
+    return k < lap_end_ ? bucket_[static_cast<std::uint64_t>(k) & mask_] : overflow_;
+  }
+  const std::uint32_t& list_head_at(std::int64_t k) const {
     return k < lap_end_ ? bucket_[static_cast<std::uint64_t>(k) & mask_] : overflow_;
   }
 
