@@ -597,6 +597,16 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
 }
 
 template <int D>
+void Simulation<D>::prefetch_heads(std::uint32_t cell) const {
+  // Rows of 3 consecutive cells along x, a line each mostly; only for an interior cell, whose
+  // stencil stays inside head_ (a boundary cell, a few per cent, is left to its scan).
+  const auto c = coords(cell);
+  for (int k = 0; k < D; ++k)
+    if (c[k] == 0 || c[k] + 1 >= n_[k]) return;
+  for (std::size_t m = 0; m < kStencil; m += 3) __builtin_prefetch(head_.data() + cell + stencil_[m]);
+}
+
+template <int D>
 void Simulation<D>::gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis,
                                       int layer_up, Neighbours& nb) const {
   bool interior = true;
@@ -671,7 +681,9 @@ void Simulation<D>::execute(std::uint32_t i) {
   if (ev.crossing_first) {
     execute_cell(i, ev.cross / 2, ev.cross % 2);
   } else if (ev.type == kPair) {
-    // The partner's other lines (needed when it is rescheduled, after i's scan) load meanwhile.
+    // The list heads of i's neighbour cells (both cases below end in a full scan of them) and
+    // the partner's other lines (needed when it is rescheduled, after i's scan) load meanwhile.
+    prefetch_heads(cell_[i]);
     const std::uint32_t j = ev.partner;
     __builtin_prefetch(&events_[j]);
     __builtin_prefetch(&cell_[j]);
@@ -694,6 +706,7 @@ void Simulation<D>::execute(std::uint32_t i) {
 
 template <int D>
 void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
+  prefetch_heads(cell_[j]);  // for j's scan, after i's
   advance(i);
   advance(j);
   Particle& pi = parts_[i];

@@ -203,6 +203,7 @@ class Simulation {
   void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
   void gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis, int layer_up,
                          Neighbours& nb) const;
+  void prefetch_heads(std::uint32_t cell) const;  // the list heads a full scan from cell reads
   // Best pair event of i (state xi, vi now) among the particles of the cells in nb, improving ev.
   void scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb, Event& ev) const;
   void execute(std::uint32_t i);
