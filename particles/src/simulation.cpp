@@ -508,19 +508,24 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
     double b, r2, w2;
     std::uint32_t j;
   };
-  std::array<Root, kStencil + 1> roots;
+  using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
+  std::array<Root, kStencil + 1> roots;                // + 1 everywhere: room for the padding
   // The levels in turn: particle indices (the first level is nb.head) and the cell in nb (image
-  // shift) of each one's list.
+  // shift) of each one's list; entry k of the first level is in cell k.
+  static constexpr auto kFirstLevelCells = [] {
+    std::array<std::uint8_t, kStencil + 1> a{};
+    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k);
+    return a;
+  }();
   std::array<std::uint32_t, kStencil + 1> ids_a, ids_b;
   std::array<std::array<std::uint8_t, kStencil + 1>, 2> cells;
   cells[0] = kFirstLevelCells;
   std::uint32_t* level = nb.head.data();
   std::uint32_t* next = ids_a.data();
   int n_level = nb.count;
+  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
   // `gravity` and `shifted` are compile-time flags: the gravity-free gas pays nothing for the
   // quadratic terms of the partner's prediction and an interior cell nothing for image shifts.
-  using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
-  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
   auto walk = [&](auto gravity, auto shifted) {
     for (int cur = 0; n_level > 0; cur ^= 1) {
       auto& level_cell = cells[static_cast<std::size_t>(cur)];

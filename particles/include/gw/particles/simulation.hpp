@@ -143,12 +143,6 @@ class Simulation {
     bool shifted = false;
   };
   std::array<std::int64_t, kStencil> stencil_{};
-  // Cell of each entry of the scan's first level (entry k: nb.head[k]); the last is padding.
-  static constexpr std::array<std::uint8_t, kStencil + 1> kFirstLevelCells = [] {
-    std::array<std::uint8_t, kStencil + 1> a{};
-    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k);
-    return a;
-  }();
   std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
 
   std::unique_ptr<PairLaw<D>> pair_law_;
