@@ -1000,26 +1000,29 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
     }
     if (top.time > t_end || stop()) break;
     now_ = top.time;
-    // The next event's particle, event and cell index (mostly missing lines) load while this
-    // event executes; the queue's guess is right unless this event schedules an earlier one.
-    const std::uint32_t ahead = queue_.likely_next();
-    if (ahead != EventQueue::kNil) {
-      __builtin_prefetch(&parts_[ahead]);
-      __builtin_prefetch(&events_[ahead]);
-      __builtin_prefetch(&cell_[ahead]);
-      queue_.prefetch(ahead);
-    }
-    execute(top.id);
-    if (ahead != EventQueue::kNil) {
-      // Its lines have arrived by now: the partner of a pair event starts loading too (its
-      // counter is the first thing the event reads), and the queue nodes its update unlinks.
-      const Event& e = events_[ahead];
-      if (e.type == kPair && !e.crossing_first) {
-        __builtin_prefetch(&parts_[e.partner]);
-        queue_.prefetch(e.partner);
+    // The next event's particle, event, cell index and queue node (mostly missing lines) load
+    // while this event executes, for each of the queue's guesses: one of them is right unless
+    // this event schedules an earlier one.
+    const auto ahead = queue_.likely_next();
+    for (const std::uint32_t a : ahead)
+      if (a != EventQueue::kNil) {
+        __builtin_prefetch(&parts_[a]);
+        __builtin_prefetch(&events_[a]);
+        __builtin_prefetch(&cell_[a]);
+        queue_.prefetch(a);
       }
-      queue_.prefetch_links(ahead);
-    }
+    execute(top.id);
+    for (const std::uint32_t a : ahead)
+      if (a != EventQueue::kNil) {
+        // Its lines have arrived by now: the partner of a pair event starts loading too (its
+        // counter is the first thing the event reads), and the queue nodes its update unlinks.
+        const Event& e = events_[a];
+        if (e.type == kPair && !e.crossing_first) {
+          __builtin_prefetch(&parts_[e.partner]);
+          queue_.prefetch(e.partner);
+        }
+        queue_.prefetch_links(a);
+      }
     if (stats_.events >= next_reorder_) {
       reorder();
       next_reorder_ = stats_.events + reorder_period();

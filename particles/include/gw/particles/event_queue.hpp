@@ -14,6 +14,7 @@
 // which bit-exact checkpoint restarts rely on. w is tuned from the spread of the times (about
 // kPerBucket entries per bucket) at every rebuild(), and the queue retunes itself when the event
 // rate has drifted (cooling, heating) so far that buckets are crowded or mostly empty.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -40,11 +41,15 @@ class EventQueue {
   /// The least (time, id); size() must be > 0.
   const Entry& top() const { return front_[0]; }
   double time_of(std::uint32_t id) const { return nodes_[id].time; }
-  /// The id that will most likely follow top() (a hint for prefetching; kNil if none at hand).
-  std::uint32_t likely_next() const {
-    if (front_.size() > 2) return less(front_[2], front_[1]) ? front_[2].id : front_[1].id;
-    if (front_.size() == 2) return front_[1].id;
-    return bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
+  /// The ids that will most likely follow top(), hints for prefetching (kNil: none at hand).
+  /// With another entry in the front, the next one is known (unless an update comes earlier);
+  /// otherwise it is in the next bucket, and its first two entries are the guesses (the first
+  /// one's node was written at its insertion, lately, so it is mostly in cache).
+  std::array<std::uint32_t, 2> likely_next() const {
+    if (front_.size() > 2) return {less(front_[2], front_[1]) ? front_[2].id : front_[1].id, kNil};
+    if (front_.size() == 2) return {front_[1].id, kNil};
+    const std::uint32_t head = bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
+    return {head, head != kNil ? nodes_[head].next : kNil};
   }
   /// Starts loading id's node (before an update of id).
   void prefetch(std::uint32_t id) const { __builtin_prefetch(&nodes_[id]); }
