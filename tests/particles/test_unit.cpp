@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -346,27 +347,24 @@ TEST(Observers, CollisionRecordsCloseTheEnergyBudget) {
   EXPECT_EQ(budget.walls, sim.stats().wall_collisions);
 }
 
-TEST(Checkpoint, RestartIsBitExact) {
+namespace {
+// The checkpoint tests' system: 150 spheres on a thermal floor, inelastic, with the TC model.
+SystemParams<3> checkpoint_bed() {
   auto p = bed<3>(6.0, WallSpec{WallKind::Thermal, 1.0, 20.0});
   p.restitution = 0.9;
   p.tc = 1e-4;
-  p.sample_interval = 1.0;
-  p.reorder_interval = 5000;
-  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
-  Simulation<3> a(p, init);
-  a.run_until(20.0);
-  const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_test.h5";
-  {
-    Simulation<3> b(p, init);
-    b.run_until(8.0);
-    b.save_checkpoint(path);
-  }
-  Simulation<3> c(path);
-  c.run_until(20.0);
-  std::filesystem::remove(path);
+  return p;
+}
+// Runs (p, init) to t_save and writes a checkpoint there.
+void write_checkpoint_at(const SystemParams<3>& p, const InitialState<3>& init, double t_save,
+                         const std::filesystem::path& path) {
+  Simulation<3> b(p, init);
+  b.run_until(t_save);
+  b.save_checkpoint(path);
+}
+void expect_same_state(Simulation<3>& a, Simulation<3>& c) {
   EXPECT_EQ(a.stats().events, c.stats().events);
   EXPECT_EQ(a.stats().pair_collisions, c.stats().pair_collisions);
-  EXPECT_GT(a.stats().reorders, 0u);
   const auto sa = a.snapshot();
   const auto sc = c.snapshot();
   for (std::size_t i = 0; i < sa.position.size(); ++i)
@@ -374,10 +372,93 @@ TEST(Checkpoint, RestartIsBitExact) {
       ASSERT_EQ(sa.position[i][k], sc.position[i][k]) << i;
       ASSERT_EQ(sa.velocity[i][k], sc.velocity[i][k]) << i;
     }
+}
+}  // namespace
+
+TEST(Checkpoint, RestartIsBitExact) {
+  auto p = checkpoint_bed();
+  p.sample_interval = 1.0;
+  p.reorder_interval = 5000;
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(20.0);
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_test.h5";
+  write_checkpoint_at(p, init, 8.0, path);
+  Simulation<3> c(path);
+  c.run_until(20.0);
+  std::filesystem::remove(path);
+  EXPECT_GT(a.stats().reorders, 0u);
+  expect_same_state(a, c);
   ASSERT_EQ(a.time_series().size(), c.time_series().size());
   EXPECT_EQ(a.time_series().back().kinetic_energy, c.time_series().back().kinetic_energy);
   EXPECT_EQ(a.stats().wall_collisions, c.stats().wall_collisions);
   EXPECT_EQ(a.stats().reorders, c.stats().reorders);
+}
+
+namespace {
+// Raw byte datasets of a checkpoint (the engine stores its arrays verbatim as uint8).
+std::vector<unsigned char> read_raw(hid_t f, const char* name) {
+  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  std::vector<unsigned char> bytes(n);
+  H5Dread(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  return bytes;
+}
+void replace_raw(hid_t f, const char* name, const void* data, std::size_t n) {
+  if (H5Lexists(f, name, H5P_DEFAULT) > 0) H5Ldelete(f, name, H5P_DEFAULT);
+  const hsize_t dims[1] = {n};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t ds = H5Dcreate2(f, name, H5T_NATIVE_UINT8, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+}  // namespace
+
+// A checkpoint of format 2 stored the event queue as a 4-ary heap of {time, id} entries instead
+// of one time per particle. Rewriting a current checkpoint into that form (entries in an order
+// that is not the id order, as in a heap) must resume exactly like the current form.
+TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
+  const auto p = checkpoint_bed();
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(12.0);
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_v2_test.h5";
+  write_checkpoint_at(p, init, 5.0, path);
+  struct HeapEntry {  // the version-2 layout
+    double time;
+    std::uint32_t id;
+  };
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const auto raw = read_raw(f, "queue_times");
+    std::vector<double> times(raw.size() / sizeof(double));
+    std::memcpy(times.data(), raw.data(), raw.size());
+    ASSERT_EQ(times.size(), 150u);
+    std::vector<HeapEntry> heap;
+    for (std::size_t k = times.size(); k-- > 0;) heap.push_back({times[k], static_cast<std::uint32_t>(k)});
+    H5Ldelete(f, "queue_times", H5P_DEFAULT);
+    replace_raw(f, "queue_heap", heap.data(), heap.size() * sizeof(HeapEntry));
+    const int version = 2;
+    replace_raw(f, "format_version", &version, sizeof version);
+    H5Fclose(f);
+  }
+  Simulation<3> c(path);
+  c.run_until(12.0);
+  expect_same_state(a, c);
+  {  // a heap that misses an entry is refused
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const auto raw = read_raw(f, "queue_heap");
+    replace_raw(f, "queue_heap", raw.data(), raw.size() - sizeof(HeapEntry));
+    H5Fclose(f);
+  }
+  EXPECT_THROW(Simulation<3>{path}, gw::InputError);
+  std::filesystem::remove(path);
 }
 
 TEST(H5md, TrajectoryLayout) {
