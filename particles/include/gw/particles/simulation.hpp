@@ -8,8 +8,8 @@
 //   auto P = sim.pressure(); auto s = sim.stats();
 //
 // Particles carry their own time t_i (only the partners of an event are advanced); every particle
-// has one scheduled next event (pair collision, wall collision or cell crossing) in an indexed
-// heap, invalidated lazily by per-particle collision counters.
+// has one scheduled next event (pair collision, wall collision or cell crossing) in a calendar
+// queue (event_queue.hpp), invalidated lazily by per-particle collision counters.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
