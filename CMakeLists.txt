@@ -21,6 +21,12 @@ target_compile_options(gw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
   # GCC 12 reports -Wrestrict false positives inside std::string (GCC PR 105329/105651).
   $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
+# Same floating-point results whatever the target ISA: no a*b+c contracted into a fused
+# multiply-add (GCC contracts by default in C++, on any target that has FMA).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
+
 include(cmake/Dependencies.cmake)
 include(cmake/Version.cmake)
 

@@ -6,6 +6,15 @@ add_library(gw_particles
   src/h5md.cpp
   src/lfo.cpp
   src/vibration.cpp)
+# The pair scan's AVX-512 level filter, chosen at run time (docs/particles.md, "Speed"); only this
+# file is built for that ISA. No fused multiply-add anywhere (also set project-wide), so it keeps
+# the same bits as the portable scan.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(gw_particles PRIVATE src/wide_scan_avx512.cpp)
+  set_source_files_properties(src/wide_scan_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mpopcnt;-ffp-contract=off")
+  target_compile_definitions(gw_particles PRIVATE GW_WIDE_SCAN=1)
+endif()
 target_include_directories(gw_particles PUBLIC include)
 target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_hdf5 PkgConfig::FFTW3 gw_warnings)
 if(GW_VALIDATE)

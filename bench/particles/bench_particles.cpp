@@ -42,11 +42,12 @@ void report(const char* name, Simulation<D>& sim, const Statistics& s0, const Cl
   std::printf(
       "{\"case\":\"%s\",\"dim\":%d,\"N\":%zu,\"packing\":%.3f,\"events\":%.0f,\"collisions\":%.0f,"
       "\"cpu_s\":%.3f,\"wall_s\":%.3f,\"collisions_per_s\":%.4g,\"events_per_s\":%.4g,\"ns_per_event\":%.1f,"
-      "\"bytes_per_particle\":%.1f,\"stale_fraction\":%.3f,\"repairs\":%llu}\n",
+      "\"bytes_per_particle\":%.1f,\"stale_fraction\":%.3f,\"repairs\":%llu,\"scan\":\"%s\"}\n",
       name, D, N, packing, ev, coll, wall, elapsed, coll / wall, ev / wall, 1e9 * wall / ev,
       sim.bytes_per_particle(), double(s.stale_events - s0.stale_events) / ev,
       static_cast<unsigned long long>(s.overlapped_pairs + s.receding_pairs + s.receding_walls +
-                                      s.wall_speed_floor));
+                                      s.wall_speed_floor),
+      sim.wide_scan() ? "avx512" : "portable");
   std::fflush(stdout);
 }
 

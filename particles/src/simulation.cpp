@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
 #include <string>
 #include <type_traits>
 
 #include "gw/common/error.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/particles/free_flight.hpp"
+#include "wide_scan.hpp"
 
 namespace gw::particles {
 
@@ -338,6 +341,10 @@ void Simulation<D>::setup_stencils() {
         layer_stencil_[static_cast<std::size_t>(layer)][static_cast<std::size_t>(filled[layer]++)] = offset(o);
       }
   }
+  // The scan that walks them (3D: a particle record is one 8-double line, see scan_pairs_wide).
+#if GW_WIDE_SCAN
+  wide_scan_ = D == 3 && detail::wide_scan_supported() && !std::getenv("GW_PORTABLE_SCAN");
+#endif
 }
 
 template <int D>
@@ -466,7 +473,8 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
 
   Neighbours nb;
   gather_neighbours(cell, c, layer_axis, layer_up, nb);
-  scan_pairs(i, xi, vi, nb, ev);
+  if (wide_scan_) scan_pairs_wide(i, xi, vi, nb, ev);
+  else scan_pairs(i, xi, vi, nb, ev);
 
   if (floor_.active() && c[D - 1] < floor_rows_) {
     // Vibrated floor, searched only up to the earliest other event: any later contact is found
@@ -598,6 +606,55 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
   } else {
     if (nb.shifted) walk(std::false_type{}, std::true_type{});
     else walk(std::false_type{}, std::false_type{});
+  }
+}
+
+// The same scan with each level filtered eight candidates at a time (detail::wide_scan_level,
+// AVX-512): the same candidates in the same order, the same kept pairs and bits, the same
+// prune against the best event at the start of each level and the same roots.
+template <int D>
+void Simulation<D>::scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb,
+                                    Event& ev) const {
+  static_assert(D != 3 || (sizeof(Particle) == 8 * sizeof(double) && offsetof(Particle, x) == 0 &&
+                           offsetof(Particle, v) == 3 * sizeof(double) && offsetof(Particle, t) == 6 * sizeof(double)));
+  static_assert(alignof(Particle) == 64 || D != 3);
+  static constexpr int kRoom = kStencil + 8;  // a level holds at most kStencil entries; + 8: whole stores
+  static constexpr auto kFirstLevelCells = [] {
+    std::array<std::uint32_t, kRoom> a{};
+    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(k);
+    return a;
+  }();
+  std::array<std::array<std::uint32_t, kRoom>, 2> ids, cells;
+  std::array<double, kRoom> t, gap, b;
+  std::array<std::uint32_t, kRoom> js;
+  const double ri = diam(i) / 2;
+  detail::WideScan s;
+  s.parts = reinterpret_cast<const double*>(parts_.data());
+  s.xi = xi.data();
+  s.vi = vi.data();
+  s.now = now_;
+  s.g = g_;
+  s.d0 = d0_;
+  s.ri = ri;
+  s.diam = poly_d_ ? diam_.data() : nullptr;
+  s.shift = nb.shifted ? nb.shift[0].data() : nullptr;
+  s.self = i;
+  const std::uint32_t* level = nb.head.data();
+  const std::uint32_t* level_cell = kFirstLevelCells.data();
+  int n_level = nb.count;
+  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
+  for (std::size_t cur = 0; n_level > 0; cur ^= 1) {
+    s.horizon = ev.time - now_;
+    detail::WideLevel out{t.data(), gap.data(), b.data(), js.data(), ids[cur].data(), cells[cur].data()};
+    const int n_roots = detail::wide_scan_level(s, level, level_cell, n_level, out);
+    for (int m = 0; m < out.n_next; ++m) __builtin_prefetch(&parts_[out.next[m]]);
+    for (std::size_t m = 0; m < static_cast<std::size_t>(n_roots); ++m) {
+      if (gap[m] > 0 && gap[m] >= -2 * b[m] * (ev.time - now_)) continue;  // the best improved since
+      if (t[m] < ev.time) ev.time = t[m], ev.type = kPair, ev.partner = js[m], ev.partner_count = parts_[js[m]].count;
+    }
+    level = out.next;
+    level_cell = out.next_cell;
+    n_level = out.n_next;
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -276,6 +277,83 @@ TEST(NoOverlap, DissipativeBoxWithLid3D) {
   p.restitution = 0.9;
   p.v_min = 1e-3;
   no_overlaps<3>(p, perturbed_lattice(p, 50, 0.3, 1.0), 30000);
+}
+
+// The AVX-512 pair scan (3D) against the portable one: the same trajectories bit for bit, on
+// systems that take each of its paths: interior cells and periodic images, gravity with a
+// thermal floor, the TC law and an open top, polydisperse and rough particles.
+namespace {
+
+struct PortableScan {  // GW_PORTABLE_SCAN set while it lives
+  PortableScan() { setenv("GW_PORTABLE_SCAN", "1", 1); }
+  ~PortableScan() { unsetenv("GW_PORTABLE_SCAN"); }
+  PortableScan(const PortableScan&) = delete;
+  PortableScan& operator=(const PortableScan&) = delete;
+};
+
+void expect_scans_agree(const char* name, const SystemParams<3>& p, const InitialState<3>& s, std::uint64_t events) {
+  SCOPED_TRACE(name);
+  Simulation<3> wide(p, s);
+  ASSERT_TRUE(wide.wide_scan());
+  std::unique_ptr<Simulation<3>> portable;
+  {
+    PortableScan scope;
+    portable = std::make_unique<Simulation<3>>(p, s);
+  }
+  ASSERT_FALSE(portable->wide_scan());
+  wide.run_for_events(events);
+  portable->run_for_events(events);
+  EXPECT_EQ(wide.stats().pair_collisions, portable->stats().pair_collisions);
+  EXPECT_EQ(wide.stats().wall_collisions, portable->stats().wall_collisions);
+  EXPECT_EQ(wide.stats().cell_crossings, portable->stats().cell_crossings);
+  EXPECT_EQ(wide.stats().stale_events, portable->stats().stale_events);
+  EXPECT_GT(wide.stats().pair_collisions, events / 4);
+  const auto a = wide.snapshot();
+  const auto b = portable->snapshot();
+  ASSERT_EQ(a.position.size(), b.position.size());
+  EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.position.size_bytes()), 0);
+  EXPECT_EQ(std::memcmp(a.velocity.data(), b.velocity.data(), a.velocity.size_bytes()), 0);
+  ASSERT_EQ(a.angular_velocity.size(), b.angular_velocity.size());
+  EXPECT_EQ(std::memcmp(a.angular_velocity.data(), b.angular_velocity.data(), a.angular_velocity.size_bytes()), 0);
+}
+
+}  // namespace
+
+TEST(WideScan, SameTrajectoriesAsThePortableScan) {
+  {
+    auto p = periodic_box<3>(periodic_box_side<3>(300, 0.3));
+    if (!Simulation<3>(p, perturbed_lattice(p, 300, 0.3, 1.0)).wide_scan())
+      GTEST_SKIP() << "this CPU has no AVX-512: only the portable scan runs here";
+  }
+  {
+    auto p = periodic_box<3>(periodic_box_side<3>(2000, 0.3));  // 12^3 cells: most are interior
+    expect_scans_agree("elastic gas", p, perturbed_lattice(p, 2000, 0.3, 1.0), 100000);
+  }
+  {
+    auto p = bed<3>(6.0, WallSpec{WallKind::Thermal, 1.0, 50.0});
+    p.restitution = 0.9;
+    p.tc = 1e-4;
+    expect_scans_agree("bed on a thermal floor", p, perturbed_lattice(p, 300, 0.3, 50.0), 100000);
+  }
+  {
+    const std::size_t N = 600;
+    auto p = periodic_box<3>(periodic_box_side<3>(N, 0.35));
+    auto s = perturbed_lattice(p, N, 0.35, 1.0);
+    for (std::size_t i = 0; i < N; ++i) {
+      s.diameter.push_back(i % 2 ? 0.7 : 1.0);
+      s.mass.push_back(i % 2 ? 0.343 : 1.0);
+    }
+    expect_scans_agree("binary mixture", p, s, 50000);
+  }
+  {
+    auto p = periodic_box<3>(periodic_box_side<3>(600, 0.3));
+    p.restitution = 0.9;
+    p.rough = true;
+    p.tangential_restitution = 0.4;
+    p.friction = 0.3;
+    p.tc = 1e-3;
+    expect_scans_agree("rough gas", p, perturbed_lattice(p, 600, 0.3, 1.0), 50000);
+  }
 }
 
 template <int D>

@@ -84,6 +84,9 @@ class Simulation {
 
   /// Bytes of engine memory per particle (particle data, events, queue, cells; no snapshots).
   double bytes_per_particle() const;
+  /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them
+  /// and GW_PORTABLE_SCAN is not set); both scans give the same trajectories, bit for bit.
+  bool wide_scan() const { return wide_scan_; }
 
  private:
   // Hot per-particle data: exactly one cache line in 3D.
@@ -144,6 +147,7 @@ class Simulation {
   };
   std::array<std::int64_t, kStencil> stencil_{};
   std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
+  bool wide_scan_ = false;  // scan_pairs_wide instead of the portable scan (setup_stencils)
 
   std::unique_ptr<PairLaw<D>> pair_law_;
   vibration::FloorMotion floor_;
@@ -200,6 +204,7 @@ class Simulation {
   void prefetch_heads(std::uint32_t cell) const;  // the list heads a full scan from cell reads
   // Best pair event of i (state xi, vi now) among the particles of the cells in nb, improving ev.
   void scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb, Event& ev) const;
+  void scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb, Event& ev) const;
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
