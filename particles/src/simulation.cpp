@@ -609,15 +609,18 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
   }
 }
 
-// The same scan with each level filtered eight candidates at a time (detail::wide_scan_level,
-// AVX-512): the same candidates in the same order, the same kept pairs and bits, the same
-// prune against the best event at the start of each level and the same roots.
+// The same scan (3D) with each level filtered eight candidates at a time (detail::wide_scan_level,
+// AVX-512): the same candidates in the same order, the same kept pairs, pruned against the best
+// event at the start of each level; their contact times come computed from the lanes (the same
+// operations as flight::pair_time), so only the comparisons with the best are left here, each
+// with the prune against the best as it improves, as in scan_pairs.
 template <int D>
 void Simulation<D>::scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb,
                                     Event& ev) const {
-  static_assert(D != 3 || (sizeof(Particle) == 8 * sizeof(double) && offsetof(Particle, x) == 0 &&
-                           offsetof(Particle, v) == 3 * sizeof(double) && offsetof(Particle, t) == 6 * sizeof(double)));
-  static_assert(alignof(Particle) == 64 || D != 3);
+  // The record layout the transpose in wide_scan_avx512.cpp reads: x, v, t, counter, link.
+  static_assert(D != 3 || (sizeof(Particle) == 64 && alignof(Particle) == 64 && offsetof(Particle, x) == 0 &&
+                           offsetof(Particle, v) == 24 && offsetof(Particle, t) == 48 &&
+                           offsetof(Particle, count) == 56 && offsetof(Particle, next) == 60));
   static constexpr int kRoom = kStencil + 8;  // a level holds at most kStencil entries; + 8: whole stores
   static constexpr auto kFirstLevelCells = [] {
     std::array<std::uint32_t, kRoom> a{};

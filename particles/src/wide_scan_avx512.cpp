@@ -1,6 +1,6 @@
 // AVX-512 level filter of the pair scan (wide_scan.hpp). Built with -mavx512f -mavx512vl
 // -ffp-contract=off: every lane does the portable scan's operations in its order, with no fused
-// multiply-add, so both scans keep the same candidates with the same b, r^2 and w^2 bits.
+// multiply-add, so both scans keep the same candidates with the same contact times, bit for bit.
 // GCC 12 reports -Wmaybe-uninitialized inside the header's _mm512_unpack*_pd (the undefined
 // pass-through operand of their masked builtins): a false positive, silenced for the header only.
 #pragma GCC diagnostic push
