@@ -284,11 +284,14 @@ TEST(NoOverlap, DissipativeBoxWithLid3D) {
 // thermal floor, the TC law and an open top, polydisperse and rough particles.
 namespace {
 
-struct PortableScan {  // GW_PORTABLE_SCAN set while it lives
-  PortableScan() { setenv("GW_PORTABLE_SCAN", "1", 1); }
-  ~PortableScan() { unsetenv("GW_PORTABLE_SCAN"); }
+struct PortableScan {  // GW_PORTABLE_SCAN set while it lives, then as it was
+  PortableScan() : was_set(std::getenv("GW_PORTABLE_SCAN") != nullptr) { setenv("GW_PORTABLE_SCAN", "1", 1); }
+  ~PortableScan() {
+    if (!was_set) unsetenv("GW_PORTABLE_SCAN");
+  }
   PortableScan(const PortableScan&) = delete;
   PortableScan& operator=(const PortableScan&) = delete;
+  bool was_set;
 };
 
 void expect_scans_agree(const char* name, const SystemParams<3>& p, const InitialState<3>& s, std::uint64_t events) {
@@ -323,7 +326,7 @@ TEST(WideScan, SameTrajectoriesAsThePortableScan) {
   {
     auto p = periodic_box<3>(periodic_box_side<3>(300, 0.3));
     if (!Simulation<3>(p, perturbed_lattice(p, 300, 0.3, 1.0)).wide_scan())
-      GTEST_SKIP() << "this CPU has no AVX-512: only the portable scan runs here";
+      GTEST_SKIP() << "the AVX-512 scan is off (no AVX-512 on this CPU, or GW_PORTABLE_SCAN is set)";
   }
   {
     auto p = periodic_box<3>(periodic_box_side<3>(2000, 0.3));  // 12^3 cells: most are interior
