@@ -37,11 +37,12 @@ void EventQueue::rebuild(const std::vector<double>& times) {
   inv_width_ = 1.0 / tuned_width(times, 1.0 / inv_width_);
   const std::uint64_t B = std::bit_ceil(std::max<std::uint64_t>(16, n));
   mask_ = B - 1;
-  nodes_.assign(n, Node{0.0, kNil, kNil});
-  bucket_.assign(B, kNil);
+  nil_ = static_cast<std::uint32_t>(n);
+  nodes_.assign(n + 1, Node{0.0, nil_, nil_});
+  bucket_.assign(B, nil_);
   front_.clear();
   front_.shrink_to_fit();  // reset() had every entry in the front
-  overflow_ = kNil;
+  overflow_ = nil_;
   ring_count_ = 0;
   now_bucket_ = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -106,7 +107,7 @@ void EventQueue::advance() {
     // Nothing before the end of this lap: start the next lap at the earliest overflow bucket
     // instead of stepping through empty buckets (sparse or widely spread times).
     std::int64_t first = std::numeric_limits<std::int64_t>::max();
-    for (std::uint32_t n = overflow_; n != kNil; n = nodes_[n].next)
+    for (std::uint32_t n = overflow_; n != nil_; n = nodes_[n].next)
       first = std::min(first, bucket_of(nodes_[n].time));
     now_bucket_ = std::max(now_bucket_, first - 1);
     lap_end_ = now_bucket_ + 1;
@@ -115,23 +116,23 @@ void EventQueue::advance() {
   ++stepped_;
   if (now_bucket_ >= lap_end_) redistribute();
   std::uint32_t& head = bucket_[static_cast<std::uint64_t>(now_bucket_) & mask_];
-  for (std::uint32_t n = head; n != kNil;) {
+  for (std::uint32_t n = head; n != nil_;) {
     const std::uint32_t next = nodes_[n].next;
     --ring_count_;
     front_push(n);
     n = next;
   }
-  head = kNil;
+  head = nil_;
   // The next bucket's first node, for the next call: its list walk is a chain of misses.
   const std::uint32_t ahead = bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
-  if (ahead != kNil) __builtin_prefetch(&nodes_[ahead]);
+  __builtin_prefetch(&nodes_[ahead]);
 }
 
 void EventQueue::redistribute() {
   lap_end_ = now_bucket_ + static_cast<std::int64_t>(mask_ + 1);
   std::uint32_t n = overflow_;
-  overflow_ = kNil;
-  while (n != kNil) {
+  overflow_ = nil_;
+  while (n != nil_) {
     const std::uint32_t next = nodes_[n].next;
     insert(n);
     n = next;
@@ -161,8 +162,8 @@ bool EventQueue::check() const {
   }
   std::uint64_t in_ring = 0;
   auto walk = [&](std::uint32_t head, auto belongs) {
-    std::uint32_t prev = kNil;
-    for (std::uint32_t id = head; id != kNil; prev = id, id = nodes_[id].next) {
+    std::uint32_t prev = nil_;
+    for (std::uint32_t id = head; id != nil_; prev = id, id = nodes_[id].next) {
       if (id >= n || nodes_[id].prev != prev || !belongs(bucket_of(nodes_[id].time))) return false;
       if (++seen[id] > 1) return false;  // also ends a cycle
     }

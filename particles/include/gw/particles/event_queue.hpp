@@ -37,7 +37,7 @@ class EventQueue {
   /// Rebuilds from the current times, retuning the bucket width (the order is unchanged).
   void retune() { rebuild(times()); }
 
-  std::size_t size() const { return nodes_.size(); }
+  std::size_t size() const { return nil_; }
   /// The least (time, id); size() must be > 0.
   const Entry& top() const { return front_[0]; }
   double time_of(std::uint32_t id) const { return nodes_[id].time; }
@@ -49,7 +49,8 @@ class EventQueue {
     if (front_.size() > 2) return {less(front_[2], front_[1]) ? front_[2].id : front_[1].id, kNil};
     if (front_.size() == 2) return {front_[1].id, kNil};
     const std::uint32_t head = bucket_[static_cast<std::uint64_t>(now_bucket_ + 1) & mask_];
-    return {head, head != kNil ? nodes_[head].next : kNil};
+    const std::uint32_t second = nodes_[head].next;  // the end node's link if the bucket is empty
+    return {head != nil_ ? head : kNil, head != nil_ && second != nil_ ? second : kNil};
   }
   /// Starts loading id's node (before an update of id).
   void prefetch(std::uint32_t id) const { __builtin_prefetch(&nodes_[id]); }
@@ -59,11 +60,11 @@ class EventQueue {
     const Node& x = nodes_[id];
     const std::int64_t k = bucket_of(x.time);
     if (k <= now_bucket_) return;  // in the front (L1)
-    if (x.prev != kNil)
+    if (x.prev != nil_)
       __builtin_prefetch(&nodes_[x.prev]);
     else
       __builtin_prefetch(&list_head_at(k));
-    if (x.next != kNil) __builtin_prefetch(&nodes_[x.next]);
+    __builtin_prefetch(&nodes_[x.next]);  // the end node when x is last
   }
   /// The time of every id (checkpoints, reordering).
   std::vector<double> times() const;
@@ -87,14 +88,18 @@ class EventQueue {
  private:
   struct Node {
     double time;
-    std::uint32_t next;  // list: next node (kNil: last)
-    std::uint32_t prev;  // list: previous node (kNil: first); front: position in the heap
+    std::uint32_t next;  // list: next node (nil_: last)
+    std::uint32_t prev;  // list: previous node (nil_: first); front: position in the heap
   };
 
-  detail::HotVector<Node> nodes_;            // one per id
+  // One node per id, and one more at index nil_ = size(): the end of every list. Links to it are
+  // written without a test (its own links are never read), which saves a mispredicted branch
+  // or two per update.
+  detail::HotVector<Node> nodes_;
+  std::uint32_t nil_ = 0;
   detail::HotVector<std::uint32_t> bucket_;  // ring: first node of each bucket
   std::uint64_t mask_ = 0;                   // B - 1 (B a power of two)
-  std::uint32_t overflow_ = kNil;            // entries with bucket >= lap_end_
+  std::uint32_t overflow_ = 0;               // entries with bucket >= lap_end_
   std::vector<Entry> front_;                 // min-heap by (time, id): entries with bucket <= now_bucket_
   std::int64_t now_bucket_ = 0;              // the bucket being executed
   std::int64_t lap_end_ = 0;                 // the ring holds buckets now_bucket_ + 1 .. lap_end_ - 1
@@ -130,8 +135,8 @@ class EventQueue {
     ring_count_ += k < lap_end_;
     std::uint32_t& head = list_head(k);
     nodes_[id].next = head;
-    nodes_[id].prev = kNil;
-    if (head != kNil) nodes_[head].prev = id;
+    nodes_[id].prev = nil_;
+    nodes_[head].prev = id;
     head = id;
   }
   /// Unlinks id from where its bucket number says it is.
@@ -143,11 +148,11 @@ class EventQueue {
       return;
     }
     ring_count_ -= k < lap_end_;
-    if (x.prev != kNil)
+    if (x.prev != nil_)
       nodes_[x.prev].next = x.next;
     else
       list_head(k) = x.next;
-    if (x.next != kNil) nodes_[x.next].prev = x.prev;
+    nodes_[x.next].prev = x.prev;
   }
 
   void front_place(std::size_t k, const Entry& e) {
