@@ -450,9 +450,11 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
       const bool up = vi[k] >= 0;
       const double ahead[2] = {xi[k] - lo, lo + h_[k] - xi[k]};  // indexed: no jump
       const double t = now_ + std::max(ahead[up], 0.0) / std::fabs(vi[k]);
-      const bool earlier = t < cross_t;
-      cross_t = earlier ? t : cross_t;
-      cross = earlier ? static_cast<std::uint8_t>(2 * k + up) : cross;
+      // Arithmetic selects: GCC turns `earlier ? a : b` here into a jump, which the random
+      // order of the three crossing times mispredicts.
+      const int earlier = t < cross_t;
+      cross = static_cast<std::uint8_t>(cross + earlier * (2 * k + up - cross));
+      cross_t = std::min(cross_t, t);  // = earlier ? t : cross_t (minsd)
       continue;
     }
     if (c[k] > 0 || periodic_[k]) {
