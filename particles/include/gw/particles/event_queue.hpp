@@ -92,9 +92,9 @@ class EventQueue {
     std::uint32_t prev;  // list: previous node (nil_: first); front: position in the heap
   };
 
-  // One node per id, and one more at index nil_ = size(): the end of every list. Links to it are
-  // written without a test (its own links are never read), which saves a mispredicted branch
-  // or two per update.
+  // One node per id, and one more at index nil_ = size(): the end of every list. Back links to
+  // it are written without a test (its prev is never read, its next stays nil_), which saves a
+  // mispredicted branch or two per update.
   detail::HotVector<Node> nodes_;
   std::uint32_t nil_ = 0;
   detail::HotVector<std::uint32_t> bucket_;  // ring: first node of each bucket
