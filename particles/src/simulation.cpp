@@ -4,6 +4,7 @@
 #include <Random123/philox.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
@@ -30,6 +31,15 @@ constexpr std::uint64_t kCheckEvery = 10000;
 constexpr double kFloorRepairTol = 1e-9;
 
 std::string axis_name(int k) { return std::string(1, "xyz"[k]); }
+
+// The cell of each entry of a pair scan's first level: entry k (nb.head[k]) is in cell k of nb;
+// the entries past `cells` are padding.
+template <class T, std::size_t N>
+constexpr std::array<T, N> first_level_cells(int cells) {
+  std::array<T, N> a{};
+  for (int k = 0; k < cells; ++k) a[static_cast<std::size_t>(k)] = static_cast<T>(k);
+  return a;
+}
 
 }  // namespace
 
@@ -521,12 +531,8 @@ void Simulation<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& 
   using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
   std::array<Root, kStencil + 1> roots;                // + 1 everywhere: room for the padding
   // The levels in turn: particle indices (the first level is nb.head) and the cell in nb (image
-  // shift) of each one's list; entry k of the first level is in cell k.
-  static constexpr auto kFirstLevelCells = [] {
-    std::array<std::uint8_t, kStencil + 1> a{};
-    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k);
-    return a;
-  }();
+  // shift) of each one's list.
+  static constexpr auto kFirstLevelCells = first_level_cells<std::uint8_t, kStencil + 1>(kStencil);
   std::array<std::uint32_t, kStencil + 1> ids_a, ids_b;
   std::array<std::array<std::uint8_t, kStencil + 1>, 2> cells;
   cells[0] = kFirstLevelCells;
@@ -624,11 +630,7 @@ void Simulation<D>::scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec
                            offsetof(Particle, v) == 24 && offsetof(Particle, t) == 48 &&
                            offsetof(Particle, count) == 56 && offsetof(Particle, next) == 60));
   static constexpr int kRoom = kStencil + 8;  // a level holds at most kStencil entries; + 8: whole stores
-  static constexpr auto kFirstLevelCells = [] {
-    std::array<std::uint32_t, kRoom> a{};
-    for (int k = 0; k < kStencil; ++k) a[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(k);
-    return a;
-  }();
+  static constexpr auto kFirstLevelCells = first_level_cells<std::uint32_t, kRoom>(kStencil);
   std::array<std::array<std::uint32_t, kRoom>, 2> ids, cells;
   std::array<double, kRoom> t, gap, b;
   std::array<std::uint32_t, kRoom> js;
