@@ -124,7 +124,15 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put_value(f.id, "dimension", dim);
     put_value(f.id, "params", params_);
     put(f.id, "particles", parts_);
-    put(f.id, "events", events_);
+    // The slots as the separate arrays of format 3: events, cell indices, cell-list back links.
+    std::vector<Event> events(slots_.size());
+    std::vector<std::uint32_t> cell(slots_.size()), cell_prev(slots_.size());
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      events[i] = slots_[i].event;
+      cell[i] = slots_[i].cell;
+      cell_prev[i] = slots_[i].cell_prev;
+    }
+    put(f.id, "events", events);
     put(f.id, "t_last", t_last_);
     put(f.id, "ids", ids_);
     put(f.id, "diameter", diam_);
@@ -132,8 +140,8 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(f.id, "angular_velocity", omega_);  // empty for smooth particles
     put(f.id, "queue_times", queue_.times());
     put(f.id, "cell_head", head_);
-    put(f.id, "cell_index", cell_);
-    put(f.id, "cell_prev", prev_);
+    put(f.id, "cell_index", cell);
+    put(f.id, "cell_prev", cell_prev);
     put(f.id, "time_series", series_);
     CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
@@ -172,7 +180,8 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
   get(f.id, "particles", parts_);
-  get(f.id, "events", events_);
+  std::vector<Event> events;
+  get(f.id, "events", events);
   get(f.id, "t_last", t_last_);
   get(f.id, "ids", ids_);
   get(f.id, "diameter", diam_);
@@ -199,8 +208,13 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
     throw InputError("particles: checkpoint " + path.string() + ": event queue does not match the particles");
   queue_.rebuild(queue_times);
   get(f.id, "cell_head", head_);
-  get(f.id, "cell_index", cell_);
-  get(f.id, "cell_prev", prev_);
+  std::vector<std::uint32_t> cell, cell_prev;
+  get(f.id, "cell_index", cell);
+  get(f.id, "cell_prev", cell_prev);
+  if (events.size() != parts_.size() || cell.size() != parts_.size() || cell_prev.size() != parts_.size())
+    throw InputError("particles: checkpoint " + path.string() + ": events or cell lists do not match the particles");
+  slots_.resize(parts_.size());
+  for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i] = {events[i], cell[i], cell_prev[i]};
   get(f.id, "time_series", series_);
   CheckpointScalars<D> s{};
   get_value(f.id, "scalars", s);

@@ -135,7 +135,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   }
 
   parts_.resize(N);
-  events_.assign(N, Event{flight::kNever, 0, 0, kNone, 0, 0});
+  slots_.assign(N, EventSlot{Event{flight::kNever, 0, 0, kNone, 0, 0}, 0, kNil});
   t_last_.assign(N, -std::numeric_limits<double>::infinity());
   ids_.resize(N);
   if (params_.rough) {
@@ -276,8 +276,6 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
   for (int k = 0; k < D; ++k) ncell *= n_[k];
   if (ncell >= kNil) throw InputError("particles: too many cells");
   head_.assign(ncell, kNil);
-  cell_.assign(parts_.size(), 0);
-  prev_.assign(parts_.size(), kNil);
   for (std::uint32_t i = 0; i < parts_.size(); ++i) {
     auto& x = parts_[i].x;
     const double r = diam(i) / 2;
@@ -293,8 +291,8 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
                            axis_name(k));
       }
     }
-    cell_[i] = cell_of(x);
-    cell_insert(i, cell_[i]);
+    slots_[i].cell = cell_of(x);
+    cell_insert(i, slots_[i].cell);
   }
 }
 
@@ -361,20 +359,20 @@ template <int D>
 void Simulation<D>::cell_insert(std::uint32_t i, std::uint32_t cell) {
   const std::uint32_t h = head_[cell];
   parts_[i].next = h;
-  prev_[i] = kNil;
-  if (h != kNil) prev_[h] = i;
+  slots_[i].cell_prev = kNil;
+  if (h != kNil) slots_[h].cell_prev = i;
   head_[cell] = i;
-  cell_[i] = cell;
+  slots_[i].cell = cell;
 }
 
 template <int D>
 void Simulation<D>::cell_remove(std::uint32_t i) {
-  const std::uint32_t p = prev_[i], n = parts_[i].next;
+  const std::uint32_t p = slots_[i].cell_prev, n = parts_[i].next;
   if (p != kNil)
     parts_[p].next = n;
   else
-    head_[cell_[i]] = n;
-  if (n != kNil) prev_[n] = p;
+    head_[slots_[i].cell] = n;
+  if (n != kNil) slots_[n].cell_prev = p;
 }
 
 // ---------------------------------------------------------------- free flight
@@ -431,11 +429,11 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   const Particle& p = parts_[i];
   Vec<D> xi, vi;
   predict(p, now_, xi, vi);
-  const std::uint32_t cell = cell_[i];
+  const std::uint32_t cell = slots_[i].cell;
   const auto c = coords(cell);
   const double ri = diam(i) / 2;
 
-  Event ev = events_[i];
+  Event ev = slots_[i].event;
   // After a crossing the old best event stays a candidate if it is still valid (the partner's
   // trajectory is unchanged); every other old neighbour was already scanned, see docs.
   const bool partial =
@@ -505,7 +503,7 @@ void Simulation<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   }
   ev.cross = cross;
   ev.crossing_first = cross_t < ev.time;
-  events_[i] = ev;
+  slots_[i].event = ev;
   queue_.update(i, ev.crossing_first ? cross_t : ev.time);
 }
 
@@ -745,17 +743,16 @@ void Simulation<D>::gather_neighbours(std::uint32_t cell, const std::array<std::
 
 template <int D>
 void Simulation<D>::execute(std::uint32_t i) {
-  const Event ev = events_[i];
+  const Event ev = slots_[i].event;
   ++stats_.events;
   if (ev.crossing_first) {
     execute_cell(i, ev.cross / 2, ev.cross % 2);
   } else if (ev.type == kPair) {
     // The list heads of i's neighbour cells (both cases below end in a full scan of them) and
     // the partner's other lines (needed when it is rescheduled, after i's scan) load meanwhile.
-    prefetch_heads(cell_[i]);
+    prefetch_heads(slots_[i].cell);
     const std::uint32_t j = ev.partner;
-    __builtin_prefetch(&events_[j]);
-    __builtin_prefetch(&cell_[j]);
+    __builtin_prefetch(&slots_[j]);
     if (track_times_) __builtin_prefetch(&t_last_[j]);
     queue_.prefetch(j);
     if (parts_[j].count != ev.partner_count) {
@@ -775,7 +772,7 @@ void Simulation<D>::execute(std::uint32_t i) {
 
 template <int D>
 void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
-  prefetch_heads(cell_[j]);  // for j's scan, after i's
+  prefetch_heads(slots_[j].cell);  // for j's scan, after i's
   advance(i);
   advance(j);
   Particle& pi = parts_[i];
@@ -962,7 +959,7 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
     p.x[z] += dz;
     stats_.wall_energy_input += m * g_ * dz;
     const std::uint32_t cell = cell_of(p.x);
-    if (cell != cell_[i]) {
+    if (cell != slots_[i].cell) {
       cell_remove(i);
       cell_insert(i, cell);
     }
@@ -1023,7 +1020,7 @@ void Simulation<D>::finish_wall_collision(std::uint32_t i, int axis, int sign, c
 
 template <int D>
 void Simulation<D>::execute_cell(std::uint32_t i, int axis, int up) {
-  auto c = coords(cell_[i]);
+  auto c = coords(slots_[i].cell);
   Particle& p = parts_[i];
   if (up) {
     if (++c[axis] == n_[axis]) {
@@ -1064,15 +1061,14 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
     }
     if (top.time > t_end || stop()) break;
     now_ = top.time;
-    // The next event's particle, event, cell index and queue node (mostly missing lines) load
+    // The next event's particle, event slot and queue node (mostly missing lines) load
     // while this event executes, for each of the queue's guesses: one of them is right unless
     // this event schedules an earlier one.
     const auto ahead = queue_.likely_next();
     for (const std::uint32_t a : ahead)
       if (a != EventQueue::kNil) {
         __builtin_prefetch(&parts_[a]);
-        __builtin_prefetch(&events_[a]);
-        __builtin_prefetch(&cell_[a]);
+        __builtin_prefetch(&slots_[a]);
         queue_.prefetch(a);
       }
     execute(top.id);
@@ -1080,7 +1076,7 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
       if (a != EventQueue::kNil) {
         // Its lines have arrived by now: the partner of a pair event starts loading too (its
         // counter is the first thing the event reads), and the queue nodes its update unlinks.
-        const Event& e = events_[a];
+        const Event& e = slots_[a].event;
         if (e.type == kPair && !e.crossing_first) {
           __builtin_prefetch(&parts_[e.partner]);
           queue_.prefetch(e.partner);
@@ -1302,19 +1298,18 @@ void Simulation<D>::reorder() {
   std::vector<double> times(N);  // queued time of each particle, new order
   for (std::uint32_t n = 0; n < N; ++n) times[n] = queue_.time_of(order[n]);
   permute(parts_);
-  permute(events_);
+  permute(slots_);
   permute(t_last_);
   permute(ids_);
-  permute(cell_);
   if (poly_d_) permute(diam_);
   if (poly_m_) permute(mass_);
   if (rough()) permute(omega_);
-  for (auto& e : events_)
-    if (e.type == kPair) e.partner = inv[e.partner];
+  for (auto& e : slots_)
+    if (e.event.type == kPair) e.event.partner = inv[e.event.partner];
   // Ties in the queue are broken by index, which just changed: rebuild it (O(N)).
   queue_.rebuild(times);
   std::fill(head_.begin(), head_.end(), kNil);
-  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, cell_[n]);
+  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, slots_[n].cell);
   ++stats_.reorders;
 }
 
@@ -1324,7 +1319,7 @@ template <int D>
 void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
   Vec<D> xi, vi;
   predict(parts_[i], now_, xi, vi);
-  const auto c = coords(cell_[i]);
+  const auto c = coords(slots_[i].cell);
   for (int k = 0; k < D; ++k) {
     const double lo = params_.lo[k] + c[k] * h_[k];
     const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
@@ -1396,7 +1391,7 @@ void Simulation<D>::check_state(double tolerance) const {
   std::vector<std::uint32_t> seen(parts_.size(), 0);
   for (std::uint32_t cell = 0; cell < head_.size(); ++cell)
     for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) {
-      if (cell_[j] != cell) throw Error("particles: cell list inconsistent");
+      if (slots_[j].cell != cell) throw Error("particles: cell list inconsistent");
       ++seen[j];
     }
   for (auto s : seen)
@@ -1419,8 +1414,8 @@ void Simulation<D>::validate_after_event(std::uint32_t i, std::uint32_t j) {
 template <int D>
 double Simulation<D>::bytes_per_particle() const {
   const double N = static_cast<double>(parts_.size());
-  double b = sizeof(Particle) + sizeof(Event) + sizeof(double) /*t_last*/ + 4 /*ids*/ +
-             8 /*cell, prev*/ + static_cast<double>(queue_.bytes()) / N;
+  double b = sizeof(Particle) + sizeof(EventSlot) + sizeof(double) /*t_last*/ + 4 /*ids*/ +
+             static_cast<double>(queue_.bytes()) / N;
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
   if (rough()) b += sizeof(Spin<D>);

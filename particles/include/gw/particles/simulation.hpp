@@ -110,9 +110,20 @@ class Simulation {
     std::uint8_t crossing_first;  // the queued event is the crossing
   };
 
+  // A particle's event and its place in the cell lists, in one record (two per line): at
+  // N >= 1e5, where separate arrays cost a missing line each, 5-8 % less time per event; a
+  // 4-byte cell index array was faster only at N <= 1e4 (docs/benchmarks.md, session 6).
+  // Beside the event rather than in it, so that copying the event never reads the fields a
+  // crossing has just written.
+  struct EventSlot {
+    Event event;
+    std::uint32_t cell;       // linear index of the particle's cell
+    std::uint32_t cell_prev;  // previous particle in that cell's list (kNil: the first)
+  };
+
   SystemParams<D> params_;
   detail::HotVector<Particle> parts_;
-  detail::HotVector<Event> events_;
+  detail::HotVector<EventSlot> slots_;
   detail::HotVector<double> t_last_;  // time of each particle's previous collision (TC model)
   bool track_times_ = true;           // t_last_ is kept up to date (the pair law reads it)
   std::vector<std::uint32_t> ids_;    // original index of each stored particle
@@ -131,7 +142,7 @@ class Simulation {
   std::array<bool, D> periodic_{};
   bool open_top_ = false;
   double g_ = 0;
-  detail::HotVector<std::uint32_t> head_, prev_, cell_;  // cell_: linear cell index of each particle
+  detail::HotVector<std::uint32_t> head_;  // first particle of each cell's list (Particle::next links it)
   std::array<double, D> inv_n_{};  // 1 / n_[k], for coords() without integer division
 
   // The cells a particle's pair scan visits: list heads and, near a periodic boundary, the image
