@@ -542,6 +542,27 @@ TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
   std::filesystem::remove(path);
 }
 
+// A checkpoint whose per-particle event or cell-list arrays are shorter than its particles (a
+// truncated or foreign file) is refused with an input error, not read past their end.
+TEST(Checkpoint, TruncatedEventOrCellArraysAreRefused) {
+  const auto p = checkpoint_bed();
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_truncated_test.h5";
+  for (const char* name : {"events", "cell_index", "cell_prev"}) {
+    write_checkpoint_at(p, init, 2.0, path);
+    EXPECT_NO_THROW(Simulation<3>{path});
+    {
+      const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      ASSERT_GE(f, 0);
+      const auto raw = read_raw(f, name);
+      replace_raw(f, name, raw.data(), raw.size() - raw.size() / 150);  // one particle fewer
+      H5Fclose(f);
+    }
+    EXPECT_THROW(Simulation<3>{path}, gw::InputError) << name;
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(H5md, TrajectoryLayout) {
   auto p = periodic_box<2>(10.0);
   p.sample_interval = 0.5;
