@@ -211,8 +211,12 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   std::vector<std::uint32_t> cell, cell_prev;
   get(f.id, "cell_index", cell);
   get(f.id, "cell_prev", cell_prev);
-  if (events.size() != parts_.size() || cell.size() != parts_.size() || cell_prev.size() != parts_.size())
-    throw InputError("particles: checkpoint " + path.string() + ": events or cell lists do not match the particles");
+  // Every per-particle array is read verbatim: one of another length (a truncated or foreign
+  // file) would be indexed past its end.
+  const std::size_t N = parts_.size();
+  if (events.size() != N || t_last_.size() != N || ids_.size() != N || cell.size() != N || cell_prev.size() != N)
+    throw InputError("particles: checkpoint " + path.string() +
+                     ": events, collision times, ids or cell lists do not match the particles");
   slots_.resize(parts_.size());
   for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i] = {events[i], cell[i], cell_prev[i]};
   get(f.id, "time_series", series_);

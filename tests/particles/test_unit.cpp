@@ -542,13 +542,14 @@ TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
   std::filesystem::remove(path);
 }
 
-// A checkpoint whose per-particle event or cell-list arrays are shorter than its particles (a
-// truncated or foreign file) is refused with an input error, not read past their end.
-TEST(Checkpoint, TruncatedEventOrCellArraysAreRefused) {
+// A checkpoint whose per-particle arrays (events, collision times, ids, cell lists) are shorter
+// than its particles (a truncated or foreign file) is refused with an input error, not read past
+// their end.
+TEST(Checkpoint, TruncatedPerParticleArraysAreRefused) {
   const auto p = checkpoint_bed();
   const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
   const auto path = std::filesystem::temp_directory_path() / "gw_particles_checkpoint_truncated_test.h5";
-  for (const char* name : {"events", "cell_index", "cell_prev"}) {
+  for (const char* name : {"events", "t_last", "ids", "cell_index", "cell_prev"}) {
     write_checkpoint_at(p, init, 2.0, path);
     EXPECT_NO_THROW(Simulation<3>{path});
     {
