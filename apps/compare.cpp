@@ -22,7 +22,7 @@ namespace {
 constexpr int exit_check_failed = 3;
 
 struct Run {
-  std::string label;  // output subdirectory
+  std::string suffix;  // appended to the case name to give the output subdirectory
   std::vector<std::string> sets;
 };
 
@@ -74,9 +74,9 @@ int main(int argc, char** argv) {
     for (const auto& name : case_names) {
       std::vector<Run> runs;
       if (t0_list.empty()) {
-        runs.push_back({name, {}});
+        runs.push_back({"", {}});
       } else {
-        for (const auto& t : t0_list) runs.push_back({name + "-T0-" + t, {"drive.temperature=" + t}});
+        for (const auto& t : t0_list) runs.push_back({"-T0-" + t, {"drive.temperature=" + t}});
       }
       for (const auto& run : runs) {
         auto sets = common.overrides();
@@ -88,16 +88,18 @@ int main(int argc, char** argv) {
           sets.push_back(fmt::format("run.duration={:.17g}", base.run.long_duration));
         }
         const auto c = gw::config::load_case(name, sets);
+        // The resolved case's name, never the --case text: that may be a path to a case file.
+        const std::string label = c.info.name + run.suffix;
         gw::compare::PipelineOptions opt;
-        opt.output_dir = std::filesystem::path(common.output) / run.label;
+        opt.output_dir = std::filesystem::path(common.output) / label;
         opt.command_line = gw::join_command_line(argc, argv);
         opt.check = check;
         opt.resume = resume;
         opt.stop_at = stop_at;
         auto report = gw::compare::run_case(c, opt);
-        std::cout << "== " << run.label << " (" << opt.output_dir.string() << ")\n"
+        std::cout << "== " << label << " (" << opt.output_dir.string() << ")\n"
                   << gw::compare::terminal_table(report) << std::flush;
-        outcomes.push_back({run.label, std::move(report)});
+        outcomes.push_back({label, std::move(report)});
       }
     }
 

@@ -47,6 +47,9 @@ endforeach()
 add_test(NAME cli.simulate.files COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simulate_files.sh ${OUT}/simulate-files --
   $<TARGET_FILE:simulate> ${TINY})
 set_tests_properties(cli.simulate.files PROPERTIES LABELS unit TIMEOUT 300)
+add_test(NAME cli.case_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case_file.sh ${OUT}/case-file ${PROJECT_SOURCE_DIR} --
+  $<TARGET_FILE:compare> $<TARGET_FILE:simulate> ${TINY})
+set_tests_properties(cli.case_file PROPERTIES LABELS unit TIMEOUT 300)
 gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --help)
 add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
