@@ -1,6 +1,7 @@
 // The case schema: reading, validation and resolution of every key (docs/case-files.md).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -151,6 +152,15 @@ CaseInfo read_info(Reader& r, const std::filesystem::path& file) {
   CaseInfo info;
   info.name = r.string("case.name").value_or(file.stem().string());
   if (info.name.empty()) r.fail("case.name", "must not be empty");
+  // The name is the output subdirectory: a path ("../x", "a/b") would write outside --output.
+  const bool plain = info.name != "." && info.name != ".." &&
+                     std::none_of(info.name.begin(), info.name.end(), [](char ch) {
+                       return ch == '/' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20;
+                     });
+  if (!plain) {
+    r.fail("case.name", "must be a plain file name (no '/' or '\\', not '.' or '..'): it names the output directory",
+           fmt::format("\"{}\"", info.name));
+  }
   info.description = r.string("case.description").value_or("");
   info.check = r.boolean("case.check").value_or(false);
   return info;

@@ -17,6 +17,8 @@ gw_cli_test(cli.compare.out_of_range unit 2 "collision.restitution' = 1.5" --abs
   -- $<TARGET_FILE:compare> --set collision.restitution=1.5 --output ${OUT}/range)
 gw_cli_test(cli.compare.unknown_key unit 2 "collision.restitutoin" --absent ${OUT}/key
   -- $<TARGET_FILE:compare> --set collision.restitutoin=0.9 --output ${OUT}/key)
+gw_cli_test(cli.compare.name_escapes_output unit 2 "case.name' = \"../../escape\".*plain file name"
+  --absent ${OUT}/escape -- $<TARGET_FILE:compare> --set case.name=../../escape --output ${OUT}/name/x)
 gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension" --absent ${OUT}/dim
   -- $<TARGET_FILE:compare> --set system.dimension=3 --set system.lateral_size=[5.0,5.0]
      --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)

@@ -410,5 +410,17 @@ TEST(CaseValidation, CaseNameAndDescription) {
   EXPECT_CONTAINS(error_of(minimal + "\n[case]\nname = \"\"\n"), "key 'case.name' = \"\": must not be empty");
 }
 
+TEST(CaseValidation, CaseNameIsAPlainFileName) {
+  // It names the output subdirectory, so it must not lead out of --output or into subdirectories.
+  EXPECT_EQ(error_of(minimal, {"case.name=../../escape"}),
+            "cases/test.toml: key 'case.name' = \"../../escape\" (from --set case.name=../../escape): must be a "
+            "plain file name (no '/' or '\\', not '.' or '..'): it names the output directory");
+  for (const char* bad : {"a/b", "/abs", "..", ".", "a\\b", "tab\there"}) {
+    EXPECT_CONTAINS(error_of(minimal, {"case.name=" + std::string(bad)}), "key 'case.name' = \"");
+  }
+  EXPECT_CONTAINS(error_of(minimal + "\n[case]\nname = \"a/b\"\n"), "key 'case.name' = \"a/b\": must be a plain");
+  EXPECT_EQ(parse(minimal, {"case.name=my-bed_2.v1"}).info.name, "my-bed_2.v1");
+}
+
 }  // namespace
 }  // namespace gw::config::test
