@@ -424,7 +424,7 @@ Run read_run(Reader& r) {
            fmt::format("run.sample_interval = {} must not exceed run.duration = {}", run.sample_interval,
                        run.duration));
   }
-  run.seed = static_cast<std::uint64_t>(integer(r, "run.seed", 1, 0));
+  run.seed = r.unsigned_integer("run.seed").value_or(1);
   run.checkpoint_interval = number(r, "run.checkpoint_interval", 300.0, non_negative());
   run.trajectory_interval = number(r, "run.trajectory_interval", 0.0, non_negative());
   return run;

@@ -1,5 +1,6 @@
 #include "gw/config/cli.hpp"
 
+#include <charconv>
 #include <filesystem>
 #include <iostream>
 
@@ -14,6 +15,13 @@ namespace {
 std::string program_name(const CLI::App& app) {
   const std::string name = std::filesystem::path(app.get_name()).filename().string();
   return name.empty() ? "gw" : name;
+}
+
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec == std::errc() && end == text.data() + text.size()) return value;
+  throw CLI::ValidationError("--seed", "'" + text + "': expected an integer from 0 to 18446744073709551615 (2^64 - 1)");
 }
 
 }  // namespace
@@ -35,9 +43,12 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
       ->take_all()
       ->allow_extra_args(false);
   app.add_option("--output", options.output, "output directory")->type_name("DIR")->capture_default_str();
-  app.add_option("--seed", options.seed, "random seed (overrides run.seed)")
-      ->type_name("N")
-      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap "-1" into an unsigned value
+  // Parsed here, not by CLI11: it would wrap "-1" into an unsigned value, and its range message
+  // prints the largest double in full.
+  app.add_option_function<std::string>(
+         "--seed", [&options](const std::string& text) { options.seed = parse_seed(text); },
+         "random seed, 0 to 2^64 - 1 (overrides run.seed)")
+      ->type_name("N");
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))

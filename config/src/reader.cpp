@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <sstream>
 
 #include "gw/common/error.hpp"
@@ -92,12 +94,28 @@ toml::value parse_override_value(const std::string& text) {
   return toml::value(text);
 }
 
+/// The source text of an integer value ("18446744073709551615", "-3", "0xff", "1_000"), or
+/// nothing for a value not read from text. The parser saturates literals beyond the int64 range,
+/// so only the text holds their value.
+std::optional<std::string> integer_literal(const toml::value& v) {
+  const auto loc = v.location();
+  const std::string& line = loc.line_str();
+  if (loc.column() < 1 || loc.column() - 1 + std::size_t{loc.region()} > line.size()) return std::nullopt;
+  std::string text = line.substr(loc.column() - 1, loc.region());
+  const bool looks_integer = !text.empty() && std::all_of(text.begin(), text.end(), [](char ch) {
+    return std::isxdigit(static_cast<unsigned char>(ch)) || ch == '_' || ch == '+' || ch == '-' || ch == 'x' ||
+           ch == 'o';
+  });
+  if (!looks_integer) return std::nullopt;
+  return text;
+}
+
 }  // namespace
 
 std::string show_value(const toml::value& v) {
   switch (v.type()) {
     case toml::value_t::boolean: return v.as_boolean() ? "true" : "false";
-    case toml::value_t::integer: return fmt::format("{}", v.as_integer());
+    case toml::value_t::integer: return integer_literal(v).value_or(fmt::format("{}", v.as_integer()));
     case toml::value_t::floating: {
       // Shortest text that reads back to the same double, kept recognisable as a float.
       std::string s = fmt::format("{}", v.as_floating());
@@ -232,6 +250,35 @@ std::optional<std::int64_t> Reader::integer(const std::string& key) {
   if (!v) return std::nullopt;
   if (v->is_integer()) return v->as_integer();
   fail(key, "expected an integer");
+}
+
+std::optional<std::uint64_t> Reader::unsigned_integer(const std::string& key) {
+  mark(key);
+  const auto* v = find(key);
+  if (!v) return std::nullopt;
+  if (!v->is_integer()) fail(key, "expected an integer");
+  const auto literal = integer_literal(*v);
+  if (!literal) {  // built in code, not parsed: within int64
+    if (v->as_integer() < 0) fail(key, "must be >= 0");
+    return static_cast<std::uint64_t>(v->as_integer());
+  }
+  std::string digits;
+  for (char ch : *literal)
+    if (ch != '_' && ch != '+') digits += ch;
+  if (digits.front() == '-') {
+    if (v->as_integer() != 0) fail(key, "must be >= 0");
+    return 0;  // -0
+  }
+  int base = 10;
+  if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'o' || digits[1] == 'b')) {
+    base = digits[1] == 'x' ? 16 : digits[1] == 'o' ? 8 : 2;
+    digits.erase(0, 2);
+  }
+  std::uint64_t value = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value, base);
+  if (ec == std::errc::result_out_of_range) fail(key, "must be <= 18446744073709551615 (2^64 - 1)");
+  if (ec != std::errc() || end != digits.data() + digits.size()) fail(key, "expected an integer");
+  return value;
 }
 
 std::optional<bool> Reader::boolean(const std::string& key) {

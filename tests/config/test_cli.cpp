@@ -71,6 +71,22 @@ TEST(Cli, BadOptionExitsTwoWithMessageOnStderr) {
   EXPECT_EQ(run({"--case"}).code, 2);  // missing value
 }
 
+TEST(Cli, SeedTakesTheFullUnsignedRangeAndRefusesTheRest) {
+  CommonOptions o;
+  o.case_name = "leidenfrost";
+  EXPECT_EQ(run({"--seed", "18446744073709551615"}, o).code, 0);
+  EXPECT_EQ(o.seed, std::optional<std::uint64_t>{18446744073709551615u});
+  EXPECT_EQ(o.load_case().run.seed, 18446744073709551615u);  // exactly, through run.seed
+  EXPECT_EQ(run({"--seed", "9223372036854775808"}, o).code, 0);
+  EXPECT_EQ(o.load_case().run.seed, 9223372036854775808u);
+  for (const char* bad : {"-1", "18446744073709551616", "1e3", "0x10", ""}) {
+    const auto r = run({"--seed", bad});
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_CONTAINS(r.err, "--seed: '" + std::string(bad) + "': expected an integer from 0 to 18446744073709551615");
+    EXPECT_EQ(r.err.find("1797"), std::string::npos) << r.err;  // not the largest double in full
+  }
+}
+
 TEST(Cli, OptionsAreCollected) {
   CommonOptions o;
   o.case_name = "leidenfrost";

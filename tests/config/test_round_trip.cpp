@@ -16,6 +16,14 @@ void expect_round_trip(const Case& c) {
 
 TEST(RoundTrip, MinimalCase) { expect_round_trip(parse(minimal)); }
 
+TEST(RoundTrip, SeedAbove2To63) {
+  for (const char* seed : {"9223372036854775808", "18446744073709551615"}) {
+    const Case c = parse(minimal, {std::string("run.seed=") + seed});
+    EXPECT_EQ(std::to_string(c.run.seed), seed);
+    expect_round_trip(c);
+  }
+}
+
 TEST(RoundTrip, EveryOptionalSection) {
   const std::string text = R"(
 [case]

@@ -410,6 +410,22 @@ TEST(CaseValidation, CaseNameAndDescription) {
   EXPECT_CONTAINS(error_of(minimal + "\n[case]\nname = \"\"\n"), "key 'case.name' = \"\": must not be empty");
 }
 
+TEST(CaseValidation, SeedCoversTheFullUnsignedRangeExactly) {
+  // TOML integers are signed 64-bit and the parser saturates larger literals at 2^63 - 1, which
+  // made distinct seeds give the same run.
+  EXPECT_EQ(parse(with("run", "seed = 9223372036854775807")).run.seed, 9223372036854775807u);
+  EXPECT_EQ(parse(with("run", "seed = 9223372036854775808")).run.seed, 9223372036854775808u);
+  EXPECT_EQ(parse(with("run", "seed = 18446744073709551615")).run.seed, 18446744073709551615u);
+  EXPECT_EQ(parse(with("run", "seed = 0xFFFF_FFFF_FFFF_FFFE")).run.seed, 18446744073709551614u);
+  EXPECT_EQ(parse(with("run", "seed = 0")).run.seed, 0u);
+  EXPECT_EQ(parse(minimal, {"run.seed=9223372036854775809"}).run.seed, 9223372036854775809u);
+  EXPECT_EQ(error_of(with("run", "seed = 18446744073709551616")),
+            "cases/test.toml: key 'run.seed' = 18446744073709551616: must be <= 18446744073709551615 (2^64 - 1)");
+  EXPECT_EQ(error_of(minimal, {"run.seed=-1"}),
+            "cases/test.toml: key 'run.seed' = -1 (from --set run.seed=-1): must be >= 0");
+  EXPECT_EQ(error_of(with("run", "seed = 1.5")), "cases/test.toml: key 'run.seed' = 1.5: expected an integer");
+}
+
 TEST(CaseValidation, CaseNameIsAPlainFileName) {
   // It names the output subdirectory, so it must not lead out of --output or into subdirectories.
   EXPECT_EQ(error_of(minimal, {"case.name=../../escape"}),

@@ -14,7 +14,8 @@
 
 namespace gw::config {
 
-/// A value as it would appear in TOML (strings quoted, arrays bracketed); for messages.
+/// A value as it would appear in TOML (strings quoted, arrays bracketed); for messages. Integers
+/// are shown as written, so a literal beyond 64 bits is not shown clamped.
 std::string show_value(const toml::value& v);
 
 /// Apply `--set KEY=VALUE` overrides to a parsed document. VALUE is parsed as a TOML value,
@@ -38,6 +39,9 @@ class Reader {
   // Typed reads: absent -> nullopt; wrong type -> InputError. All mark the key as used.
   std::optional<double> number(const std::string& key);  // integers accepted
   std::optional<std::int64_t> integer(const std::string& key);
+  /// The full range 0 .. 2^64 - 1, read exactly from the literal (TOML integers are 64-bit
+  /// signed; the parser clamps larger ones). Negative or larger: InputError.
+  std::optional<std::uint64_t> unsigned_integer(const std::string& key);
   std::optional<bool> boolean(const std::string& key);
   std::optional<std::string> string(const std::string& key);
   std::optional<std::vector<double>> numbers(const std::string& key);
