@@ -20,6 +20,7 @@
 namespace {
 
 constexpr int exit_check_failed = 3;
+constexpr int exit_no_tolerances = 4;  // --check on a case without tolerances: nothing was checked
 
 struct Run {
   std::string suffix;  // appended to the case name to give the output subdirectory
@@ -39,7 +40,8 @@ int main(int argc, char** argv) {
   double stop_at = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> closures, t0_list;
   app.add_flag("--long", long_run, "average over run.long_duration (the thesis uses 1e5 sqrt(d/g))");
-  app.add_flag("--check", check, "evaluate the case's tolerances; exit 3 if any deviation exceeds them");
+  app.add_flag("--check", check,
+               "evaluate the case's tolerances; exit 3 if any deviation exceeds them, 4 if the case has none");
   app.add_flag("--all", all, "run every shipped case marked check = true (ignores --case)");
   app.add_option("--closure", closures, "closure sets to compare with (overrides continuum.closures)")
       ->delimiter(',');
@@ -104,19 +106,24 @@ int main(int argc, char** argv) {
     }
 
     if (!check) return 0;
-    bool ok = true;
+    bool ok = true, all_have_tolerances = true;
     if (outcomes.size() > 1) {
       std::cout << "\nsummary:\n";
       for (const auto& o : outcomes) {
-        std::cout << fmt::format("  {:<32} {}\n", o.label, o.report.passed() ? "PASS" : "FAIL");
+        const char* verdict = !o.report.has_tolerances() ? "no tolerances" : o.report.passed() ? "PASS" : "FAIL";
+        std::cout << fmt::format("  {:<32} {}\n", o.label, verdict);
       }
     }
     for (const auto& o : outcomes) {
-      if (!o.report.passed()) {
+      if (!o.report.has_tolerances()) {
+        all_have_tolerances = false;
+        std::cerr << "compare: " << o.label << " declares no tolerances: --check checked nothing\n";
+      } else if (!o.report.passed()) {
         ok = false;
         std::cerr << "compare: check failed for " << o.label << ":\n" << gw::compare::failure_summary(o.report);
       }
     }
-    return ok ? 0 : exit_check_failed;
+    if (!ok) return exit_check_failed;
+    return all_have_tolerances ? 0 : exit_no_tolerances;
   });
 }

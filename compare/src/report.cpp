@@ -28,7 +28,18 @@ double metric_value(const Deviation& d, Metric m) {
 
 std::string to_string(Metric m) { return m == Metric::max_abs ? "max_abs" : "relative_l2"; }
 
+bool Report::has_tolerances() const {
+  for (const auto& c : closures)
+    if (!c.checks.empty()) return true;
+  return false;
+}
+
 bool Report::passed() const { return failures().empty(); }
+
+std::string Report::check_result() const {
+  if (!has_tolerances()) return "no tolerances";
+  return passed() ? "pass" : "fail";
+}
 
 std::vector<CheckResult> Report::failures() const {
   std::vector<CheckResult> out;
@@ -134,7 +145,10 @@ std::string to_json(const Report& r) {
     j["closures"].push_back(jc);
   }
   j["checked"] = r.checked;
-  if (r.checked) j["passed"] = r.passed();
+  if (r.checked) {
+    j["result"] = r.check_result();
+    if (r.has_tolerances()) j["passed"] = r.passed();  // no verdict without tolerances
+  }
   return j.dump(2) + "\n";
 }
 
@@ -174,6 +188,9 @@ std::string to_markdown(const Report& r) {
     }
     o << "\n";
   }
+  if (r.checked && !r.has_tolerances())
+    o << "Check: **no tolerances**. The case declares no `[check.<field>]` tolerances, so nothing was "
+         "checked.\n\n";
   o << "## Provenance\n\n";
   o << fmt::format("- program: {} {} (commit {})\n- created: {}\n- seed: {}\n- command: `{}`\n\n",
                    r.provenance.program, r.provenance.version, r.provenance.git_commit, r.provenance.created,
@@ -201,7 +218,11 @@ std::string terminal_table(const Report& r) {
       }
     }
   }
-  if (r.checked) o << (r.passed() ? "check: PASS\n" : "check: FAIL\n" + failure_summary(r));
+  if (r.checked && !r.has_tolerances()) {
+    o << "check: no tolerances (the case declares no [check.<field>] tolerances; nothing was checked)\n";
+  } else if (r.checked) {
+    o << (r.passed() ? "check: PASS\n" : "check: FAIL\n" + failure_summary(r));
+  }
   return o.str();
 }
 

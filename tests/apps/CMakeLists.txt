@@ -31,6 +31,9 @@ gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:
 # Short versions of the automated agreement checks (full length: ctest -L long).
 gw_cli_test(check.all.short validation 0 "summary" --
   $<TARGET_FILE:compare> --all --check ${SHORT} --output ${OUT}/all)
+gw_cli_test(check.no_tolerances unit 4 "check: no tolerances \\(the case declares no" --
+  $<TARGET_FILE:compare> --case column-vibrated --check --set run.equilibration=10 --set run.duration=50
+  --output ${OUT}/no-tolerances)
 gw_cli_test(check.wrong_model_fails validation 3 "temperature (dense|dilute)" --
   $<TARGET_FILE:compare> --check ${SHORT} --set continuum.restitution=0.8 --output ${OUT}/wrong)
 gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --check --output ${OUT}/all-long)

@@ -93,6 +93,32 @@ TEST(Check, ToleranceOnAMissingFieldOrEmptyRegionFails) {
   EXPECT_FALSE(cc.checks[1].pass);
 }
 
+TEST(Check, WithoutTolerancesSaysSoInsteadOfPass) {
+  // A check that evaluated nothing must not read as a pass.
+  auto p = particle_set(1.0);
+  Report r;
+  r.case_name = "untoleranced";
+  r.closures.push_back(compare_closure(p, particle_set(1.0), "test", RegionRule{}, {}));
+  r.checked = true;
+  EXPECT_FALSE(r.has_tolerances());
+  EXPECT_EQ(r.check_result(), "no tolerances");
+  const auto table = terminal_table(r);
+  EXPECT_NE(table.find("check: no tolerances"), std::string::npos) << table;
+  EXPECT_EQ(table.find("PASS"), std::string::npos) << table;
+  const auto json = to_json(r);
+  EXPECT_NE(json.find("\"result\": \"no tolerances\""), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"passed\""), std::string::npos) << json;
+  EXPECT_NE(to_markdown(r).find("no tolerances"), std::string::npos);
+
+  Tolerances tol;
+  tol[names::temperature] = {0.1, 0.1};
+  r.closures.front() = compare_closure(p, particle_set(1.0), "test", RegionRule{}, tol);
+  EXPECT_TRUE(r.has_tolerances());
+  EXPECT_EQ(r.check_result(), "pass");
+  EXPECT_NE(terminal_table(r).find("check: PASS"), std::string::npos);
+  EXPECT_NE(to_json(r).find("\"passed\": true"), std::string::npos);
+}
+
 TEST(Report, JsonAndMarkdownCarryTheNumbers) {
   auto p = particle_set(1.0);
   auto c = particle_set(1.0);

@@ -61,7 +61,12 @@ struct Report {
   std::vector<ClosureComparison> closures;
   bool checked = false;  // tolerances were evaluated
 
+  /// The case declares at least one tolerance (a check without any proves nothing).
+  bool has_tolerances() const;
+  /// No evaluated tolerance was exceeded (also true when there were none: see has_tolerances).
   bool passed() const;
+  /// "pass", "fail" or "no tolerances".
+  std::string check_result() const;
   std::vector<CheckResult> failures() const;
 };
 
