@@ -24,6 +24,10 @@ void install_interrupt_handler() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A closed terminal or ssh session (SIGHUP) would otherwise kill the run without a checkpoint.
+  // A run started with SIGHUP ignored (nohup) asked to outlive its terminal: leave it ignored.
+  struct sigaction old {};
+  if (sigaction(SIGHUP, nullptr, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(SIGHUP, &sa, nullptr);
 }
 
 bool interrupted() { return g_interrupted != 0; }

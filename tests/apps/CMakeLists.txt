@@ -59,6 +59,12 @@ gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --hel
 add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
 set_tests_properties(cli.simulate.interrupt PROPERTIES LABELS unit TIMEOUT 120)
+# A closed terminal (SIGHUP) stops a run like Ctrl-C: checkpoint, no output.
+foreach(prog compare simulate)
+  add_test(NAME cli.${prog}.hangup COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/hangup-${prog} HUP --
+    $<TARGET_FILE:${prog}> --set run.duration=1e7 --output ${OUT}/hangup-${prog})
+  set_tests_properties(cli.${prog}.hangup PROPERTIES LABELS unit TIMEOUT 120)
+endforeach()
 
 # lfo: a short vibrated run (10 T transient + 40 T, 2 seeds, ~1 s) prints the figures and writes lfo.h5 and
 # the plots; a thermal case is refused before anything is written.

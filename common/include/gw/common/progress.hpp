@@ -35,10 +35,11 @@ class Progress {
   void draw(double done, std::uint64_t events, bool final);
 };
 
-/// Installs a SIGINT/SIGTERM handler that sets a flag instead of killing the process, so long
-/// runs can stop cleanly (checkpoint, no half-written output). Idempotent.
+/// Installs a SIGINT/SIGTERM/SIGHUP handler that sets a flag instead of killing the process, so
+/// long runs can stop cleanly (checkpoint, no half-written output). SIGHUP stays ignored if it was
+/// (nohup). Idempotent.
 void install_interrupt_handler();
-/// True once SIGINT or SIGTERM has been received.
+/// True once SIGINT, SIGTERM or SIGHUP has been received.
 bool interrupted();
 
 }  // namespace gw
