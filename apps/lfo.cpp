@@ -12,6 +12,7 @@
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/log.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/lfo_run.hpp"
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     gw::compare::require_vibrated(c);  // before anything is created or run
     const auto dir = std::filesystem::path(common.output) / c.info.name;
     gw::ensure_writable_directory(dir);
+    const gw::OutputLock lock(dir);
     gw::install_interrupt_handler();
     gw::log::info("{}: {} run(s) of {} particles, {} + {} time units", c.info.name, runs, c.system.n_particles,
                   c.run.equilibration, c.run.duration);

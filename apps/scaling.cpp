@@ -14,8 +14,10 @@
 #include <iostream>
 #include <thread>
 
+#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/compare/scaling.hpp"
 #include "gw/compare/study.hpp"
 #include "gw/config/cli.hpp"
@@ -75,6 +77,8 @@ int main(int argc, char** argv) {
       throw gw::InputError("--container '" + container + "': expected column, wide or auto");
     }
     const auto plan = gw::compare::study::make_plan(reference, ds, common.output, study_name, po);
+    gw::ensure_writable_directory(plan.dir);
+    const gw::OutputLock lock(plan.dir);  // one study per directory (members lock their own)
     std::cout << gw::compare::study::table(plan) << std::flush;
     gw::compare::study::write_cases(plan);
     std::cout << "cases written to " << (plan.dir / "cases").string() << "\n" << std::flush;

@@ -17,6 +17,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/pipeline.hpp"
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
     opt.time_series = true;
     opt.trajectory = true;
     gw::ensure_writable_directory(opt.output_dir);
+    const gw::OutputLock lock(opt.output_dir);
     gw::install_interrupt_handler();
 
     std::vector<std::unique_ptr<gw::continuum::Closure>> eos;

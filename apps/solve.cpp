@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "gw/common/atomic_file.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/config/cli.hpp"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
     const auto c = common.load_case();
     const std::filesystem::path dir = std::filesystem::path(common.output) / c.info.name;
     gw::ensure_writable_directory(dir);
+    const gw::OutputLock lock(dir);
     for (const auto& closure : c.continuum.closures) {
       const auto sol = gw::continuum::solve_steady(gw::compare::steady_params(c, closure));
       gw::fields::FieldSet fs;

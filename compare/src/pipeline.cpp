@@ -15,6 +15,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
@@ -367,6 +368,7 @@ ParticleResult simulate_particles(const config::Case& c, const std::vector<std::
 
 Report run_case(const config::Case& c, const PipelineOptions& o) {
   ensure_writable_directory(o.output_dir);
+  const OutputLock lock(o.output_dir);  // held until every file is written
   install_interrupt_handler();
 
   // Continuum first: it is cheap, fixes the grid height, and fails fast on a bad closure choice.

@@ -17,6 +17,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
+#include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
@@ -434,6 +435,7 @@ void run_vibrated_member(const config::Case& c, const fs::path& output_dir, cons
                                  c.info.name, c.run.duration, std::floor(samples), c.run.sample_interval,
                                  options.lfo_blocks));
   fs::create_directories(output_dir);
+  const OutputLock lock(output_dir);
   install_interrupt_handler();
   if (c.system.dimension == 2) {
     VibratedRun<2>(c, output_dir, options).run();

@@ -59,6 +59,11 @@ gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --hel
 add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
 set_tests_properties(cli.simulate.interrupt PROPERTIES LABELS unit TIMEOUT 120)
+# One run per output directory.
+foreach(prog compare simulate)
+  add_test(NAME cli.${prog}.lock COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lock.sh ${OUT}/lock-${prog} -- $<TARGET_FILE:${prog}>)
+  set_tests_properties(cli.${prog}.lock PROPERTIES LABELS unit TIMEOUT 120)
+endforeach()
 # A closed terminal (SIGHUP) stops a run like Ctrl-C: checkpoint, no output.
 foreach(prog compare simulate)
   add_test(NAME cli.${prog}.hangup COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/hangup-${prog} HUP --

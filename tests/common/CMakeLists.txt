@@ -1,1 +1,1 @@
-gw_add_gtest(test_common LABEL unit SOURCES test_atomic_file.cpp test_log.cpp LIBS gw_common)
+gw_add_gtest(test_common LABEL unit SOURCES test_atomic_file.cpp test_log.cpp test_output_lock.cpp LIBS gw_common)
