@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   // 8192 samples = 410 T: ~9 half-overlapping Hann segments per 2000 T run (docs/lfo.md).
   std::size_t segment_length = 8192;
   app.add_option("--runs", runs, "independent runs (seeds run.seed, run.seed + 1, ...)")
-      ->check(CLI::PositiveNumber);
+      ->check(gw::config::positive_number());
   app.add_option("--segment-length", segment_length,
                  "Welch segment length in samples (0 or longer than a run: each run is one segment)");
 

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool dry_run = false;
   app.add_option("--d", d_list, "particle diameters in units of the reference diameter, e.g. 1,1/2,1/4");
-  app.add_option("--jobs", jobs, "member runs at once (default: number of cores)")->check(CLI::PositiveNumber);
+  app.add_option("--jobs", jobs, "member runs at once (default: number of cores)")->check(gw::config::positive_number());
   app.add_option("--study", study_name, "study name (output subdirectory); default <case>-scaling");
   app.add_flag("--dry-run", dry_run, "print the table and write the member cases, run nothing");
   app.add_option("--member", member_case, "internal: run one member case file (worker process)");

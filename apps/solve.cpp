@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   gw::config::add_common_options(app, common);
   double bin = 0.0;
   app.add_option("--bin", bin, "write cell averages on a uniform grid of this spacing (0 = native grid)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(gw::config::non_negative_number());
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     const auto c = common.load_case();

@@ -1,6 +1,7 @@
 #include "gw/config/cli.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -24,7 +25,23 @@ std::uint64_t parse_seed(const std::string& text) {
   throw CLI::ValidationError("--seed", "'" + text + "': expected an integer from 0 to 18446744073709551615 (2^64 - 1)");
 }
 
+CLI::Validator number_above(bool inclusive) {
+  return CLI::Validator(
+      [inclusive](std::string& text) -> std::string {
+        double x = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+        if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(x))
+          return "'" + text + "' is not a finite number";
+        if (inclusive ? x >= 0 : x > 0) return {};
+        return "'" + text + "' must be " + (inclusive ? ">= 0" : "> 0");
+      },
+      inclusive ? "NONNEGATIVE" : "POSITIVE");
+}
+
 }  // namespace
+
+CLI::Validator non_negative_number() { return number_above(true); }
+CLI::Validator positive_number() { return number_above(false); }
 
 std::vector<std::string> CommonOptions::overrides() const {
   std::vector<std::string> all = sets;

@@ -80,6 +80,13 @@ set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
+# Range errors name the value and the bound (not the largest double in 300 digits).
+gw_cli_test(cli.lfo.zero_runs unit 2 "--runs: '0' must be > 0$" --absent ${OUT}/lfo-zero
+  -- $<TARGET_FILE:lfo> --runs 0 --output ${OUT}/lfo-zero)
+gw_cli_test(cli.solve.negative_bin unit 2 "--bin: '-1' must be >= 0$" --absent ${OUT}/solve-negative
+  -- $<TARGET_FILE:solve> --bin -1 --output ${OUT}/solve-negative)
+gw_cli_test(cli.compare.negative_seed unit 2 "--seed: '-1': expected an integer from 0 to 18446744073709551615 \\(2\\^64 - 1\\)$"
+  --absent ${OUT}/seed-negative -- $<TARGET_FILE:compare> --seed -1 --output ${OUT}/seed-negative)
 
 # A closed vibrated box from a case file (the lid moves with the box), stroboscopic samples at a
 # quarter period (sample_interval = T), both drive shapes, ~0.5 s each.

@@ -87,6 +87,28 @@ TEST(Cli, SeedTakesTheFullUnsignedRangeAndRefusesTheRest) {
   }
 }
 
+TEST(Cli, RangeChecksNameTheValueAndTheBound) {
+  // CLI11's NonNegativeNumber / PositiveNumber print the largest double in full (300 digits).
+  auto error_of = [](const CLI::Validator& check, const std::string& value) {
+    CLI::App app{"test program", "prog"};
+    double x = 0;
+    app.add_option("--x", x)->check(check);
+    std::vector<const char*> argv{"prog", "--x", value.c_str()};
+    testing::internal::CaptureStderr();
+    const int code = run_main(app, 3, argv.data(), [] { return 0; });
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(code, err.empty() ? 0 : 2);
+    return err;
+  };
+  EXPECT_EQ(error_of(positive_number(), "0"), "prog: error: --x: '0' must be > 0\nRun with --help for more information.\n");
+  EXPECT_CONTAINS(error_of(positive_number(), "-1"), "--x: '-1' must be > 0\n");
+  EXPECT_CONTAINS(error_of(non_negative_number(), "-1"), "--x: '-1' must be >= 0\n");
+  EXPECT_CONTAINS(error_of(non_negative_number(), "abc"), "--x: 'abc' is not a finite number\n");
+  EXPECT_CONTAINS(error_of(non_negative_number(), "inf"), "--x: 'inf' is not a finite number\n");
+  EXPECT_EQ(error_of(non_negative_number(), "0"), "");
+  EXPECT_EQ(error_of(positive_number(), "2.5"), "");
+}
+
 TEST(Cli, OptionsAreCollected) {
   CommonOptions o;
   o.case_name = "leidenfrost";

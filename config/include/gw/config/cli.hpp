@@ -42,6 +42,11 @@ struct CommonOptions {
   Case load_case() const;
 };
 
+/// Option checks for numbers >= 0 and > 0 whose messages name the value and the bound
+/// ("--runs: '0' must be > 0"); CLI11's own print the largest double in full.
+CLI::Validator non_negative_number();
+CLI::Validator positive_number();
+
 /// Adds --case, --set, --output, --seed, --log-level and --version to `app`. --log-level takes
 /// effect while parsing; --version prints "<program> <version> (<commit>)" to stdout.
 void add_common_options(CLI::App& app, CommonOptions& options);
