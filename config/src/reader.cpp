@@ -73,6 +73,9 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+/// Edit distances below this make `key` a likely misspelling of another key.
+std::size_t suggestion_distance(const std::string& key) { return std::max<std::size_t>(2, key.size() / 4) + 1; }
+
 bool valid_key_part(const std::string& part) {
   return !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
@@ -231,8 +234,11 @@ void Reader::fail(const std::string& key, const std::string& what, const std::st
 }
 
 void Reader::fail_missing(const std::string& key, const std::string& what) const {
-  throw InputError(
-      fmt::format("{}: missing required key '{}'{}", file_, key, what.empty() ? "" : ": " + what));
+  std::string msg = fmt::format("{}: missing required key '{}'{}", file_, key, what.empty() ? "" : ": " + what);
+  // A misspelling of the key is the likely cause: name it, as check_all_used would have.
+  for (const auto& unknown : unread_keys())
+    if (edit_distance(unknown, key) < suggestion_distance(unknown)) msg += "\n" + unknown_key_line(unknown, key);
+  throw InputError(msg);
 }
 
 std::optional<double> Reader::number(const std::string& key) {
@@ -347,7 +353,7 @@ void Reader::forbid(const std::string& key, const std::string& selector, const s
   fail(key, why);
 }
 
-void Reader::check_all_used() const {
+std::vector<std::string> Reader::unread_keys() const {
   std::vector<std::string> unknown;
   // Depth-first over the document; an unread table is reported as one key, not per entry.
   auto walk = [&](auto&& self, const toml::value& v, const std::string& prefix) -> void {
@@ -361,30 +367,36 @@ void Reader::check_all_used() const {
       }
     }
   };
-  walk(walk, root_, "");
-  if (unknown.empty()) return;
+  if (root_.is_table()) walk(walk, root_, "");
+  return unknown;
+}
 
+std::string Reader::unknown_key_line(const std::string& key, const std::string& suggestion) const {
+  std::string from = origin(key);
+  for (const auto& [k, o] : origins_) {  // --set nonsense.key=1 created the unknown table
+    if (from.empty() && k.rfind(key + ".", 0) == 0) from = o;
+  }
+  std::string notes = from.empty() ? "" : "from " + from;
+  if (!suggestion.empty()) notes += (notes.empty() ? "did you mean '" : "; did you mean '") + suggestion + "'?";
+  return fmt::format("{}: unknown key '{}' = {}{}", file_, key, show_value(*find(key)),
+                     notes.empty() ? "" : " (" + notes + ")");
+}
+
+void Reader::check_all_used() const {
   std::string msg;
-  for (const auto& key : unknown) {
+  for (const auto& key : unread_keys()) {
     std::string hint;
-    std::size_t best = std::max<std::size_t>(2, key.size() / 4) + 1;
+    std::size_t best = suggestion_distance(key);
     for (const auto& candidate : known_) {
       const auto d = edit_distance(key, candidate);
       if (d < best) {
         best = d;
-        hint = "did you mean '" + candidate + "'?";
+        hint = candidate;
       }
     }
-    std::string from = origin(key);
-    for (const auto& [k, o] : origins_) {  // --set nonsense.key=1 created the unknown table
-      if (from.empty() && k.rfind(key + ".", 0) == 0) from = o;
-    }
-    std::string notes = from.empty() ? "" : "from " + from;
-    if (!hint.empty()) notes += (notes.empty() ? "" : "; ") + hint;
-    msg += fmt::format("{}{}: unknown key '{}' = {}{}", msg.empty() ? "" : "\n", file_, key,
-                       show_value(*find(key)), notes.empty() ? "" : " (" + notes + ")");
+    msg += (msg.empty() ? "" : "\n") + unknown_key_line(key, hint);
   }
-  throw InputError(msg);
+  if (!msg.empty()) throw InputError(msg);
 }
 
 }  // namespace gw::config

@@ -127,6 +127,18 @@ TEST(CaseValidation, MissingRequiredKeys) {
   EXPECT_CONTAINS(error_of(with("initial", "type = \"file\"")), "missing required key 'initial.file'");
 }
 
+TEST(CaseValidation, MisspeltRequiredKeyIsNamedWithTheMissingOne) {
+  EXPECT_EQ(error_of(replace(minimal, "restitution = 0.9", "restitutio = 0.9")),
+            "cases/test.toml: missing required key 'collision.restitution'\n"
+            "cases/test.toml: unknown key 'collision.restitutio' = 0.9 (did you mean 'collision.restitution'?)");
+  EXPECT_EQ(error_of(replace(minimal, "duration = 100", "durration = 100")),
+            "cases/test.toml: missing required key 'run.duration'\n"
+            "cases/test.toml: unknown key 'run.durration' = 100 (did you mean 'run.duration'?)");
+  // An unrelated unknown key is left to the unknown-key check.
+  EXPECT_EQ(error_of(replace(minimal, "restitution = 0.9", "colour = 0.9")),
+            "cases/test.toml: missing required key 'collision.restitution'");
+}
+
 TEST(CaseValidation, LateralShapeFollowsDimension) {
   EXPECT_CONTAINS(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [5.0, 5.0]")),
                   "key 'system.lateral_size' = [5.0, 5.0]: expected 1 entries [l_x] for dimension 2");

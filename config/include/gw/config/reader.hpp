@@ -58,7 +58,8 @@ class Reader {
   /// caused the error, pass the default's text: "key 'k' = <default> (default): <what>".
   [[noreturn]] void fail(const std::string& key, const std::string& what,
                          const std::string& default_text = {}) const;
-  /// "<file>: missing required key 'k'[: <what>]"
+  /// "<file>: missing required key 'k'[: <what>]", followed by the unknown-key line of any key
+  /// present but unread that looks like a misspelling of it.
   [[noreturn]] void fail_missing(const std::string& key, const std::string& what = {}) const;
 
   /// Error listing every key present but never read (with a did-you-mean suggestion).
@@ -67,6 +68,10 @@ class Reader {
  private:
   const toml::value* find(const std::string& key) const;
   void mark(const std::string& key);
+  /// Keys present but not read (so far), sorted; an unread table counts as one key.
+  std::vector<std::string> unread_keys() const;
+  /// "<file>: unknown key 'k' = v[ (from --set ...; did you mean 's'?)]"
+  std::string unknown_key_line(const std::string& key, const std::string& suggestion) const;
 
   toml::value root_;
   std::string file_;
