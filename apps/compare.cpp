@@ -16,6 +16,7 @@
 #include "gw/common/provenance.hpp"
 #include "gw/compare/pipeline.hpp"
 #include "gw/config/cli.hpp"
+#include "gw/fields/field_set.hpp"
 
 namespace {
 
@@ -30,6 +31,7 @@ struct Run {
 }  // namespace
 
 int main(int argc, char** argv) {
+  gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
   CLI::App app{"Run the particle simulation and the continuum model of a case and report where and by how "
                "much they disagree.",
                "compare"};

@@ -18,8 +18,10 @@
 #include "gw/compare/lfo_run.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/config/cli.hpp"
+#include "gw/fields/field_set.hpp"
 
 int main(int argc, char** argv) {
+  gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
   CLI::App app{"Low-frequency oscillations of a vibrated bed: R independent runs, z_cm every 0.05 T after "
                "run.equilibration, ensemble power spectrum, omega_0, I_0, A_0 and the two-phase model "
                "frequencies (2.23), (2.25); writes <output>/<case>/lfo.h5 and plots of the spectrum and z_cm.",

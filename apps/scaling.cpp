@@ -21,6 +21,7 @@
 #include "gw/compare/scaling.hpp"
 #include "gw/compare/study.hpp"
 #include "gw/config/cli.hpp"
+#include "gw/fields/field_set.hpp"
 
 namespace {
 
@@ -33,6 +34,7 @@ std::string self_executable(const char* argv0) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
   CLI::App app{"Generate the macroscopically equivalent systems S_d of a case (thesis ch. 5), run them in "
                "parallel and report their convergence to each other and to the continuum model.",
                "scaling"};

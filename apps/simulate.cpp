@@ -23,9 +23,11 @@
 #include "gw/compare/pipeline.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/config/cli.hpp"
+#include "gw/fields/field_set.hpp"
 #include "gw/continuum/closure.hpp"
 
 int main(int argc, char** argv) {
+  gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
   CLI::App app{"Run the particle simulation of a case: equilibration, then averaging with coarse-graining "
                "(particles.h5), the engine's time series (timeseries.csv) and an H5MD trajectory when "
                "run.trajectory_interval > 0.",

@@ -16,6 +16,7 @@
 #include "gw/fields/field_set.hpp"
 
 int main(int argc, char** argv) {
+  gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
   CLI::App app{"Solve the steady 1D granular hydrodynamics of a case for each of its closure sets.", "solve"};
   gw::config::CommonOptions common;
   common.case_name = "leidenfrost";

@@ -229,6 +229,8 @@ std::string xdmf_path_for(const std::string& path) {
   return fsys::path(path).replace_extension(".xmf").string();
 }
 
+void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
 void write(const FieldSet& fs, const std::string& path) {
   try {
     fs.validate();

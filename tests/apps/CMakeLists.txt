@@ -55,6 +55,9 @@ set_tests_properties(cli.simulate.files PROPERTIES LABELS unit TIMEOUT 300)
 add_test(NAME cli.case_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case_file.sh ${OUT}/case-file ${PROJECT_SOURCE_DIR} --
   $<TARGET_FILE:compare> $<TARGET_FILE:simulate> ${TINY})
 set_tests_properties(cli.case_file PROPERTIES LABELS unit TIMEOUT 300)
+add_test(NAME cli.truncated_h5 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/truncated_h5.sh ${OUT}/truncated-h5 --
+  $<TARGET_FILE:simulate> $<TARGET_FILE:compare> ${TINY})
+set_tests_properties(cli.truncated_h5 PROPERTIES LABELS unit TIMEOUT 300)
 gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --help)
 add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)

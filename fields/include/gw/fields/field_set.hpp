@@ -108,6 +108,11 @@ std::string xdmf_path_for(const std::string& path);
 /// file name alone). 1D sets become a 2D mesh one cell wide (x from 0 to 1).
 std::string xdmf_text(const FieldSet& fs, const std::string& h5_reference);
 
+/// Stops the HDF5 library from printing its error stack to stderr, for the whole process. Every
+/// HDF5 failure in the workbench becomes an exception naming the file; a dozen lines of library
+/// diagnostics before that message only bury it. Programs call this first thing in main.
+void quiet_hdf5_errors();
+
 namespace detail {
 /// Writes the HDF5 file directly to `path` (not atomic, no sidecar). write() calls this on a
 /// temporary path; exposed so tests can interrupt a write half-way.
