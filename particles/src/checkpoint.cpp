@@ -5,6 +5,7 @@
 // positions, velocities, local times and counters for inspection. Same binary/platform only.
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -33,7 +34,8 @@ struct CheckpointScalars {
 
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
 // 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
-constexpr int kFormatVersion = 3;
+// 4: times relative to a moving origin ("time_origin": whole time quanta; before, origin 0).
+constexpr int kFormatVersion = 4;
 
 struct File {
   hid_t id;
@@ -146,6 +148,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
     put_value(f.id, "scalars", s);
+    put_value(f.id, "time_origin", origin_quanta_);
     // Readable copies (internal order; "ids" maps to the original particle index).
     std::vector<double> x, v, t, cnt;
     for (const auto& p : parts_) {
@@ -163,7 +166,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       for (const auto& o : omega_) w.insert(w.end(), o.begin(), o.end());
       write_matrix(f.id, "readable_angular_velocity", w, kSpin<D>);
     }
-    attr_double(f.id, "time", now_);
+    attr_double(f.id, "time", time());
     attr_double(f.id, "seed", static_cast<double>(params_.seed));
   });
 }
@@ -175,7 +178,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   int dim = 0, version = 0;
   get_value(f.id, "format_version", version);
   get_value(f.id, "dimension", dim);
-  if ((version != kFormatVersion && version != 2) || dim != D)
+  if (version < 2 || version > kFormatVersion || dim != D)
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
@@ -227,10 +230,26 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   n_ = s.n, h_ = s.h, L_ = s.L, periodic_ = s.periodic;
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
+  if (version >= 4) get_value(f.id, "time_origin", origin_quanta_);
+  for (std::size_t i = 0; i < N; ++i) {
+    bool finite = std::isfinite(parts_[i].t);
+    for (int k = 0; k < D; ++k) finite = finite && std::isfinite(parts_[i].x[k]) && std::isfinite(parts_[i].v[k]);
+    if (!omega_.empty())
+      for (const double w : omega_[i]) finite = finite && std::isfinite(w);
+    if (!finite)
+      throw InputError("particles: checkpoint " + path.string() + ": particle " + std::to_string(ids_[i]) +
+                       " has a non-finite position, velocity, angular velocity or time");
+  }
   setup_laws();
   setup_stencils();
   setup_drive();
-  check_state(1e-9);
+  try {
+    check_state(1e-9);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {  // a damaged or edited file, not an engine fault
+    throw InputError("particles: checkpoint " + path.string() + " is inconsistent: " + e.what());
+  }
 }
 
 template Simulation<2>::Simulation(const std::filesystem::path&);

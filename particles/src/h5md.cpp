@@ -9,6 +9,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/version.hpp"
+#include "gw/particles/initial_state.hpp"
 
 namespace gw::particles {
 
@@ -280,6 +281,7 @@ InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame) {
       }
     s.diameter = read_vector(f, "/particles/all/diameter");
     s.mass = read_vector(f, "/particles/all/mass");
+    require_finite(s, path.string());
   } catch (...) {
     H5Fclose(f);
     throw;

@@ -135,6 +135,22 @@ InitialState<D> perturbed_lattice(const SystemParams<D>& p, std::size_t N, doubl
   return s;
 }
 
+template <int D>
+void require_finite(const InitialState<D>& s, const std::string& source) {
+  auto check = [&](const auto& values, const char* what) {
+    for (std::size_t i = 0; i < values.size(); ++i)
+      for (const double x : values[i])
+        if (!std::isfinite(x))
+          throw InputError("particles: " + source + ": particle " + std::to_string(i) + " has a non-finite " +
+                           what + " (" + std::to_string(x) + ")");
+  };
+  check(s.position, "position");
+  check(s.velocity, "velocity");
+  check(s.angular_velocity, "angular velocity");
+}
+
+template void require_finite(const InitialState<2>&, const std::string&);
+template void require_finite(const InitialState<3>&, const std::string&);
 template double particle_volume<2>(double);
 template double particle_volume<3>(double);
 template double periodic_box_side<2>(std::size_t, double);

@@ -14,6 +14,7 @@
 #include "gw/common/error.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/particles/free_flight.hpp"
+#include "gw/particles/initial_state.hpp"
 #include "wide_scan.hpp"
 
 namespace gw::particles {
@@ -29,8 +30,13 @@ constexpr double kOverlapRepairTol = 1e-10;
 constexpr std::uint64_t kCheckEvery = 10000;
 // Penetration of a vibrated floor (in d) beyond which a floor collision counts as a repair.
 constexpr double kFloorRepairTol = 1e-9;
+// The time origin moves forward once the relative time reaches this: round-off stays that of
+// times below it (ulp 1.4e-14), and the O(N) move is rare next to the events in between.
+constexpr double kOriginSpan = 64.0;
 
-std::string axis_name(int k) { return std::string(1, "xyz"[k]); }
+// The vertical (gravity) axis is z in 2D as in 3D, as everywhere else in the workbench.
+template <int D>
+std::string axis_name(int k) { return k == D - 1 ? "z" : std::string(1, "xy"[k]); }
 
 // The cell of each entry of a pair scan's first level: entry k (nb.head[k]) is in cell k of nb;
 // the entries past `cells` are padding.
@@ -58,6 +64,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     for (double x : a)
       if (!(x > 0)) throw InputError(std::string("particles: non-positive ") + name);
   };
+  require_finite(init, "initial state");
   check_size(init.diameter, "diameter");
   check_size(init.mass, "mass");
   d0_ = init.diameter.empty() ? 1.0 : init.diameter[0];
@@ -79,7 +86,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     const auto& w = params_.walls[k];
     periodic_[k] = w[0].kind == WallKind::Periodic;
     if ((w[0].kind == WallKind::Periodic) != (w[1].kind == WallKind::Periodic))
-      throw InputError("particles: axis " + axis_name(k) + " must be periodic at both ends or neither");
+      throw InputError("particles: axis " + axis_name<D>(k) + " must be periodic at both ends or neither");
     if (w[0].kind == WallKind::Open || (w[1].kind == WallKind::Open && k != D - 1))
       throw InputError("particles: only the top (upper z) may be open");
     for (int s = 0; s < 2; ++s) {
@@ -114,7 +121,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     for (int k = 0; k < D; ++k)
       for (int s = 0; s < 2; ++s)
         check_walton(params_.walls[k][s].tangential_restitution, params_.walls[k][s].friction,
-                     "wall (" + axis_name(k) + (s ? " upper)" : " lower)"));
+                     "wall (" + axis_name<D>(k) + (s ? " upper)" : " lower)"));
     if (!(params_.inertia_factor > 0 && params_.inertia_factor <= 1))
       throw InputError("particles: inertia_factor q = " + std::to_string(params_.inertia_factor) +
                        " must lie in (0, 1] (I = q m (d/2)^2; 2/5 solid sphere, 1/2 disk)");
@@ -153,8 +160,16 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
   setup_cells(init);
   setup_stencils();
   setup_drive();
+  if (!(params_.start_time >= 0 && std::isfinite(params_.start_time)))
+    throw InputError("particles: start_time = " + std::to_string(params_.start_time) + " must be finite and >= 0");
+  origin_quanta_ = static_cast<std::int64_t>(std::floor(params_.start_time / quantum_));
+  now_ = relative(params_.start_time);
+  for (auto& p : parts_) p.t = now_;
+  pressure_t0_ = now_;
   check_state(1e-12);  // initial overlaps are user errors; check_state throws gw::Error
-  now_ = 0;
+  if (params_.sample_interval > 0 && params_.first_sample < params_.start_time)
+    throw InputError("particles: first_sample = " + std::to_string(params_.first_sample) +
+                     " lies before start_time = " + std::to_string(params_.start_time));
   if (floor_.active() && params_.sample_phase >= 0) {
     // Stroboscopic sampling: move the first sample to the requested drive phase.
     if (!(params_.sample_phase < vibration::kTwoPi))
@@ -163,7 +178,7 @@ Simulation<D>::Simulation(const SystemParams<D>& params, const InitialState<D>& 
     const double n = std::ceil((w * params_.first_sample - params_.sample_phase) / vibration::kTwoPi);
     params_.first_sample = (vibration::kTwoPi * n + params_.sample_phase) / w;
   }
-  next_sample_ = params_.sample_interval > 0 ? params_.first_sample : flight::kNever;
+  next_sample_ = next_sample_time();
   next_reorder_ = reorder_period();
   queue_.reset(N);
   for (std::uint32_t i = 0; i < N; ++i) schedule(i);
@@ -176,6 +191,8 @@ Simulation<D>::~Simulation() = default;
 template <int D>
 void Simulation<D>::setup_drive() {
   floor_ = vibration::FloorMotion(params_.drive.shape, params_.drive.amplitude, params_.drive.frequency);
+  // Whole drive periods: the floor's phase is w times the relative time, exactly.
+  quantum_ = floor_.active() ? floor_.period() : 1.0;
   floor_rows_ = 1;
   moving_lid_ = floor_.active() && !open_top_;
   if (floor_.active()) {
@@ -264,11 +281,11 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
     }
     L_[k] = params_.hi[k] - params_.lo[k];
     if (!(L_[k] >= dmax_))
-      throw InputError("particles: box length along " + axis_name(k) + " = " + std::to_string(L_[k]) +
+      throw InputError("particles: box length along " + axis_name<D>(k) + " = " + std::to_string(L_[k]) +
                        " is smaller than the largest diameter");
     n_[k] = static_cast<std::uint32_t>(std::max(1.0, std::floor(L_[k] / side)));
     if (periodic_[k] && n_[k] < 3)
-      throw InputError("particles: periodic axis " + axis_name(k) + " needs at least 3 cells (length >= " +
+      throw InputError("particles: periodic axis " + axis_name<D>(k) + " needs at least 3 cells (length >= " +
                        std::to_string(3 * side) + ")");
     h_[k] = L_[k] / n_[k];
   }
@@ -286,9 +303,13 @@ void Simulation<D>::setup_cells(const InitialState<D>& init) {
         if (x[k] >= params_.hi[k]) x[k] = params_.lo[k];
       } else {
         const bool above = !(k == D - 1 && open_top_) && x[k] + r > params_.hi[k];
-        if (x[k] - r < params_.lo[k] || above)
-          throw InputError("particles: particle " + std::to_string(i) + " lies outside the box along " +
-                           axis_name(k));
+        if (x[k] - r < params_.lo[k] || above) {
+          const char* where = k == D - 1 ? (above ? "above the lid" : "below the floor") : "outside the box";
+          throw InputError("particles: particle " + std::to_string(i) + " at " + axis_name<D>(k) + " = " +
+                           std::to_string(x[k]) + " lies " + where + " (its surface must stay within [" +
+                           std::to_string(params_.lo[k]) + ", " + std::to_string(params_.hi[k]) + "] along " +
+                           axis_name<D>(k) + ")");
+        }
       }
     }
     slots_[i].cell = cell_of(x);
@@ -850,7 +871,7 @@ void Simulation<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
   }
   if (collision_observers_) {
     CollisionRecord<D> rec;
-    rec.time = now_;
+    rec.time = absolute(now_);
     rec.i = ids_[i];
     rec.j = ids_[j];
     rec.position_i = pi.x;
@@ -947,8 +968,8 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
   const double m = mass(i), r = diam(i) / 2;
   const double wall_z = (side == 0 ? params_.lo[z] : params_.hi[z]) + floor_.position(now_);
   const double gap = sign * (p.x[z] - wall_z) - r;
-  // Times are absolute, so a contact is only resolved to ulp(now) times the speeds involved.
-  // The sine search accepts contacts with gaps in [-tol, tol] (see vibration.cpp).
+  // A contact is only resolved to ulp(now) times the speeds involved (now is relative, below
+  // kOriginSpan plus an event's flight). The sine search accepts contacts with gaps in [-tol, tol] (see vibration.cpp).
   const double allowed = kFloorRepairTol + 2 * floor_.contact_tolerance(now_, v_rel);
   if (gap < -allowed) {
     // Found beyond the wall (never expected): move back to contact, book the potential energy
@@ -1004,7 +1025,7 @@ void Simulation<D>::finish_wall_collision(std::uint32_t i, int axis, int sign, c
   stats_.wall_energy_input += 0.5 * m * e + de_rot;
   if (collision_observers_) {
     CollisionRecord<D> rec;
-    rec.time = now_;
+    rec.time = absolute(now_);
     rec.i = ids_[i];
     rec.j = kWall;
     rec.position_i = p.x;
@@ -1051,7 +1072,7 @@ void Simulation<D>::execute_cell(std::uint32_t i, int axis, int up) {
 
 template <int D>
 template <class Stop>
-void Simulation<D>::run_loop(double t_end, Stop stop) {
+void Simulation<D>::run_loop(double& t_end, Stop stop) {
   interrupted_ = false;
   while (true) {
     const EventQueue::Entry top = queue_.top();
@@ -1087,27 +1108,60 @@ void Simulation<D>::run_loop(double t_end, Stop stop) {
       reorder();
       next_reorder_ = stats_.events + reorder_period();
     }
+    if (now_ >= kOriginSpan) t_end = static_cast<double>(t_end - move_origin());
     if (stats_.events % kCheckEvery == 0) {
       if (gw::interrupted()) {
         interrupted_ = true;
         return;
       }
-      if (progress_) progress_->update(now_, stats_.events);
+      if (progress_) progress_->update(time(), stats_.events);
     }
   }
 }
 
 template <int D>
 void Simulation<D>::run_until(double t) {
-  if (t < now_) throw Error("particles: run_until into the past");
-  run_loop(t, [] { return false; });
-  if (!interrupted_) now_ = t;
+  if (!(t >= time())) throw Error("particles: run_until into the past (or NaN)");
+  double t_end = relative(t);
+  run_loop(t_end, [] { return false; });
+  if (interrupted_) return;
+  now_ = t_end;
+  // time() is t afterwards (callers loop on it): the relative end can be an ulp low.
+  while (time() < t) now_ = std::nextafter(now_, flight::kNever);
 }
 
 template <int D>
 void Simulation<D>::run_for_events(std::uint64_t n) {
   const std::uint64_t target = stats_.events + n;
-  run_loop(flight::kNever, [&] { return stats_.events >= target; });
+  double t_end = flight::kNever;
+  run_loop(t_end, [&] { return stats_.events >= target; });
+}
+
+template <int D>
+long double Simulation<D>::move_origin() {
+  // Every time is moved in extended precision and rounded once; infinite times stay infinite.
+  const double quanta = std::floor(now_ / quantum_);
+  const long double shift = static_cast<long double>(quanta) * quantum_;
+  auto move = [shift](double& t) { t = static_cast<double>(t - shift); };
+  for (auto& p : parts_) move(p.t);
+  for (auto& s : slots_) move(s.event.time);
+  for (auto& t : t_last_) move(t);
+  std::vector<double> times = queue_.times();
+  for (auto& t : times) move(t);
+  queue_.rebuild(times);  // the order is that of the times, which moving keeps
+  move(pressure_t0_);
+  move(now_);
+  origin_quanta_ += static_cast<std::int64_t>(quanta);
+  next_sample_ = next_sample_time();
+  return shift;
+}
+
+template <int D>
+double Simulation<D>::next_sample_time() const {
+  if (!(params_.sample_interval > 0)) return flight::kNever;
+  const long double t = static_cast<long double>(params_.first_sample) +
+                        static_cast<long double>(stats_.samples) * params_.sample_interval;
+  return static_cast<double>(t - origin());
 }
 
 // ---------------------------------------------------------------- sampling and observables
@@ -1156,7 +1210,7 @@ template <int D>
 Snapshot<D> Simulation<D>::snapshot() {
   fill_snapshot(now_);
   Snapshot<D> s;
-  s.time = now_;
+  s.time = time();
   s.events = stats_.events;
   s.box = box();
   s.position = snap_x_;
@@ -1172,7 +1226,7 @@ template <int D>
 TimeSeriesRow<D> Simulation<D>::measure() {
   fill_snapshot(now_);
   TimeSeriesRow<D> row;
-  row.time = now_;
+  row.time = time();
   row.events = stats_.events;
   row.pair_collisions = stats_.pair_collisions;
   row.wall_collisions = stats_.wall_collisions;
@@ -1202,7 +1256,7 @@ void Simulation<D>::sample(double t) {
   ++stats_.samples;
   if (!observers_.empty()) {
     Snapshot<D> s;
-    s.time = t;
+    s.time = absolute(t);
     s.events = stats_.events;
     s.box = box();
     s.position = snap_x_;
@@ -1213,7 +1267,7 @@ void Simulation<D>::sample(double t) {
     s.drive_phase = floor_.phase(t);
     for (auto* o : observers_) o->on_sample(s);
   }
-  next_sample_ = params_.first_sample + static_cast<double>(stats_.samples) * params_.sample_interval;
+  next_sample_ = next_sample_time();
 }
 
 template <int D>
@@ -1319,39 +1373,17 @@ template <int D>
 void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
   Vec<D> xi, vi;
   predict(parts_[i], now_, xi, vi);
-  const auto c = coords(slots_[i].cell);
-  for (int k = 0; k < D; ++k) {
-    const double lo = params_.lo[k] + c[k] * h_[k];
-    const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
-    const bool below_ok = k == D - 1 && floor_.active() && c[k] == 0;  // the floor moves below lo
-    const bool above_ok = k == D - 1 && moving_lid_ && c[k] == n_[k] - 1;  // the lid moves above hi
-    const double slack = 1e-9 * h_[k];
-    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && !above_ok && xi[k] > lo + h_[k] + slack))
-      throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
-                  axis_name(k) + " at t = " + std::to_string(now_));
-  }
-  if (floor_.active()) {
-    const double gap = xi[D - 1] - diam(i) / 2 - (params_.lo[D - 1] + floor_.position(now_));
-    const double u = vi[D - 1] - floor_.velocity(now_);
-    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
-      throw Error("particles: particle " + std::to_string(ids_[i]) + " below the vibrated floor by " +
-                  std::to_string(-gap) + " at t = " + std::to_string(now_));
-  }
-  if (moving_lid_) {
-    const double gap = lid_height() - (xi[D - 1] + diam(i) / 2);
-    const double u = vi[D - 1] - floor_.velocity(now_);
-    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
-      throw Error("particles: particle " + std::to_string(ids_[i]) + " above the vibrated lid by " +
-                  std::to_string(-gap) + " at t = " + std::to_string(now_));
-  }
-  // Neighbour cells (all images).
+  // Overlaps first, scanning the neighbours of the cell the particle is actually in: a particle
+  // moved onto another one (a damaged checkpoint) is reported as the overlap it is, not as
+  // being outside the cell it was filed under.
+  const auto c_here = coords(cell_of(xi));
   std::array<int, D> o{};
   for (int k = 0; k < D; ++k) o[k] = -1;
   while (true) {
     std::array<long, D> q{};
     bool ok = true;
     for (int k = 0; k < D; ++k) {
-      q[k] = static_cast<long>(c[k]) + o[k];
+      q[k] = static_cast<long>(c_here[k]) + o[k];
       if (q[k] < 0 || q[k] >= static_cast<long>(n_[k])) {
         if (!periodic_[k]) ok = false;
         q[k] = (q[k] + n_[k]) % n_[k];
@@ -1377,12 +1409,37 @@ void Simulation<D>::check_particle(std::uint32_t i, double tol) const {
         if (std::sqrt(r2) < sigma * (1 - tol))
           throw Error("particles: overlap of particles " + std::to_string(ids_[i]) + " and " +
                       std::to_string(ids_[j]) + " by " + std::to_string(1 - std::sqrt(r2) / sigma) +
-                      " at t = " + std::to_string(now_));
+                      " at t = " + std::to_string(time()));
       }
     }
     int k = 0;
     while (k < D && ++o[k] > 1) o[k++] = -1;
     if (k == D) break;
+  }
+  const auto c = coords(slots_[i].cell);
+  for (int k = 0; k < D; ++k) {
+    const double lo = params_.lo[k] + c[k] * h_[k];
+    const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
+    const bool below_ok = k == D - 1 && floor_.active() && c[k] == 0;  // the floor moves below lo
+    const bool above_ok = k == D - 1 && moving_lid_ && c[k] == n_[k] - 1;  // the lid moves above hi
+    const double slack = 1e-9 * h_[k];
+    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && !above_ok && xi[k] > lo + h_[k] + slack))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
+                  axis_name<D>(k) + " at t = " + std::to_string(time()));
+  }
+  if (floor_.active()) {
+    const double gap = xi[D - 1] - diam(i) / 2 - (params_.lo[D - 1] + floor_.position(now_));
+    const double u = vi[D - 1] - floor_.velocity(now_);
+    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " below the vibrated floor by " +
+                  std::to_string(-gap) + " at t = " + std::to_string(time()));
+  }
+  if (moving_lid_) {
+    const double gap = lid_height() - (xi[D - 1] + diam(i) / 2);
+    const double u = vi[D - 1] - floor_.velocity(now_);
+    if (gap < -(tol * diam(i) + 2 * floor_.contact_tolerance(now_, u)))
+      throw Error("particles: particle " + std::to_string(ids_[i]) + " above the vibrated lid by " +
+                  std::to_string(-gap) + " at t = " + std::to_string(time()));
   }
 }
 

@@ -1,5 +1,6 @@
 gw_add_gtest(test_particles_unit LABEL unit SOURCES test_unit.cpp LIBS gw_particles gw_hdf5)
 gw_add_gtest(test_particles_validation LABEL validation SOURCES test_validation.cpp LIBS gw_particles)
+gw_add_gtest(test_particles_time_origin LABEL validation SOURCES test_time_origin.cpp LIBS gw_particles)
 gw_add_gtest(test_particles_long LABEL long TIMEOUT 3600 SOURCES test_long.cpp LIBS gw_particles)
 gw_add_gtest(test_particles_lfo LABEL unit SOURCES test_lfo.cpp LIBS gw_particles gw_hdf5)
 gw_add_gtest(test_particles_vibration LABEL validation FILTER "-VibratedCaseLong.*" SOURCES test_vibration.cpp

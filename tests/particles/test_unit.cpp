@@ -564,6 +564,114 @@ TEST(Checkpoint, TruncatedPerParticleArraysAreRefused) {
   std::filesystem::remove(path);
 }
 
+namespace {
+// Sets one double of a dataset (read whole, written back).
+void poke_double(const std::filesystem::path& path, const char* name, std::size_t index, double value) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  v.at(index) = value;
+  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+// The message of the InputError that f throws ("" if it throws none).
+template <class F>
+std::string input_error(F f) {
+  try {
+    f();
+  } catch (const gw::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// A NaN or infinite coordinate or velocity is refused wherever a state enters the engine (an
+// initial state, an H5MD frame, a checkpoint), naming the particle and the file.
+TEST(NonFiniteState, IsRefusedNamingParticleAndFile) {
+  auto p = checkpoint_bed();
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  for (const double bad : {std::nan(""), HUGE_VAL}) {
+    auto broken = init;
+    broken.velocity[7][2] = bad;
+    EXPECT_NE(input_error([&] { Simulation<3>(p, broken); }).find("particle 7"), std::string::npos);
+  }
+  const auto ckpt = std::filesystem::temp_directory_path() / "gw_particles_nonfinite_ckpt.h5";
+  write_checkpoint_at(p, init, 2.0, ckpt);
+  EXPECT_NO_THROW(Simulation<3>{ckpt});
+  // readable_* are copies; the engine reads "particles" (64-byte records: x, v, t, ...).
+  {
+    const hid_t f = H5Fopen(ckpt.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    auto raw = read_raw(f, "particles");
+    double x;
+    std::memcpy(&x, raw.data() + 64 * 5, sizeof x);
+    x = std::nan("");
+    std::memcpy(raw.data() + 64 * 5, &x, sizeof x);
+    replace_raw(f, "particles", raw.data(), raw.size());
+    H5Fclose(f);
+  }
+  const auto msg = input_error([&] { Simulation<3>{ckpt}; });
+  EXPECT_NE(msg.find(ckpt.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;
+  std::filesystem::remove(ckpt);
+  // An H5MD frame (initial.file) with a NaN velocity.
+  auto q = periodic_box<2>(10.0);
+  q.sample_interval = 0.5;
+  const auto traj = std::filesystem::temp_directory_path() / "gw_particles_nonfinite_traj.h5";
+  {
+    Simulation<2> sim(q, perturbed_lattice(q, 30, 0.0, 1.0));
+    H5mdWriter<2> w({traj, "name = \"test\"", "tester", 1}, sim.box(), sim.size());
+    sim.add_observer(&w);
+    sim.run_until(1.9);
+    w.close();
+  }
+  EXPECT_NO_THROW(read_h5md_frame<2>(traj, -1));
+  poke_double(traj, "/particles/all/velocity/value", 3 * 60 + 2 * 12 + 1, std::nan(""));  // frame 3, particle 12
+  const auto m2 = input_error([&] { read_h5md_frame<2>(traj, -1); });
+  EXPECT_NE(m2.find(traj.string()), std::string::npos) << m2;
+  EXPECT_NE(m2.find("particle 12"), std::string::npos) << m2;
+  std::filesystem::remove(traj);
+}
+
+// A checkpoint edited so that one particle sits on another is refused as an overlap (not as a
+// particle outside its cell), as an input error naming the file.
+TEST(Checkpoint, OverlapIsReportedAsOverlap) {
+  const auto p = checkpoint_bed();
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_overlap_ckpt.h5";
+  write_checkpoint_at(p, perturbed_lattice(p, 150, 0.35, 1.0), 2.0, path);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    auto raw = read_raw(f, "particles");
+    std::memcpy(raw.data() + 64 * 5, raw.data() + 64 * 90, 7 * sizeof(double));  // x, v, t of 90
+    double x0;
+    std::memcpy(&x0, raw.data() + 64 * 5, sizeof x0);
+    x0 += 0.3;  // 0.3 d beside particle 90
+    std::memcpy(raw.data() + 64 * 5, &x0, sizeof x0);
+    replace_raw(f, "particles", raw.data(), raw.size());
+    H5Fclose(f);
+  }
+  const auto msg = input_error([&] { Simulation<3>{path}; });
+  EXPECT_NE(msg.find("overlap of particles"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+  std::filesystem::remove(path);
+}
+
+// In 2D the vertical axis is z, as in every case file: a disk below the floor says so.
+TEST(InitialState, BelowTheFloorIsNamedInZ) {
+  auto p = bed<2>(5.0, WallSpec{WallKind::Thermal, 1.0, 1.0});
+  InitialState<2> init;
+  init.position = {{1.0, 0.2}};
+  init.velocity = {{0.0, 0.0}};
+  const auto msg = input_error([&] { Simulation<2>(p, init); });
+  EXPECT_NE(msg.find("at z = 0.2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("below the floor"), std::string::npos) << msg;
+}
+
 TEST(H5md, TrajectoryLayout) {
   auto p = periodic_box<2>(10.0);
   p.sample_interval = 0.5;

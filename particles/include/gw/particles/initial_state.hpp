@@ -2,6 +2,7 @@
 // Initial conditions: a perturbed simple-cubic (square) lattice, reproducible from the seed.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "gw/particles/params.hpp"
 
@@ -26,5 +27,10 @@ double particle_volume(double d = 1.0);
 template <int D>
 InitialState<D> perturbed_lattice(const SystemParams<D>& params, std::size_t N, double packing,
                                   double temperature);
+
+/// Throws gw::InputError naming `source` and the first particle (by index) whose position,
+/// velocity or angular velocity is not finite (NaN or infinite).
+template <int D>
+void require_finite(const InitialState<D>& state, const std::string& source);
 
 }  // namespace gw::particles

@@ -79,7 +79,8 @@ struct SystemParams {
   double sample_phase = -1.0;
 
   double sample_interval = 0.0;  // scheduled sampling events (0 = none)
-  double first_sample = 0.0;     // time of the first sampling event
+  double first_sample = 0.0;     // time of the first sampling event (>= start_time)
+  double start_time = 0.0;       // time of the initial state (>= 0; the drive phase is w t)
   std::uint64_t seed = 1;        // Random123 philox key (thermal walls, initial conditions)
 
   // Cell grid. Cells are cubes of side just above the largest diameter laterally; in z the same

@@ -10,6 +10,11 @@
 // Particles carry their own time t_i (only the partners of an event are advanced); every particle
 // has one scheduled next event (pair collision, wall collision or cell crossing) in a calendar
 // queue (event_queue.hpp), invalidated lazily by per-particle collision counters.
+//
+// All internal times (particles, events, queue, sampling) are relative to a moving origin, a
+// whole number of time quanta (drive periods for a vibrated box) after t = 0, which moves forward
+// every kOriginSpan time units; time() and every time handed out are absolute. So round-off stays
+// that of times below kOriginSpan however long the run, and the drive phase is exact.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -49,7 +54,8 @@ class Simulation {
   void run_for_events(std::uint64_t n);
   bool interrupted() const { return interrupted_; }
 
-  double time() const { return now_; }
+  /// Absolute simulated time.
+  double time() const { return absolute(now_); }
   std::size_t size() const { return parts_.size(); }
   const SystemParams<D>& params() const { return params_; }
   const Statistics& stats() const { return stats_; }
@@ -57,6 +63,9 @@ class Simulation {
   /// Vibrated box: the floor motion (inactive without a drive) and the floor height now.
   const vibration::FloorMotion& floor_motion() const { return floor_; }
   double floor_height() const { return params_.lo[D - 1] + floor_.position(now_); }
+  /// Moving time origin: internal times are relative to origin_quanta() * time_quantum().
+  std::int64_t origin_quanta() const { return origin_quanta_; }
+  double time_quantum() const { return quantum_; }
   /// Closed vibrated box: the lid moves with the box, at hi_z + z_w(t) (hi_z for a fixed lid).
   bool moving_lid() const { return moving_lid_; }
   double lid_height() const { return params_.hi[D - 1] + floor_.position(now_); }
@@ -102,7 +111,7 @@ class Simulation {
   // the earlier of the two. After a crossing the best event is kept if its partner is unchanged
   // and only the newly adjacent layer of cells is scanned.
   struct Event {
-    double time;                  // absolute time of the best pair or wall event
+    double time;                  // time of the best pair or wall event
     std::uint32_t partner;        // pair: partner index; wall: 2 * axis + side (1 = upper)
     std::uint32_t partner_count;  // partner's counter when scheduled
     std::uint8_t type;            // kNone, kPair, kWallEvent
@@ -167,7 +176,9 @@ class Simulation {
   vibration::RootStats root_stats_;
   std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
 
-  double now_ = 0;
+  double now_ = 0;           // relative to the time origin, as every internal time
+  std::int64_t origin_quanta_ = 0;  // the time origin, in quanta
+  double quantum_ = 1;       // drive period for a vibrated box, else 1
   double next_sample_ = 0;
   double pressure_t0_ = 0;
   std::array<double, D * D> kin_{}, vir_{};
@@ -223,13 +234,20 @@ class Simulation {
   void finish_wall_collision(std::uint32_t i, int axis, int sign, const Vec<D>& v0, double erot0);
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
+  long double origin() const { return static_cast<long double>(origin_quanta_) * quantum_; }
+  double absolute(double t) const { return static_cast<double>(origin() + t); }
+  double relative(double t) const { return static_cast<double>(static_cast<long double>(t) - origin()); }
+  double next_sample_time() const;  // relative time of sample number stats_.samples
+  // Moves the origin forward by whole quanta to just below now_; returns the shift.
+  long double move_origin();
   void setup_curve();  // curve_, at the first reorder
   void reorder();
   std::uint64_t reorder_period() const;  // events between reorderings (params_.reorder_interval)
   void check_particle(std::uint32_t i, double tolerance) const;
   void validate_after_event(std::uint32_t i, std::uint32_t j);
+  // Executes events up to t_end (relative; moved with the origin) or until stop().
   template <class Stop>
-  void run_loop(double t_end, Stop stop);
+  void run_loop(double& t_end, Stop stop);
   void fill_snapshot(double t);
 };
 

@@ -79,9 +79,10 @@ class FloorMotion {
                                    MovingWall wall = MovingWall::Floor) const;
 
   /// Gap below which the sine search accepts a contact at time t with relative normal speed u:
-  /// 1e-12 (1 + A) plus the resolution of the gap at that time. Times are absolute, so the floor
-  /// is evaluated at t rounded to ulp(t) and the particle advanced by a difference of such times:
-  /// the gap is known to ~ulp(t) (A w + |u|), which grows in long runs (1e-7 d at t = 1e7, S = 100).
+  /// 1e-12 (1 + A) plus the resolution of the gap at that time: the floor is evaluated at t
+  /// rounded to ulp(t) and the particle advanced by a difference of such times, so the gap is
+  /// known to ~ulp(t) (A w + |u|). The engine passes times relative to its moving origin (below
+  /// about 64), which keeps this bounded in long runs.
   double contact_tolerance(double t, double relative_speed) const;
 
  private:
