@@ -14,6 +14,12 @@ option(GW_BUILD_TESTS "Build the test suite" ON)
 option(GW_BUILD_BENCH "Build the benchmark programs" ON)
 # Validation builds check invariants (e.g. no overlaps) after every event; slow, used by tests.
 option(GW_VALIDATE "Enable expensive internal consistency checks" OFF)
+# AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh; CI runs the unit tests so).
+option(GW_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+if(GW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(gw_warnings INTERFACE)
 target_compile_options(gw_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -28,7 +34,6 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 include(cmake/Dependencies.cmake)
-include(cmake/Version.cmake)
 
 # Module libraries, in dependency order: compare -> (particles, coarsegrain, continuum) -> fields -> common.
 # GW_MODULES restricts the build to some modules (development aid; the default builds everything).

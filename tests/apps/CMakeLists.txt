@@ -9,6 +9,9 @@ function(gw_cli_test name label code regex)
 endfunction()
 
 gw_cli_test(cli.compare.version unit 0 "^compare [0-9.]+ \\(" -- $<TARGET_FILE:compare> --version)
+add_test(NAME cli.compare.version_commit
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_commit.sh $<TARGET_FILE:compare> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.compare.version_commit PROPERTIES LABELS unit)
 gw_cli_test(cli.compare.help unit 0 "--case" -- $<TARGET_FILE:compare> --help)
 gw_cli_test(cli.compare.bad_option unit 2 "error" -- $<TARGET_FILE:compare> --no-such-option)
 gw_cli_test(cli.compare.unknown_case unit 2 "no-such-case.*leidenfrost" --absent ${OUT}/unknown
