@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "gw/common/atomic_file.hpp"
+#include "gw/common/error.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/config/cli.hpp"
@@ -32,6 +33,12 @@ int main(int argc, char** argv) {
       gw::fields::FieldSet fs;
       if (bin > 0) {
         const double top = sol.z_of_sigma(1e-5 * sol.sigma_faces.back());
+        // A grid far finer than the solution's own (a few hundred cells) is a typo, and a huge
+        // one would end in std::bad_alloc: refuse it.
+        constexpr double kMaxBins = 1e6;
+        if (!(std::ceil(top / bin) <= kMaxBins))
+          throw gw::InputError(fmt::format("--bin {:g}: {:.3g} bins over the bed's height {:.4g} (at most {:g})", bin,
+                                           std::ceil(top / bin), top, kMaxBins));
         const auto cells = static_cast<std::size_t>(std::ceil(top / bin));
         fs = sol.fields(gw::fields::Grid::uniform_1d(0.0, static_cast<double>(cells) * bin, cells));
       } else {

@@ -5,7 +5,10 @@
 #include <limits>
 #include <numbers>
 
+#include <fmt/format.h>
+
 #include "gw/common/error.hpp"
+#include "gw/common/memory.hpp"
 #include "gw/compare/units.hpp"
 #include "gw/particles/h5md.hpp"
 #include "gw/particles/initial_state.hpp"
@@ -17,6 +20,23 @@ namespace {
 [[noreturn]] void unsupported(const config::Case& c, const std::string& key, std::string_view value,
                               const std::string& why) {
   throw InputError("case '" + c.info.name + "': key '" + key + "' = \"" + std::string(value) + "\": " + why);
+}
+
+// A particle run's peak memory, refused before its first large allocation: the engine (at most
+// 200 bytes per particle, docs/benchmarks.md), the initial state and the snapshot buffers
+// (positions, velocities, diameters, masses: twice) per particle, and the engine's time series,
+// one row per sample up to the end of the run (twice that while its vector grows).
+template <int D>
+void require_run_memory(const config::Case& c, const particles::SystemParams<D>& p, double t_end) {
+  constexpr double kEngineBytes = 200;
+  constexpr double kStateBytes = 2 * (2 * D * sizeof(double) + 2 * sizeof(double));
+  const double N = static_cast<double>(c.system.n_particles);
+  const double samples = p.sample_interval > 0 ? t_end / p.sample_interval : 0.0;
+  const double bytes = N * (kEngineBytes + kStateBytes) + 2 * samples * sizeof(particles::TimeSeriesRow<D>);
+  require_memory(bytes, fmt::format("case '{}': {} particles and {:.3g} samples (run.equilibration + run.duration "
+                                    "= {:.6g} over run.sample_interval = {:.6g})",
+                                    c.info.name, c.system.n_particles, samples, c.run.equilibration + c.run.duration,
+                                    c.run.sample_interval));
 }
 
 particles::WallSpec lateral_wall(const config::Case& c, std::size_t axis) {
@@ -123,6 +143,8 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
 
 template <int D>
 particles::InitialState<D> initial_state(const config::Case& c, const particles::SystemParams<D>& p) {
+  // Every particle run starts here, before the engine allocates anything.
+  require_run_memory<D>(c, p, particle_times(c).end);
   if (c.initial.type == config::InitialType::file) {
     // The last frame of an H5MD trajectory (as written by `simulate`: engine particle units).
     auto s = particles::read_h5md_frame<D>(c.initial.file, -1);

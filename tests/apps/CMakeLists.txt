@@ -27,6 +27,16 @@ gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
   $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
 gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical repairs" --
   $<TARGET_FILE:simulate> --case column-rough --set run.duration=20 --output ${OUT}/rough)
+gw_cli_test(cli.simulate.too_many_particles unit 2 "100000000 particles.*needs about [0-9.]+ GB of memory.*GB available"
+  -- $<TARGET_FILE:simulate> --case wide-box --set system.filling_layers=400000
+  --output ${OUT}/huge)
+# The same estimate on any host: 16 GB available (half of it).
+set_tests_properties(cli.simulate.too_many_particles PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=16e9)
+gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $<TARGET_FILE:simulate>
+  --set run.duration=10 --output ${OUT}/memlimit)
+set_tests_properties(cli.simulate.bad_memory_limit PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=lots)
+gw_cli_test(cli.simulate.endless_time_series unit 2 "samples.*needs about .* GB of memory" -- $<TARGET_FILE:simulate> --set run.duration=1e300 --output ${OUT}/endless)
+gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -- $<TARGET_FILE:solve> --bin 1e-9 --output ${OUT}/tinybin)
 gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
 
 # Short versions of the automated agreement checks (full length: ctest -L long).
