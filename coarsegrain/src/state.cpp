@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "gw/coarsegrain/coarse_grainer.hpp"
-#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
+#include "gw/fields/hdf5.hpp"
 #include "stream.hpp"
 
 namespace gw::coarsegrain {
@@ -240,22 +240,21 @@ struct StreamIO {
 
 template <int D>
 void CoarseGrainer<D>::save_state(const std::filesystem::path& path) const {
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
-    if (f.id < 0) throw Error("coarsegrain: cannot create state file " + tmp.string());
-    put(f.id, "format", std::vector<std::int64_t>{kStateFormat, D});
+  // Built in memory and written as one image: a full disk fails cleanly (gw/fields/hdf5.hpp).
+  fields::h5::write_file_atomically(path.string(), [&](hid_t file) {
+    put(file, "format", std::vector<std::int64_t>{kStateFormat, D});
     {
-      Handle g{H5Gcreate2(f.id, "options", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle g{H5Gcreate2(file, "options", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       const OptionValues ov = option_values(opt_);
       for (const auto& [name, value] : ov.numbers) put(g.id, name, std::vector<double>{value});
       for (const auto& [name, value] : ov.strings) put_string(g.id, name, value);
     }
-    put(f.id, "scalars",
+    put(file, "scalars",
         std::vector<double>{have_sample_ ? 1.0 : 0.0, t_prev_, t_first_, z_shift_,
                             static_cast<double>(phase_of_pending_)});
     if (!have_sample_) return;
     {
-      Handle g{H5Gcreate2(f.id, "box", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle g{H5Gcreate2(file, "box", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       std::vector<double> lo(first_box_.lo.begin(), first_box_.lo.end()),
           hi(first_box_.hi.begin(), first_box_.hi.end()), per;
       for (bool p : first_box_.periodic) per.push_back(p ? 1.0 : 0.0);
@@ -265,14 +264,14 @@ void CoarseGrainer<D>::save_state(const std::filesystem::path& path) const {
       put(g.id, "floor_gravity", std::vector<double>{first_box_.floor_z, first_box_.gravity});
     }
     {
-      Handle g{H5Gcreate2(f.id, "pending", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle g{H5Gcreate2(file, "pending", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       put(g.id, "col", col_);
       put(g.id, "wall", wall_);
       put(g.id, "diameter", diameter_);
     }
     for (std::size_t k = 0; k <= phase_.size(); ++k) {
       const std::string name = "stream_" + std::to_string(k);
-      Handle g{H5Gcreate2(f.id, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle g{H5Gcreate2(file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       detail::StreamIO::write(g.id, k == 0 ? *all_ : *phase_[k - 1]);
     }
   });

@@ -1,9 +1,11 @@
 #include "gw/common/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <fstream>
+#include <cerrno>
+#include <cstring>
 #include <string>
 
 #include "gw/common/error.hpp"
@@ -35,13 +37,36 @@ void write_atomically(const fs::path& target, const std::function<void(const fs:
   }
 }
 
-void write_text_atomically(const fs::path& target, std::string_view text) {
+void write_text_atomically(const fs::path& target, std::string_view bytes) {
   write_atomically(target, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw Error("cannot open '" + tmp.string() + "' for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) throw Error("error while writing '" + tmp.string() + "'");
+    auto fail = [&](const char* what) {
+      throw Error("cannot write '" + target.string() + "': " + what + ": " + std::strerror(errno));
+    };
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) fail("cannot create a temporary file beside it");
+    const char* p = bytes.data();
+    std::size_t left = bytes.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        if (n == 0) errno = ENOSPC;  // a write that makes no progress: the device is full
+        const int err = errno;
+        ::close(fd);
+        errno = err;
+        fail("write failed");
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    // Delayed allocation reports a full disk only here, on some file systems.
+    if (::fsync(fd) != 0) {
+      const int err = errno;
+      ::close(fd);
+      errno = err;
+      fail("flush failed");
+    }
+    if (::close(fd) != 0) fail("close failed");
   });
 }
 

@@ -7,7 +7,7 @@
 #include "gw/common/error.hpp"
 #include "gw/common/version.hpp"
 #include "gw/fields/field_set.hpp"
-#include "hdf5_util.hpp"
+#include "gw/fields/hdf5.hpp"
 
 namespace gw::fields {
 namespace {
@@ -199,18 +199,17 @@ void check_readable_hdf5(const std::string& path) {
   if (is_hdf5 < 0) h5::check(is_hdf5, "cannot inspect file");
 }
 
-// Writes the layout to `path`; errors name the HDF5 object, callers add the file name.
+// Writes the layout to `path` atomically; errors name the HDF5 object, callers add the file name.
 void write_layout(const FieldSet& fs, const std::string& path) {
-  h5::SilenceErrors quiet;
-  Handle file = h5::create_file(path);
-  h5::write_attribute(file.get(), "format", std::string(kFormatName));
-  h5::write_attribute_int32(file.get(), "format_version", kFormatVersion);
-  write_h5md(file.get(), fs.provenance);
-  write_provenance(file.get(), fs.provenance);
-  write_grid(file.get(), fs.grid);
-  write_fields(file.get(), fs);
-  write_metadata(file.get(), fs);
-  file.close("cannot close (flush) HDF5 file");
+  h5::write_file_atomically(path, [&](hid_t file) {
+    h5::write_attribute(file, "format", std::string(kFormatName));
+    h5::write_attribute_int32(file, "format_version", kFormatVersion);
+    write_h5md(file, fs.provenance);
+    write_provenance(file, fs.provenance);
+    write_grid(file, fs.grid);
+    write_fields(file, fs);
+    write_metadata(file, fs);
+  });
 }
 
 }  // namespace
@@ -242,7 +241,7 @@ void write(const FieldSet& fs, const std::string& path) {
   const std::string xdmf = xdmf_text(fs, fsys::path(path).filename().string());
   try {
     // HDF5 first: a sidecar must never point at datasets that do not exist yet.
-    write_atomically(path, [&](const fsys::path& tmp) { write_layout(fs, tmp.string()); });
+    write_layout(fs, path);
     write_text_atomically(sidecar, xdmf);
   } catch (const Error& e) {
     throw Error("cannot write field file '" + path + "': " + e.what());

@@ -9,8 +9,8 @@
 #include <cstring>
 #include <string>
 
-#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
+#include "gw/fields/hdf5.hpp"
 #include "gw/particles/simulation.hpp"
 
 namespace gw::particles {
@@ -118,14 +118,14 @@ void attr_double(hid_t f, const char* name, double x) {
 
 template <int D>
 void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    File f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)};
-    if (f.id < 0) throw Error("particles: cannot create checkpoint " + tmp.string());
+  // Built in memory and written as one image: a full disk fails cleanly (gw/fields/hdf5.hpp).
+  try {
+  fields::h5::write_file_atomically(path.string(), [&](hid_t fid) {
     const int dim = D, version = kFormatVersion;
-    put_value(f.id, "format_version", version);
-    put_value(f.id, "dimension", dim);
-    put_value(f.id, "params", params_);
-    put(f.id, "particles", parts_);
+    put_value(fid, "format_version", version);
+    put_value(fid, "dimension", dim);
+    put_value(fid, "params", params_);
+    put(fid, "particles", parts_);
     // The slots as the separate arrays of format 3: events, cell indices, cell-list back links.
     std::vector<Event> events(slots_.size());
     std::vector<std::uint32_t> cell(slots_.size()), cell_prev(slots_.size());
@@ -134,21 +134,21 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       cell[i] = slots_[i].cell;
       cell_prev[i] = slots_[i].cell_prev;
     }
-    put(f.id, "events", events);
-    put(f.id, "t_last", t_last_);
-    put(f.id, "ids", ids_);
-    put(f.id, "diameter", diam_);
-    put(f.id, "mass", mass_);
-    put(f.id, "angular_velocity", omega_);  // empty for smooth particles
-    put(f.id, "queue_times", queue_.times());
-    put(f.id, "cell_head", head_);
-    put(f.id, "cell_index", cell);
-    put(f.id, "cell_prev", cell_prev);
-    put(f.id, "time_series", series_);
+    put(fid, "events", events);
+    put(fid, "t_last", t_last_);
+    put(fid, "ids", ids_);
+    put(fid, "diameter", diam_);
+    put(fid, "mass", mass_);
+    put(fid, "angular_velocity", omega_);  // empty for smooth particles
+    put(fid, "queue_times", queue_.times());
+    put(fid, "cell_head", head_);
+    put(fid, "cell_index", cell);
+    put(fid, "cell_prev", cell_prev);
+    put(fid, "time_series", series_);
     CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
-    put_value(f.id, "scalars", s);
-    put_value(f.id, "time_origin", origin_quanta_);
+    put_value(fid, "scalars", s);
+    put_value(fid, "time_origin", origin_quanta_);
     // Readable copies (internal order; "ids" maps to the original particle index).
     std::vector<double> x, v, t, cnt;
     for (const auto& p : parts_) {
@@ -157,18 +157,21 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       t.push_back(p.t);
       cnt.push_back(static_cast<double>(p.count));
     }
-    write_matrix(f.id, "readable_position", x, D);
-    write_matrix(f.id, "readable_velocity", v, D);
-    write_matrix(f.id, "readable_local_time", t, 1);
-    write_matrix(f.id, "readable_collision_counter", cnt, 1);
+    write_matrix(fid, "readable_position", x, D);
+    write_matrix(fid, "readable_velocity", v, D);
+    write_matrix(fid, "readable_local_time", t, 1);
+    write_matrix(fid, "readable_collision_counter", cnt, 1);
     if (!omega_.empty()) {
       std::vector<double> w;
       for (const auto& o : omega_) w.insert(w.end(), o.begin(), o.end());
-      write_matrix(f.id, "readable_angular_velocity", w, kSpin<D>);
+      write_matrix(fid, "readable_angular_velocity", w, kSpin<D>);
     }
-    attr_double(f.id, "time", time());
-    attr_double(f.id, "seed", static_cast<double>(params_.seed));
+    attr_double(fid, "time", time());
+    attr_double(fid, "seed", static_cast<double>(params_.seed));
   });
+  } catch (const Error& e) {
+    throw Error("particles: cannot write checkpoint " + path.string() + ": " + e.what());
+  }
 }
 
 template <int D>

@@ -10,8 +10,8 @@
 #include <numbers>
 #include <string>
 
-#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
+#include "gw/fields/hdf5.hpp"
 
 namespace gw::particles::lfo {
 
@@ -462,10 +462,9 @@ void dataset(hid_t parent, const std::string& name, const std::vector<double>& v
   attr(ds.id, "units", units);
 }
 
-void write_layout(const std::string& file, const Analysis& a, const Provenance* prov) {
-  H5 f(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "file " + file);
+void write_layout(hid_t file, const Analysis& a, const Provenance* prov) {
   {
-    H5 g(H5Gcreate2(f.id, "spectrum", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/spectrum");
+    H5 g(H5Gcreate2(file, "spectrum", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/spectrum");
     dataset(g.id, "omega", a.spectrum.omega, "angular frequency, rad / time unit");
     dataset(g.id, "psd", a.spectrum.psd, "length^2 time / rad (one-sided, per unit angular frequency)");
     dataset(g.id, "psd_error", a.spectrum.psd_error, "same as psd (standard error)");
@@ -479,7 +478,7 @@ void write_layout(const std::string& file, const Analysis& a, const Provenance* 
                                             "windowed, power-normalised segment"));
   }
   {
-    H5 g(H5Gcreate2(f.id, "zcm", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/zcm");
+    H5 g(H5Gcreate2(file, "zcm", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/zcm");
     for (std::size_t r = 0; r < a.series.size(); ++r) {
       const std::string name = "run_" + std::to_string(r);
       dataset(g.id, name, a.series[r].value, "length");
@@ -489,7 +488,7 @@ void write_layout(const std::string& file, const Analysis& a, const Provenance* 
     }
   }
   {
-    H5 g(H5Gcreate2(f.id, "lfo", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/lfo");
+    H5 g(H5Gcreate2(file, "lfo", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/lfo");
     attr(g.id, "omega0", a.omega0);
     attr(g.id, "peak_power", a.peak_power);
     attr(g.id, "peak_is_local_maximum", std::size_t{a.peak.local_maximum ? 1u : 0u});
@@ -513,7 +512,7 @@ void write_layout(const std::string& file, const Analysis& a, const Provenance* 
     }
   }
   if (prov != nullptr) {
-    H5 g(H5Gcreate2(f.id, "provenance", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/provenance");
+    H5 g(H5Gcreate2(file, "provenance", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/provenance");
     attr(g.id, "source", prov->source);
     attr(g.id, "case_name", prov->case_name);
     attr(g.id, "case_toml", prov->case_toml);
@@ -529,7 +528,11 @@ void write_layout(const std::string& file, const Analysis& a, const Provenance* 
 }  // namespace
 
 void write_hdf5(const std::filesystem::path& path, const Analysis& a, const Provenance* provenance) {
-  write_atomically(path, [&](const std::filesystem::path& tmp) { write_layout(tmp.string(), a, provenance); });
+  try {
+    fields::h5::write_file_atomically(path.string(), [&](hid_t file) { write_layout(file, a, provenance); });
+  } catch (const Error& e) {
+    throw Error("lfo: cannot write " + path.string() + ": " + e.what());
+  }
 }
 
 }  // namespace gw::particles::lfo

@@ -37,6 +37,9 @@ gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $
 set_tests_properties(cli.simulate.bad_memory_limit PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=lots)
 gw_cli_test(cli.simulate.endless_time_series unit 2 "samples.*needs about .* GB of memory" -- $<TARGET_FILE:simulate> --set run.duration=1e300 --output ${OUT}/endless)
 gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -- $<TARGET_FILE:solve> --bin 1e-9 --output ${OUT}/tinybin)
+add_test(NAME cli.compare.disk_full COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
+  ${OUT}/diskfull)
+set_tests_properties(cli.compare.disk_full PROPERTIES LABELS validation TIMEOUT 600)
 gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
 
 # Short versions of the automated agreement checks (full length: ctest -L long).

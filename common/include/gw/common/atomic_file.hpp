@@ -15,8 +15,10 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& target);
 void write_atomically(const std::filesystem::path& target,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
 
-/// Convenience: atomically write a text file.
-void write_text_atomically(const std::filesystem::path& target, std::string_view text);
+/// Atomically writes `bytes` (text or binary) to target, flushed to the device before the rename.
+/// A failure (a full disk, say) throws gw::Error naming target and the system's reason
+/// ("No space left on device"); target is then untouched and no temporary is left.
+void write_text_atomically(const std::filesystem::path& target, std::string_view bytes);
 
 /// Creates `dir` (and parents) and checks it is writable; throws gw::Error naming it otherwise.
 void ensure_writable_directory(const std::filesystem::path& dir);

@@ -109,8 +109,8 @@ std::string xdmf_path_for(const std::string& path);
 std::string xdmf_text(const FieldSet& fs, const std::string& h5_reference);
 
 namespace detail {
-/// Writes the HDF5 file directly to `path` (not atomic, no sidecar). write() calls this on a
-/// temporary path; exposed so tests can interrupt a write half-way.
+/// Writes the HDF5 file to `path` (atomically, without the sidecar). Exposed so that tests can
+/// interrupt write()'s sequence half-way.
 void write_hdf5(const FieldSet& fs, const std::string& path);
 }  // namespace detail
 

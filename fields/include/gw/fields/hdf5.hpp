@@ -1,10 +1,11 @@
 #pragma once
-// Thin RAII and typed helpers over the HDF5 C API, used by the field-file reader and writer.
-// Every failure throws gw::Error naming the object and HDF5's innermost error description;
-// callers add the file name. Internal to gw_fields (not installed, not in the public header).
+// The workbench's HDF5 layer: RAII and typed helpers over the HDF5 C API (field files,
+// checkpoints, coarse-grainer state, LFO results). Every failure throws gw::Error naming the
+// object and HDF5's innermost error description; callers add the file name.
 #include <hdf5.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -54,7 +55,13 @@ std::string last_error();
 hid_t check(hid_t id, const std::string& what);
 
 // --- files and groups --------------------------------------------------------------------
-Handle create_file(const std::string& path);
+/// Writes the HDF5 file `path` atomically: fill(file) builds it in memory (the core driver, no
+/// backing store), and its image is then written beside `path`, flushed and renamed into place
+/// (gw::write_text_atomically). HDF5 itself never writes to disk, so a full disk fails in that
+/// plain write with the system's message, and no HDF5 file is left open (an HDF5 file whose
+/// flush failed stays open in the library and crashes its clean-up at exit). For outputs that
+/// fit in memory twice: fields, checkpoints, coarse-grainer state, analysis results.
+void write_file_atomically(const std::string& path, const std::function<void(hid_t file)>& fill);
 Handle open_file_readonly(const std::string& path);
 /// Creates a group that tracks link creation order (so field order survives a round trip).
 Handle create_group(hid_t parent, const std::string& name);

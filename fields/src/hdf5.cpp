@@ -1,9 +1,12 @@
-#include "hdf5_util.hpp"
+#include "gw/fields/hdf5.hpp"
 
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <memory>
 
+#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 
 namespace gw::fields::h5 {
@@ -172,14 +175,72 @@ hid_t check(hid_t id, const std::string& what) {
   return id;
 }
 
-Handle create_file(const std::string& path) {
-  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
-  // HDF5 1.8 object headers: dense attribute storage lifts the 64 KiB limit on attributes
-  // (large metadata arrays) and every HDF5 >= 1.8 (and h5py) reads the result.
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), "file access list");
-  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
-                      "cannot create HDF5 file"),
+namespace {
+
+// The core driver's buffer, taken over when the file is closed (its final image, superblock
+// included), through the file-image callbacks. H5Fget_file_image would copy it while the file is
+// open, but HDF5 1.10 leaves a stale superblock checksum in that copy for the 1.8 format.
+struct FinalImage {
+  char* data = nullptr;
+  std::size_t size = 0;  // bytes allocated: the file, padded to the driver's increment
+  ~FinalImage() { std::free(data); }
+};
+
+void* image_malloc(std::size_t n, H5FD_file_image_op_t, void* u) {
+  static_cast<FinalImage*>(u)->size = n;
+  return std::malloc(n);
+}
+void* image_memcpy(void* dst, const void* src, std::size_t n, H5FD_file_image_op_t, void*) {
+  return std::memcpy(dst, src, n);
+}
+void* image_realloc(void* p, std::size_t n, H5FD_file_image_op_t, void* u) {
+  static_cast<FinalImage*>(u)->size = n;
+  return std::realloc(p, n);
+}
+herr_t image_free(void* p, H5FD_file_image_op_t op, void* u) {
+  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE) {
+    static_cast<FinalImage*>(u)->data = static_cast<char*>(p);
+  } else {
+    std::free(p);
+  }
+  return 0;
+}
+void* udata_copy(void* u) { return u; }
+herr_t udata_free(void*) { return 0; }
+
+// Bytes of the image that hold the file: the end-of-file address of a version 2 or 3 superblock
+// with 8-byte addresses at offset 0 (HDF5 File Format Specification, "Superblock"), else all.
+std::size_t file_length(const FinalImage& im) {
+  constexpr std::size_t kEofField = 28;
+  const auto* b = reinterpret_cast<const unsigned char*>(im.data);
+  if (im.size < kEofField + 8 || std::memcmp(b, "\x89HDF\r\n\x1a\n", 8) != 0 || (b[8] != 2 && b[8] != 3) || b[9] != 8)
+    return im.size;
+  std::uint64_t eof = 0;
+  for (int k = 7; k >= 0; --k) eof = (eof << 8) | b[kEofField + static_cast<std::size_t>(k)];
+  return eof > 0 && eof <= im.size ? static_cast<std::size_t>(eof) : im.size;
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::function<void(hid_t file)>& fill) {
+  SilenceErrors quiet;
+  FinalImage image;
+  {
+    Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
+    check(H5Pset_fapl_core(fapl.get(), 64 * 1024, false), "file access list (core driver)");
+    H5FD_file_image_callbacks_t callbacks{image_malloc, image_memcpy, image_realloc, image_free,
+                                          udata_copy,   udata_free,   &image};
+    check(H5Pset_file_image_callbacks(fapl.get(), &callbacks), "file access list (image callbacks)");
+    // HDF5 1.8 object headers: dense attribute storage lifts the 64 KiB limit on attributes
+    // (large metadata arrays) and every HDF5 >= 1.8 (and h5py) reads the result.
+    check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), "file access list");
+    Handle file(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "cannot create HDF5 file"),
                 H5Fclose);
+    fill(file.get());
+    file.close("cannot close HDF5 file");
+  }
+  if (image.data == nullptr) throw Error("HDF5 kept no file image for '" + path + "'");
+  write_text_atomically(path, std::string_view(image.data, file_length(image)));
 }
 
 Handle open_file_readonly(const std::string& path) {
