@@ -2,11 +2,13 @@
 // (pairs: beta0, mu, mu_d; every real wall: beta_w, mu_w). Exact: the values are copied.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
 #include "gw/compare/setup.hpp"
 #include "gw/config/case.hpp"
+#include "gw/continuum/closure.hpp"
 #include "gw/particles/simulation.hpp"
 
 namespace gw {
@@ -163,3 +165,20 @@ TEST(RoughSetup, CaseBuiltInCodeResolvesTheOptionalKeysToThePairValues) {
 }
 
 }  // namespace gw
+
+// config validates closure names against its own table (it does not link the continuum); that
+// table must be the continuum registry, row for row: the same names, in the same order, with the
+// same dimensions.
+TEST(Setup, ConfigClosureTableIsTheContinuumRegistry) {
+  const auto& cfg = gw::config::known_closures();
+  const auto& reg = gw::continuum::closure_registry();
+  ASSERT_EQ(cfg.size(), reg.size());
+  for (std::size_t k = 0; k < cfg.size(); ++k) {
+    EXPECT_EQ(std::string(cfg[k].name), reg[k].name);
+    const auto has = [&](int D) {
+      return std::find(reg[k].dimensions.begin(), reg[k].dimensions.end(), D) != reg[k].dimensions.end();
+    };
+    EXPECT_EQ(cfg[k].has_2d, has(2)) << reg[k].name;
+    EXPECT_EQ(cfg[k].has_3d, has(3)) << reg[k].name;
+  }
+}

@@ -1,6 +1,7 @@
 // Physics of the event-driven engine against known results (CI-sized; longer runs in test_long).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -56,14 +57,20 @@ TEST(Relaxation, KurtosisReachesMaxwellBoltzmann) {
 // Homogeneous cooling: T(t) = T0 / (1 + t/tau)^2, tau = 2/zeta(T0), zeta from Enskog with the
 // contact value chi of the equation of state (physics.md), over the first e-folding of T.
 // Small boxes (no clustering or shear instability); T averaged over `runs` independent runs.
-// Measured over 200 runs (3D, N = 500, phi = 0.15): T / T_Haff scatters by 1.8 % from run to
-// run at t_e, and its mean lies 1.1 % above 1 there (2D, phi = 0.2, 48 runs: 2.1 %): Enskog's
-// molecular chaos overestimates the cooling rate a little at these densities (the a2
-// correction, -0.3 %, goes the other way). With 48 runs the statistical error is about 0.3 %;
-// the tolerance of 3.5 % ("within a few percent") leaves more than 4 standard errors beyond the
-// measured means (6 runs, as before, had 0.75 % and failed for an unlucky set of seeds).
+//
+// Enskog's molecular chaos overestimates the cooling rate a little at these densities (the a2
+// correction, -0.3 %, goes the other way), so T / T_Haff rises slowly above 1. Measured over two
+// independent sets of 400 runs each (seeds 11-410 and 1000-1399; they agree within 0.1 %), at
+// t = t_e k / 5, k = 1..5, with T_Haff(t_e) = T0 / e:
+//   3D, N = 500, phi = 0.15: mean 1.0018 1.0046 1.0076 1.0098 1.0117, run-to-run sd 1.0 1.4 1.6 1.7 1.8 %
+//   2D, N = 500, phi = 0.20: mean 1.0026 1.0060 1.0099 1.0146 1.0194, sd 1.2 1.7 1.9 2.0 2.2 %
+// The test runs 100 other seeds and requires each mean within 4.5 standard errors of these
+// (0.45-0.8 % in 3D, 0.55-1.0 % in 2D), so a 2 % error in T anywhere fails.
+struct HaffReference {
+  std::array<double, 5> mean, sd;
+};
 template <int D>
-void check_haff(std::size_t N, double phi, double r, int runs) {
+void check_haff(std::size_t N, double phi, double r, int runs, const HaffReference& ref) {
   const double T0 = 1.0;
   const double n = double(N) / std::pow(periodic_box_side<D>(N, phi), D);
   const double zeta = D == 2 ? std::sqrt(M_PI) * chi_2d(phi) * (1 - r * r) * n * std::sqrt(T0)
@@ -73,7 +80,7 @@ void check_haff(std::size_t N, double phi, double r, int runs) {
   std::array<double, 5> ratio{};
   for (int run = 0; run < runs; ++run) {
     auto p = periodic_box<D>(periodic_box_side<D>(N, phi));
-    p.seed = 11 + static_cast<std::uint64_t>(run);
+    p.seed = 2000 + static_cast<std::uint64_t>(run);
     // Melt the lattice elastically first so cooling starts from an equilibrium fluid.
     Simulation<D> melt(p, perturbed_lattice(p, N, phi, T0));
     melt.run_for_events(20 * N);
@@ -90,13 +97,20 @@ void check_haff(std::size_t N, double phi, double r, int runs) {
       ratio[k - 1] += T / (T0 / std::pow(1 + cool.time() / tau, 2)) / runs;
     }
   }
-  for (int k = 0; k < 5; ++k) {
-    EXPECT_NEAR(ratio[k], 1.0, 0.035) << "t/tau = " << t_e * (k + 1) / 5 / tau;
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double tol = 4.5 * ref.sd[k] / std::sqrt(double(runs));
+    EXPECT_NEAR(ratio[k], ref.mean[k], tol) << "t/tau = " << t_e * double(k + 1) / 5 / tau;
   }
 }
 
-TEST(HomogeneousCooling, HaffLaw3D) { check_haff<3>(500, 0.15, 0.9, 48); }
-TEST(HomogeneousCooling, HaffLaw2D) { check_haff<2>(500, 0.2, 0.9, 48); }
+TEST(HomogeneousCooling, HaffLaw3D) {
+  check_haff<3>(500, 0.15, 0.9, 100,
+                {{1.0018, 1.0046, 1.0076, 1.0098, 1.0117}, {0.010, 0.014, 0.016, 0.017, 0.018}});
+}
+TEST(HomogeneousCooling, HaffLaw2D) {
+  check_haff<2>(500, 0.2, 0.9, 100,
+                {{1.0026, 1.0060, 1.0099, 1.0146, 1.0194}, {0.012, 0.017, 0.019, 0.020, 0.022}});
+}
 
 // Dilute elastic disks on a thermal floor under gravity, open top: isothermal at T0, barometric
 // <z - 1/2> = T0/(m g), and the wall contact theorem T0 n(contact) = m g N / l_x measured through
@@ -139,8 +153,9 @@ TEST(ThermalWall, IsothermalBarometricAndContactTheorem) {
 // of state. The pressure at height z is m g sigma(z), sigma = particles above z per unit length
 // (measured), so the local density must satisfy n T0 Z(n) = m g sigma(z) away from the floor
 // (local density approximation; the gradient length T0/(m g) = 20 d is large). Floor packing
-// about 0.3. Statistical error of each 1-d-wide bin density: about 1% (2000 samples, ~15
-// particles per bin, correlated over a few samples); tolerance 4%.
+// about 0.3. Statistical error of each 1-d-wide bin density: about 0.4 % (8000 samples, ~15
+// particles per bin, correlated over a few samples; the nine checked bins scatter by 0.4 %,
+// at most 0.76 %); tolerance 1.5 %, so a 2 % error in the density or the EOS fails.
 TEST(ThermalWall, HendersonHydrostaticProfile) {
   const double lx = 20, T0 = 20;
   const std::size_t N = 200;
@@ -153,7 +168,7 @@ TEST(ThermalWall, HendersonHydrostaticProfile) {
   const double dz = 1.0;
   std::vector<double> count(nbins, 0.0), above(nbins, 0.0);
   int samples = 0;
-  for (double t = 101; t <= 2100; t += 1, ++samples) {
+  for (double t = 101; t <= 8100; t += 1, ++samples) {
     sim.run_until(t);
     const auto s = sim.snapshot();
     for (const auto& x : s.position) {
@@ -175,7 +190,7 @@ TEST(ThermalWall, HendersonHydrostaticProfile) {
     const double n = count[k] / (samples * lx * dz);
     const double sigma = above[k] / (samples * lx);
     const double n_eos = n_of_pressure(1.0 * sigma);
-    EXPECT_NEAR(n / n_eos, 1.0, 0.04) << "z = " << (k + 0.5) * dz << ", packing " << M_PI * n / 4;
+    EXPECT_NEAR(n / n_eos, 1.0, 0.015) << "z = " << (k + 0.5) * dz << ", packing " << M_PI * n / 4;
   }
   EXPECT_EQ(sim.stats().overlapped_pairs, 0u);
 }
