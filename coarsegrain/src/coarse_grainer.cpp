@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "gw/common/error.hpp"
+#include "gw/fields/units.hpp"
 #include "quadrature.hpp"
 #include "stream.hpp"
 
@@ -113,7 +114,6 @@ constexpr std::array<const char*, D> axis_names() {
   else return {"x", "y", "z"};
 }
 
-std::string density_units(int D) { return D == 2 ? "d^-2" : "d^-3"; }
 }  // namespace
 
 template <int D>
@@ -527,7 +527,9 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
                  std::vector<FieldSpec>* specs, double* out) {
   using L = Layout<D>;
   const auto ax = axis_names<D>();
-  const std::string nd = density_units(D);
+  namespace unit = fields::unit;
+  const std::string nd = unit::number_density(D), energy = unit::energy_density(D),
+                    eflux = unit::energy_flux(D);
   std::size_t idx = 0;
   auto emit = [&](const std::string& name, const std::string& units, const char* desc,
                   bool derived, double value) {
@@ -537,37 +539,37 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
   };
   const double n = k[L::number] / V, rho = k[L::mass] / V;
   emit("number_density", nd, "number of particle centres per volume (kernel-weighted)", false, n);
-  emit("mass_density", "m " + nd, "mass per volume", false, rho);
-  emit("packing_fraction", "1", "particle volume per volume (exact slab cross-sections for heaviside)",
+  emit("mass_density", unit::mass_density(D), "mass per volume", false, rho);
+  emit("packing_fraction", unit::dimensionless, "particle volume per volume (exact slab cross-sections for heaviside)",
        false, k[L::volume] / V);
   std::array<double, D> u{};
   for (std::size_t a = 0; a < D; ++a) {
-    emit(std::string("momentum_density_") + ax[a], "m " + nd + " (g d)^1/2", "sum m v_a W / V",
+    emit(std::string("momentum_density_") + ax[a], unit::momentum_density(D), "sum m v_a W / V",
          false, k[L::mom + a] / V);
     u[a] = k[L::mom + a] / k[L::mass];  // NaN where no mass
   }
   for (std::size_t a = 0; a < D; ++a)
     for (std::size_t b = a; b < D; ++b)
-      emit(std::string("momentum_flux_") + ax[a] + ax[b], "m g d^(1-D)",
+      emit(std::string("momentum_flux_") + ax[a] + ax[b], energy,
            "kinetic momentum flux sum m v_a v_b W / V", false, k[L::flux + L::sym(a, b)] / V);
-  emit("kinetic_energy_density", "m g d^(1-D)", "sum m v^2/2 W / V (translational)", false,
+  emit("kinetic_energy_density", energy, "sum m v^2/2 W / V (translational)", false,
        k[L::ke] / V);
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("energy_flux_") + ax[a], "m g d^(1-D) (g d)^1/2",
+    emit(std::string("energy_flux_") + ax[a], eflux,
          "kinetic energy flux sum m v^2 v_a/2 W / V", false, k[L::eflux + a] / V);
   for (std::size_t a = 0; a < D; ++a)
     for (std::size_t b = 0; b < D; ++b)
-      emit(std::string("collisional_stress_") + ax[a] + ax[b], "m g d^(1-D)",
+      emit(std::string("collisional_stress_") + ax[a] + ax[b], energy,
            "(1/(V t)) sum r_ij,a J_b along the branch (compression positive)", false,
            c[L::stress + a * D + b] / V);
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("collisional_energy_flux_") + ax[a], "m g d^(1-D) (g d)^1/2",
+    emit(std::string("collisional_energy_flux_") + ax[a], eflux,
          "(1/(V t)) sum r_ij,a (dE_i - dE_j)/2 along the branch", false, c[L::cflux + a] / V);
-  emit("dissipation", "m g d^(-D) (g d)^1/2", "energy lost in collisions per volume per time", false,
+  emit("dissipation", unit::power_density(D), "energy lost in collisions per volume per time", false,
        c[L::diss] / V);
   // ---- derived from the averaged primary fields
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("velocity_") + ax[a], "(g d)^1/2", "momentum density / mass density", true, u[a]);
+    emit(std::string("velocity_") + ax[a], unit::velocity, "momentum density / mass density", true, u[a]);
   std::array<std::array<double, D>, D> Pk{};
   double u2 = 0.0;
   for (std::size_t a = 0; a < D; ++a) {
@@ -581,25 +583,25 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
     trPc += c[L::stress + a * D + a] / V;
   }
   const double T = trPk / (static_cast<double>(D) * n);
-  emit("temperature", "m g d", "per degree of freedom: (tr K - rho u^2)/(D n)", true, T);
+  emit("temperature", unit::temperature, "per degree of freedom: (tr K - rho u^2)/(D n)", true, T);
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("temperature_") + ax[a] + ax[a], "m g d", "(K_aa - rho u_a^2)/n", true,
+    emit(std::string("temperature_") + ax[a] + ax[a], unit::temperature, "(K_aa - rho u_a^2)/n", true,
          Pk[a][a] / n);
   for (std::size_t a = 0; a < D; ++a)
     for (std::size_t b = a; b < D; ++b)
-      emit(std::string("kinetic_stress_") + ax[a] + ax[b], "m g d^(1-D)", "K_ab - rho u_a u_b", true,
+      emit(std::string("kinetic_stress_") + ax[a] + ax[b], energy, "K_ab - rho u_a u_b", true,
            Pk[a][b]);
   for (std::size_t a = 0; a < D; ++a)
     for (std::size_t b = 0; b < D; ++b)
-      emit(std::string("stress_") + ax[a] + ax[b], "m g d^(1-D)", "kinetic + collisional stress",
+      emit(std::string("stress_") + ax[a] + ax[b], energy, "kinetic + collisional stress",
            true, Pk[a][b] + c[L::stress + a * D + b] / V);
-  emit("pressure", "m g d^(1-D)", "trace of kinetic + collisional stress / D", true,
+  emit("pressure", energy, "trace of kinetic + collisional stress / D", true,
        (trPk + trPc) / static_cast<double>(D));
-  emit("kinetic_pressure", "m g d^(1-D)", "trace of kinetic stress / D", true,
+  emit("kinetic_pressure", energy, "trace of kinetic stress / D", true,
        trPk / static_cast<double>(D));
-  emit("collisional_pressure", "m g d^(1-D)", "trace of collisional stress / D", true,
+  emit("collisional_pressure", energy, "trace of collisional stress / D", true,
        trPc / static_cast<double>(D));
-  emit("nT", "m g d^(1-D)", "n T (= kinetic_pressure)", true, n * T);
+  emit("nT", energy, "n T (= kinetic_pressure)", true, n * T);
   std::array<double, D> qk{}, qc{};
   for (std::size_t a = 0; a < D; ++a) {
     // sum m |v-u|^2 (v-u)_a / 2 = E_a - e u_a - u_b K_ba + rho u^2 u_a
@@ -612,18 +614,18 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
     qc[a] = (c[L::cflux + a] - uS) / V;  // energy flux in the frame moving with u
   }
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("kinetic_heat_flux_") + ax[a], "m g d^(1-D) (g d)^1/2",
+    emit(std::string("kinetic_heat_flux_") + ax[a], eflux,
          "sum m |v-u|^2 (v-u)_a / 2 W / V", true, qk[a]);
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("collisional_heat_flux_") + ax[a], "m g d^(1-D) (g d)^1/2",
+    emit(std::string("collisional_heat_flux_") + ax[a], eflux,
          "collisional energy flux - u_b sigma^c_ab", true, qc[a]);
   for (std::size_t a = 0; a < D; ++a)
-    emit(std::string("heat_flux_") + ax[a], "m g d^(1-D) (g d)^1/2", "kinetic + collisional heat flux",
+    emit(std::string("heat_flux_") + ax[a], eflux, "kinetic + collisional heat flux",
          true, qk[a] + qc[a]);
   if (c2) {
     const double cs = std::sqrt(c2(n, T));
-    emit("sound_speed", "(g d)^1/2", "c = sqrt(dp/drho) at fixed T from the equation of state", true, cs);
-    emit("mach_number", "1", "|u| / c (thesis eq. 6.6)", true, std::sqrt(u2) / cs);
+    emit("sound_speed", unit::velocity, "c = sqrt(dp/drho) at fixed T from the equation of state", true, cs);
+    emit("mach_number", unit::dimensionless, "|u| / c (thesis eq. 6.6)", true, std::sqrt(u2) / cs);
   }
 }
 }  // namespace

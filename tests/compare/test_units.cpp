@@ -3,11 +3,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "gw/common/error.hpp"
 #include "gw/compare/pipeline.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
+#include "gw/continuum/closure.hpp"
+#include "gw/continuum/steady.hpp"
 #include "gw/config/case.hpp"
 #include "gw/fields/field_set.hpp"
 
@@ -180,6 +185,56 @@ TEST(Units, SameSystemInOtherUnitsGivesIdenticalFields) {
   double integral = 0;
   for (std::size_t i = 0; i < n.size(); ++i) integral += n[i] * (pb.grid.z_edges[i + 1] - pb.grid.z_edges[i]);
   EXPECT_NEAR(integral, 48.0, 1e-9 * 48.0);
+}
+
+// Both sides of a comparison label a field of the same name with the same unit string, written
+// out for the case's dimension (the continuum's heat flux and dissipation once carried an extra
+// power of d, and both sides wrote exponents such as "d^(1-D)" or "d^(1-2)").
+TEST(Units, ParticleAndContinuumFieldsCarryTheSameUnitStrings) {
+  struct Expected {
+    const char* field;
+    const char* units2, *units3;
+  };
+  const Expected expected[] = {{"number_density", "d^-2", "d^-3"},
+                               {"packing_fraction", "1", "1"},
+                               {"temperature", "m g d", "m g d"},
+                               {"nT", "m g d^-1", "m g d^-2"},
+                               {"pressure", "m g d^-1", "m g d^-2"},
+                               {"heat_flux_z", "m g d^-1 (g d)^1/2", "m g d^-2 (g d)^1/2"},
+                               {"dissipation", "m g d^-2 (g d)^1/2", "m g d^-3 (g d)^1/2"},
+                               {"sound_speed", "(g d)^1/2", "(g d)^1/2"},
+                               {"mach_number", "1", "1"}};
+  for (const char* name : {"leidenfrost", "column-3d"}) {
+    const auto c = config::load_case(name, {"run.equilibration=5", "run.duration=20", "run.sample_interval=1"});
+    const int D = c.system.dimension;
+    const std::string closure = c.continuum.closures.front();
+    const auto sol = continuum::solve_steady(compare::steady_params(c, closure));
+    std::vector<std::unique_ptr<continuum::Closure>> eos;
+    eos.push_back(continuum::make_closure(closure, compare::closure_params(c)));
+    compare::PipelineOptions o;
+    o.progress = false;
+    o.output_dir = scratch(std::string("labels-") + name);
+    const auto particles = compare::simulate_particles(c, eos, compare::grid_height(c, sol), o).per_closure.front();
+    const auto cont = sol.fields(particles.grid);
+    std::size_t shared = 0;
+    for (const auto& cf : cont.fields) {
+      EXPECT_EQ(cf.units.find('D'), std::string::npos) << name << " continuum " << cf.name << ": " << cf.units;
+      EXPECT_EQ(cf.units.find("d^("), std::string::npos) << name << " continuum " << cf.name << ": " << cf.units;
+      const auto* pf = particles.find(cf.name);
+      if (!pf) continue;
+      ++shared;
+      EXPECT_EQ(pf->units, cf.units) << name << ": " << cf.name;
+    }
+    EXPECT_GE(shared, 9u) << name;
+    for (const auto& pf : particles.fields) {
+      EXPECT_EQ(pf.units.find('D'), std::string::npos) << name << " particles " << pf.name << ": " << pf.units;
+      EXPECT_EQ(pf.units.find("d^("), std::string::npos) << name << " particles " << pf.name << ": " << pf.units;
+    }
+    for (const auto& e : expected) {
+      ASSERT_NE(cont.find(e.field), nullptr) << name << ": " << e.field;
+      EXPECT_EQ(cont.at(e.field).units, D == 2 ? e.units2 : e.units3) << name << ": " << e.field;
+    }
+  }
 }
 
 #endif  // !GW_UNITS_VALIDATION
