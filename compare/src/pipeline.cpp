@@ -33,6 +33,17 @@ Tolerances tolerances(const config::Case& c) {
   return t;
 }
 
+std::string plot_title(const config::Case& c) {
+  std::string t = fmt::format("{}: N = {}", c.info.name, c.system.n_particles);
+  if (c.drive.type == config::DriveType::thermal) t += fmt::format(", T0 = {:g} m g d", c.drive.temperature);
+  if (c.drive.type == config::DriveType::vibration)
+    t += fmt::format(", A = {:g} d, w = {:g} (g/d)^1/2", c.drive.amplitude, c.drive.frequency);
+  t += fmt::format(", r = {:g}", c.collision.restitution);
+  if (c.continuum.restitution != c.collision.restitution)
+    t += fmt::format(" (continuum r = {:g})", c.continuum.restitution);
+  return t;
+}
+
 RegionRule region_rule(const config::Case& c) {
   RegionRule r;
   r.wall_layer = c.check.wall_layer;
@@ -415,7 +426,7 @@ Report run_case(const config::Case& c, const PipelineOptions& o) {
     std::vector<NamedFieldSet> named;
     for (std::size_t k = 0; k < continuum_sets.size(); ++k)
       named.push_back({c.continuum.closures[k], &continuum_sets[k]});
-    write_plots(o.output_dir, c.info.name, pr.per_closure.front(), named);
+    write_plots(o.output_dir, plot_title(c), pr.per_closure.front(), named);
   } else {
     log::warn("gnuplot with pngcairo/svg not found: plots skipped (scripts/install-deps.sh installs it)");
   }

@@ -1,5 +1,6 @@
 #include "gw/compare/plot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -66,26 +67,87 @@ std::string data_table(const fields::FieldSet& p, const std::vector<NamedFieldSe
   return o.str();
 }
 
+/// A gnuplot single-quoted string: a quote inside is written twice.
+std::string quoted(const std::string& text) {
+  std::string out = "'";
+  for (char ch : text) {
+    out += ch;
+    if (ch == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
+/// What one panel says about its field: the y label with the field's units, the panel title, and
+/// the legend entry of the error band.
+struct Panel {
+  std::string ylabel, title, band;
+};
+
+Panel panel_for(const fields::FieldSet& p, const std::vector<NamedFieldSet>& cont, const std::string& field) {
+  const fields::Field* pf = p.find(field);
+  const std::string units = pf ? pf->units : std::string("?");
+  Panel panel;
+  if (field == fields::names::packing_fraction) {
+    panel.title = "packing fraction";
+    panel.ylabel = "packing fraction (dimensionless)";
+  } else if (field == fields::names::temperature) {
+    panel.title = "granular temperature T";
+    panel.ylabel = "T [" + units + "]";
+  } else if (field == fields::names::nT) {
+    panel.title = "nT";
+    panel.ylabel = "nT [" + units + "]";
+  } else if (field == fields::names::mach_number) {
+    // The steady continuum bed is static (M = 0); what the particles show is their sampling noise.
+    panel.title = "Mach number |u|/c: the particles' value is a noise floor (continuum static, M = 0)";
+    panel.ylabel = "|u|/c (dimensionless)";
+  } else {
+    panel.title = field;
+    panel.ylabel = field + " [" + units + "]";
+  }
+  // At long averaging times the band of one standard error is thinner than the plotted line; the
+  // legend says so instead of drawing a band nobody can see.
+  double lo = INFINITY, hi = -INFINITY, max_err = 0.0;
+  auto take = [&](const fields::Field* f) {
+    if (!f) return;
+    for (double v : f->value) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  };
+  take(pf);
+  for (const auto& c : cont) take(c.fields->find(field));
+  if (pf)
+    for (double e : pf->error)
+      if (std::isfinite(e)) max_err = std::max(max_err, e);
+  panel.band = "particles ± 1 s.e.";
+  if (hi > lo && 2.0 * max_err < 0.01 * (hi - lo))
+    panel.band += fmt::format(" (narrower than the line: s.e. <= {:.2g})", max_err);
+  return panel;
+}
+
 /// The plot commands (run_gnuplot adds the terminal and output lines).
-std::string script(const std::string& title, const std::vector<NamedFieldSet>& cont, bool deviations) {
+std::string script(const std::string& title, const fields::FieldSet& p, const std::vector<NamedFieldSet>& cont,
+                   bool deviations) {
   std::ostringstream s;
-  s << "set multiplot layout 2,2 title '" << title << (deviations ? " — deviation / standard error" : "")
-    << "'\nset key top right\nset xlabel 'z / d'\n";
+  s << "set multiplot layout 2,2 title " << quoted(title + (deviations ? " — deviation / standard error" : ""))
+    << "\nset key top right\nset xlabel 'z [d]'\n";
   for (const auto& field : compared_fields()) {
-    s << "set title '" << field << "'\n";
+    const Panel panel = panel_for(p, cont, field);
+    s << "set title " << quoted(panel.title) << "\n";
     const std::string dat = field + ".dat";
     if (deviations) {
-      s << "set ylabel '(p - c) / err'\nplot 0 notitle lc 'gray'";
+      s << "set ylabel '(p - c) / s.e. (dimensionless)'\nplot 0 notitle lc 'gray'";
       for (std::size_t k = 0; k < cont.size(); ++k)
         s << fmt::format(", '{}' using 1:(($3 > 0) ? (($2 - ${})/$3) : NaN) with linespoints title '{}'", dat,
                          4 + k, cont[k].label);
       s << "\n";
     } else {
-      s << "set ylabel '" << field << "'\n";
+      s << "set ylabel " << quoted(panel.ylabel) << "\n";
       s << fmt::format("plot '{}' using 1:($2-$3):($2+$3) with filledcurves fs transparent solid 0.3 "
-                       "lc 'gray' title 'particles ± 1 s.e.', '{}' using 1:2 with lines lc 'black' "
+                       "lc 'gray' title {}, '{}' using 1:2 with lines lc 'black' "
                        "title 'particles'",
-                       dat, dat);
+                       dat, quoted(panel.band), dat);
       for (std::size_t k = 0; k < cont.size(); ++k)
         s << fmt::format(", '{}' using 1:{} with lines lw 2 title '{}'", dat, 4 + k, cont[k].label);
       s << "\n";
@@ -105,7 +167,7 @@ std::vector<fs::path> write_plots(const fs::path& dir, const std::string& title,
     write_text_atomically(work / (field + ".dat"), data_table(particles, cont, field));
   std::vector<fs::path> images;
   for (bool dev : {false, true})
-    for (auto& image : run_gnuplot(dir, dev ? "deviations" : "profiles", "1400,1000", script(title, cont, dev)))
+    for (auto& image : run_gnuplot(dir, dev ? "deviations" : "profiles", "1400,1000", script(title, particles, cont, dev)))
       images.push_back(std::move(image));
   return images;
 }

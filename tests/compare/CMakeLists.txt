@@ -12,3 +12,4 @@ gw_add_gtest(test_study_long LABEL long PREFIX long. TIMEOUT 7200 SOURCES test_s
 target_compile_definitions(test_study_long PRIVATE GW_STUDY_LONG=1)
 add_dependencies(test_study_long scaling)
 gw_add_gtest(test_compare_setup LABEL unit SOURCES test_setup.cpp LIBS gw_compare)
+gw_add_gtest(test_compare_plot LABEL unit SOURCES test_plot.cpp LIBS gw_compare)

@@ -69,6 +69,10 @@ std::filesystem::path checkpoint_dir(const PipelineOptions& options);
 /// Removes the checkpoint directory (after a successful run).
 void remove_checkpoint(const PipelineOptions& options);
 
+/// Title of the comparison plots: the case name, N, the drive (T0, or A and w) and r, and the
+/// continuum's r when it differs from the particles'.
+std::string plot_title(const config::Case& c);
+
 /// Tolerances of a case in the report's terms.
 Tolerances tolerances(const config::Case& c);
 RegionRule region_rule(const config::Case& c);
