@@ -106,6 +106,10 @@ nlohmann::json to_json(const CheckResult& c) {
 
 std::string fmt_num(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : "n/a"; }
 
+/// A deviation measure of a region, or "-" when the region has no cells: an empty region has no
+/// deviation, and printing its zero-initialised measures would read as perfect agreement.
+std::string fmt_region(const Deviation& d, double v) { return d.cells == 0 ? "-" : fmt_num(v); }
+
 }  // namespace
 
 std::string to_json(const Report& r) {
@@ -161,8 +165,8 @@ std::string to_markdown(const Report& r) {
       for (Region reg : {Region::dense, Region::dilute, Region::bed}) {
         const Deviation& d = it->second.at(reg);
         o << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", field, to_string(reg), d.cells,
-                         fmt_num(d.relative_l2), fmt_num(d.max_relative), fmt_num(d.max_abs),
-                         fmt_num(d.rms_sigma), fmt_num(d.max_sigma));
+                         fmt_region(d, d.relative_l2), fmt_region(d, d.max_relative), fmt_region(d, d.max_abs),
+                         fmt_region(d, d.rms_sigma), fmt_region(d, d.max_sigma));
       }
     }
     if (!c.checks.empty()) {
@@ -193,11 +197,11 @@ std::string terminal_table(const Report& r) {
       const auto& dn = it->second.at(Region::dense);
       const auto& dl = it->second.at(Region::dilute);
       if (metric_for(field) == Metric::max_abs) {
-        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}   (max |M|)\n", field, fmt_num(dn.max_abs),
-                         fmt_num(dn.rms_sigma), fmt_num(dl.max_abs), fmt_num(dl.rms_sigma));
+        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}   (max |M|)\n", field, fmt_region(dn, dn.max_abs),
+                         fmt_region(dn, dn.rms_sigma), fmt_region(dl, dl.max_abs), fmt_region(dl, dl.rms_sigma));
       } else {
-        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}\n", field, fmt_num(dn.relative_l2),
-                         fmt_num(dn.rms_sigma), fmt_num(dl.relative_l2), fmt_num(dl.rms_sigma));
+        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}\n", field, fmt_region(dn, dn.relative_l2),
+                         fmt_region(dn, dn.rms_sigma), fmt_region(dl, dl.relative_l2), fmt_region(dl, dl.rms_sigma));
       }
     }
   }

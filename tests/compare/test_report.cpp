@@ -107,3 +107,20 @@ TEST(Report, JsonAndMarkdownCarryTheNumbers) {
   EXPECT_NE(md.find("| temperature | dense | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("name = \"constructed\""), std::string::npos);
 }
+
+TEST(Report, EmptyRegionShowsADashNotZeros) {
+  auto p = particle_set(0.1);  // no dense cells at all
+  auto c = particle_set(0.1);
+  for (auto& v : c.find(names::temperature)->value) v -= 2.0;
+  Report r;
+  r.case_name = "constructed";
+  r.closures.push_back(compare_closure(p, c, "test", RegionRule{}, {}));
+  const auto table = terminal_table(r);
+  // dense relL2, dense sigma: "-"; dilute (2 cells, T off by 2 standard errors): numbers.
+  EXPECT_NE(table.find("temperature                   -             -"), std::string::npos) << table;
+  EXPECT_NE(table.find("             2\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("packing_fraction              -             -             0             0"),
+            std::string::npos) << table;
+  const auto md = to_markdown(r);
+  EXPECT_NE(md.find("| temperature | dense | 0 | - | - | - | - | - |"), std::string::npos) << md;
+}
