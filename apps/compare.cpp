@@ -6,10 +6,12 @@
 //   compare --T0 15,30,50,60         # the thesis' base-temperature series
 //   compare --closure rivas2015,kinetic --long
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <limits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
@@ -25,6 +27,16 @@ struct Run {
   std::string label;  // output subdirectory
   std::vector<std::string> sets;
 };
+
+/// Whether two command-line numbers are equal ("30" and "30.0"); texts that are not numbers
+/// compare as text (drive.temperature reports them).
+bool same_number(const std::string& a, const std::string& b) {
+  char* end_a = nullptr;
+  char* end_b = nullptr;
+  const double x = std::strtod(a.c_str(), &end_a), y = std::strtod(b.c_str(), &end_b);
+  if (a.empty() || b.empty() || *end_a != '\0' || *end_b != '\0') return a == b;
+  return x == y;
+}
 
 }  // namespace
 
@@ -49,6 +61,16 @@ int main(int argc, char** argv) {
   app.add_option("--T0", t0_list, "run once per base temperature, e.g. 15,30,50,60")->delimiter(',');
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
+    if (app.count("--stop-at") > 0) gw::compare::check_stop_at(stop_at);
+    // Each value is one run into <output>/<case>-T0-<value>: a repeated value (30,30 or 30,30.0)
+    // would run the same case twice, the second run overwriting the first.
+    for (std::size_t i = 0; i < t0_list.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (same_number(t0_list[i], t0_list[j]))
+          throw gw::InputError(fmt::format(
+              "--T0 {}: {}; give each temperature once", fmt::join(t0_list, ","),
+              t0_list[i] == t0_list[j] ? t0_list[i] + " is given twice"
+                                       : t0_list[j] + " and " + t0_list[i] + " are the same temperature"));
     std::vector<std::string> case_names;
     if (all) {
       for (const auto& name : gw::config::list_cases())

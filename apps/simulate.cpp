@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--stop-at", stop_at, "for tests: save a checkpoint and stop as if interrupted at this time");
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
+    if (app.count("--stop-at") > 0) gw::compare::check_stop_at(stop_at);
     auto sets = common.overrides();
     if (long_run) {
       // --long is an override like any other, so the resolved case (and the checkpoint) records it.

@@ -33,6 +33,11 @@ Tolerances tolerances(const config::Case& c) {
   return t;
 }
 
+void check_stop_at(double stop_at) {
+  if (!(std::isfinite(stop_at) && stop_at >= 0))
+    throw InputError(fmt::format("--stop-at {}: must be a simulated time >= 0", stop_at));
+}
+
 std::string plot_title(const config::Case& c) {
   std::string t = fmt::format("{}: N = {}", c.info.name, c.system.n_particles);
   if (c.drive.type == config::DriveType::thermal) t += fmt::format(", T0 = {:g} m g d", c.drive.temperature);

@@ -20,6 +20,14 @@ gw_cli_test(cli.compare.unknown_key unit 2 "collision.restitutoin" --absent ${OU
 gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension" --absent ${OUT}/dim
   -- $<TARGET_FILE:compare> --set system.dimension=3 --set system.lateral_size=[5.0,5.0]
      --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)
+gw_cli_test(cli.compare.duplicate_t0 unit 2 "--T0 15,30,30: 30 is given twice" --absent ${OUT}/t0-twice
+  -- $<TARGET_FILE:compare> --T0 15,30,30 --output ${OUT}/t0-twice)
+gw_cli_test(cli.compare.equal_t0 unit 2 "30 and 30.0 are the same temperature" --absent ${OUT}/t0-equal
+  -- $<TARGET_FILE:compare> --T0 30,30.0 --output ${OUT}/t0-equal)
+foreach(prog compare simulate)
+  gw_cli_test(cli.${prog}.negative_stop_at unit 2 "--stop-at -5: must be a simulated time >= 0"
+    --absent ${OUT}/stop-at-${prog} -- $<TARGET_FILE:${prog}> --stop-at -5 --output ${OUT}/stop-at-${prog})
+endforeach()
 gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
   $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
 gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical repairs" --

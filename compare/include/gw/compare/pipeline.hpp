@@ -32,6 +32,10 @@ struct PipelineOptions {
   bool trajectory = false;  // also write trajectory.h5 (H5MD) when run.trajectory_interval > 0
 };
 
+/// Refuses a --stop-at time (case units) that is negative or not finite, with gw::InputError: it
+/// would stop before the run starts or never.
+void check_stop_at(double stop_at);
+
 /// The particle side of a case: coarse-grained fields (one set per equation of state, same
 /// samples) in case units, and what the run cost.
 struct ParticleResult {
