@@ -74,9 +74,11 @@ int main(int argc, char** argv) {
                              c.info.name, a.runs, static_cast<double>(a.series.front().value.size()) * e.sample_interval / T, T,
                              gw::compare::kLfoSampleFraction, a.segments, a.spectrum.segment_length,
                              static_cast<double>(e.events), e.floor_repairs, e.wall_seconds);
-    std::cout << fmt::format("{}: w0 = {:.5g} (drive {:.5g}, w0/wf = {:.4g}), I0 = {:.4g}, A0 = {:.4g} +- {:.2g}\n",
+    // The error of A0 is the spread over runs: one run has none (A0_error is 0 then, not a measurement).
+    const std::string a0_error = a.runs > 1 ? fmt::format("{:.2g}", a.A0_error) : std::string("n/a (one run)");
+    std::cout << fmt::format("{}: w0 = {:.5g} (drive {:.5g}, w0/wf = {:.4g}), I0 = {:.4g}, A0 = {:.4g} +- {}\n",
                              c.info.name, a.omega0, e.omega_drive, a.omega0 / e.omega_drive, a.I0, a.A0,
-                             a.A0_error);
+                             a0_error);
     if (a.model)
       std::cout << fmt::format("{}: models: (2.23) sqrt(g rho_g / m_s) = {:.5g}, (2.25) sqrt(gamma g / h_g) = {:.5g} "
                                "(rho_g = {:.4g}, m_s = {:.4g}, h_g = {:.4g})\n",
