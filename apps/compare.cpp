@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     if (outcomes.size() > 1) {
       std::cout << "\nsummary:\n";
       for (const auto& o : outcomes) {
-        std::cout << fmt::format("  {:<32} {}\n", o.label, o.report.passed() ? "PASS" : "FAIL");
+        std::cout << fmt::format("  {:<32} {}\n", o.label, gw::compare::check_verdict(o.report));
       }
     }
     for (const auto& o : outcomes) {

@@ -406,6 +406,7 @@ Report run_case(const config::Case& c, const PipelineOptions& o) {
   report.run = pr.run;
   report.regions = region_rule(c);
   report.checked = o.check;
+  report.basis = c.check.basis;
   const Tolerances tol = o.check ? tolerances(c) : Tolerances{};
 
   const fs::path particle_file = o.output_dir / "particles.h5";

@@ -1,5 +1,6 @@
 #include "gw/compare/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -138,7 +139,11 @@ std::string to_json(const Report& r) {
     j["closures"].push_back(jc);
   }
   j["checked"] = r.checked;
-  if (r.checked) j["passed"] = r.passed();
+  if (r.checked) {
+    j["passed"] = r.passed();
+    j["check_basis"] = std::string(config::to_string(r.basis));
+    j["pass_means"] = pass_meaning(r);
+  }
   return j.dump(2) + "\n";
 }
 
@@ -155,6 +160,13 @@ std::string to_markdown(const Report& r) {
   o << "Deviation of the particles from the continuum. `rel L2` = ||p - c|| / ||c||; `max |p-c|`; "
        "`rms sigma` = root-mean-square deviation in standard errors of the particle field (about 1 "
        "when the gap is sampling noise, much larger when it is model error).\n\n";
+  if (r.checked) {
+    if (r.passed()) {
+      o << "**Check: PASS.** " << pass_meaning(r) << "\n\n";
+    } else {
+      o << "**Check: FAIL:** " << r.failures().size() << " check(s) outside their tolerances (marked below).\n\n";
+    }
+  }
   for (const auto& c : r.closures) {
     o << "## Closure `" << c.closure << "`\n\n";
     o << "| field | region | cells | rel L2 | max rel | max abs | rms sigma | max sigma |\n";
@@ -205,8 +217,32 @@ std::string terminal_table(const Report& r) {
       }
     }
   }
-  if (r.checked) o << (r.passed() ? "check: PASS\n" : "check: FAIL\n" + failure_summary(r));
+  if (r.checked) o << (r.passed() ? "check: PASS\n  " + pass_meaning(r) + "\n" : "check: FAIL\n" + failure_summary(r));
   return o.str();
+}
+
+std::string check_verdict(const Report& r) {
+  if (!r.passed()) return "FAIL";
+  return r.basis == config::CheckBasis::agreement ? "PASS (agreement)" : "PASS (within today's measured gap)";
+}
+
+std::string pass_meaning(const Report& r) {
+  double sigma = -1.0;
+  for (const auto& c : r.closures)
+    for (const auto& ck : c.checks)
+      if (std::isfinite(ck.sigma)) sigma = std::max(sigma, ck.sigma);
+  // The tolerances of a case are set one of two ways (its [check] basis, from docs/agreement.md);
+  // a pass claims only what they were set for.
+  if (r.basis == config::CheckBasis::agreement) {
+    std::string s = "PASS means the particles and the continuum agree: every deviation is within a tolerance set "
+                    "for agreement";
+    if (sigma >= 0) s += fmt::format(" (largest rms deviation {} standard errors; about 1 is sampling noise)", fmt_num(sigma));
+    return s + ".";
+  }
+  std::string s = "PASS means every deviation is within today's measured gap plus a margin: a regression guard "
+                  "that fails if the gap widens, not agreement";
+  if (sigma >= 0) s += fmt::format(" (the particles and the continuum differ by up to {} standard errors rms)", fmt_num(sigma));
+  return s + ".";
 }
 
 std::string failure_summary(const Report& r) {

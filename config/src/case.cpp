@@ -47,6 +47,7 @@ std::string_view to_string(Kernel v) {
   }
   return "?";
 }
+std::string_view to_string(CheckBasis v) { return v == CheckBasis::agreement ? "agreement" : "measured_gap"; }
 
 double close_packing(int dimension) { return dimension == 3 ? close_packing_3d : close_packing_2d; }
 
@@ -474,6 +475,8 @@ Check read_check(Reader& r, const System& s) {
   if (c.min_packing > c.dense_threshold) {
     r.fail("check.min_packing", "must not exceed check.dense_threshold");
   }
+  c.basis = choice<CheckBasis>(r, "check.basis", CheckBasis::measured_gap,
+                               {CheckBasis::measured_gap, CheckBasis::agreement});
   for (auto field : check_fields()) {
     const std::string base = "check." + std::string(field);
     r.table_keys(base);  // marks the table; an unknown sub-key is reported by check_all_used

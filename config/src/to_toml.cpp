@@ -153,6 +153,9 @@ std::string to_toml(const Case& c) {
   w.num("wall_layer", c.check.wall_layer);
   w.num("dense_threshold", c.check.dense_threshold);
   w.num("min_packing", c.check.min_packing);
+  // Only when it differs from its default, so resolved cases written before the key existed stay
+  // identical (checkpoint manifests compare the resolved text).
+  if (c.check.basis != CheckBasis::measured_gap) w.str("basis", to_string(c.check.basis));
   for (const auto& [field, tol] : c.check.fields) {
     if (!tol.dense && !tol.dilute) continue;
     w.table("check." + field);

@@ -108,6 +108,31 @@ TEST(Report, JsonAndMarkdownCarryTheNumbers) {
   EXPECT_NE(md.find("name = \"constructed\""), std::string::npos);
 }
 
+TEST(Report, SaysWhatAPassMeansForTheCase) {
+  auto p = particle_set(1.0);
+  auto c = particle_set(1.0);
+  for (auto& v : c.find(names::temperature)->value) v -= 2.0;  // 2 standard errors everywhere
+  Tolerances tol;
+  tol[names::temperature] = {0.5, 0.5};
+  Report r;
+  r.case_name = "constructed";
+  r.checked = true;
+  r.closures.push_back(compare_closure(p, c, "test", RegionRule{}, tol));
+  ASSERT_TRUE(r.passed());
+  const std::string gap = "within today's measured gap plus a margin: a regression guard";
+  EXPECT_EQ(check_verdict(r), "PASS (within today's measured gap)");
+  EXPECT_NE(terminal_table(r).find("check: PASS\n  PASS means every deviation is " + gap), std::string::npos)
+      << terminal_table(r);
+  EXPECT_NE(pass_meaning(r).find("differ by up to 2 standard errors rms"), std::string::npos) << pass_meaning(r);
+  EXPECT_NE(to_markdown(r).find("**Check: PASS.** PASS means every deviation is " + gap), std::string::npos);
+  EXPECT_NE(to_json(r).find("\"check_basis\": \"measured_gap\""), std::string::npos);
+  r.basis = config::CheckBasis::agreement;
+  EXPECT_EQ(check_verdict(r), "PASS (agreement)");
+  EXPECT_NE(terminal_table(r).find("PASS means the particles and the continuum agree"), std::string::npos);
+  EXPECT_NE(to_markdown(r).find("PASS means the particles and the continuum agree"), std::string::npos);
+  EXPECT_EQ(terminal_table(r).find("measured gap"), std::string::npos);
+}
+
 TEST(Report, EmptyRegionShowsADashNotZeros) {
   auto p = particle_set(0.1);  // no dense cells at all
   auto c = particle_set(0.1);

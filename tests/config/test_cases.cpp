@@ -51,6 +51,11 @@ TEST(ShippedCases, LeidenfrostIsThesisChapter6) {
   EXPECT_TRUE(elastic.info.check);
   const Case c3 = load_case("column-3d");
   EXPECT_EQ(c3.system.n_particles, 100);
+  // What a pass means (docs/agreement.md): the elastic gas must agree with hydrostatics; the
+  // inelastic beds' tolerances record today's model error.
+  EXPECT_EQ(elastic.check.basis, CheckBasis::agreement);
+  EXPECT_EQ(c.check.basis, CheckBasis::measured_gap);
+  EXPECT_EQ(c3.check.basis, CheckBasis::measured_gap);
   EXPECT_EQ(c3.continuum.closures, std::vector<std::string>{"kinetic"});
 }
 

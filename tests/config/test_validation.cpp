@@ -379,6 +379,17 @@ TEST(CaseValidation, ContinuumRestitutionFollowsTheParticles) {
   EXPECT_EQ(parse_case(to_toml(deliberate), "resolved.toml"), deliberate);
 }
 
+TEST(CaseValidation, CheckBasisSaysWhatAPassMeans) {
+  EXPECT_EQ(parse(minimal).check.basis, CheckBasis::measured_gap);
+  const Case agreement = parse(with("check", "basis = \"agreement\""));
+  EXPECT_EQ(agreement.check.basis, CheckBasis::agreement);
+  EXPECT_EQ(parse_case(to_toml(agreement), "resolved.toml"), agreement);
+  EXPECT_EQ(to_toml(parse(minimal)).find("basis"), std::string::npos) << "the default is not written";
+  EXPECT_CONTAINS(error_of(with("check", "basis = \"noise\"")),
+                  "'check.basis'");
+  EXPECT_CONTAINS(error_of(with("check", "basis = \"noise\"")), "\"measured_gap\", \"agreement\"");
+}
+
 TEST(CaseValidation, MinPacking) {
   EXPECT_EQ(parse(minimal).check.min_packing, 0.01);
   EXPECT_EQ(parse(with("check", "min_packing = 0")).check.min_packing, 0.0);

@@ -9,6 +9,7 @@
 
 #include "gw/common/provenance.hpp"
 #include "gw/compare/deviation.hpp"
+#include "gw/config/case.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::compare {
@@ -60,6 +61,7 @@ struct Report {
   RegionRule regions;
   std::vector<ClosureComparison> closures;
   bool checked = false;  // tolerances were evaluated
+  config::CheckBasis basis = config::CheckBasis::measured_gap;  // what the case's tolerances stand for
 
   bool passed() const;
   std::vector<CheckResult> failures() const;
@@ -74,6 +76,12 @@ std::string to_json(const Report& r);
 std::string to_markdown(const Report& r);
 /// Short table for the terminal.
 std::string terminal_table(const Report& r);
+/// "PASS (within today's measured gap)", "PASS (agreement)" or "FAIL": the verdict with what a
+/// pass means for this case.
+std::string check_verdict(const Report& r);
+/// One sentence saying what a PASS means for this case: within today's measured gap (a
+/// regression guard) or agreement, with the largest rms deviation in standard errors.
+std::string pass_meaning(const Report& r);
 /// Lines describing each failed check (field, region, value, tolerance, sigma).
 std::string failure_summary(const Report& r);
 

@@ -22,6 +22,9 @@ enum class DriveType { thermal, vibration, none };
 enum class VibrationShape { sine, biparabolic };
 enum class InitialType { lattice, file };
 enum class Kernel { heaviside, lucy, gauss };
+/// What a passing check means, so reports can say it: the tolerances record today's measured gap
+/// (model error; a pass is a regression guard), or they are set for agreement within noise.
+enum class CheckBasis { measured_gap, agreement };
 
 /// The spelling used in case files ("velocity-dependent", "biparabolic", ...).
 std::string_view to_string(Boundary v);
@@ -31,6 +34,7 @@ std::string_view to_string(DriveType v);
 std::string_view to_string(VibrationShape v);
 std::string_view to_string(InitialType v);
 std::string_view to_string(Kernel v);
+std::string_view to_string(CheckBasis v);
 
 /// Random close packing is not the limit here: these are the crystalline close-packing fractions
 /// (hexagonal disks, fcc spheres), the absolute upper bound for any packing fraction.
@@ -148,6 +152,7 @@ struct Check {
   double wall_layer = 1.0;       // z below this is excluded from deviations
   double dense_threshold = 0.3;  // packing fraction separating dense from dilute
   double min_packing = 0.01;     // cells more dilute than this (the empty top) are not compared
+  CheckBasis basis = CheckBasis::measured_gap;  // how the [check.<field>] tolerances were set
   std::map<std::string, Tolerance> fields;  // keys from check_fields()
   bool operator==(const Check&) const = default;
 };
