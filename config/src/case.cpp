@@ -458,7 +458,9 @@ Continuum read_continuum(Reader& r, const System& s, const Collision& collision)
     }
   }
   const auto cells = integer(r, "continuum.cells", 1000, 10);
-  if (cells > 100'000'000) r.fail("continuum.cells", "must be <= 1e8");
+  // The steady solver's own limit (continuum/src/steady.cpp): refused here, with the key's name,
+  // instead of after the case was accepted.
+  if (cells > 10'000'000) r.fail("continuum.cells", "must be <= 1e7");
   c.cells = static_cast<int>(cells);
   c.prandtl = number(r, "continuum.prandtl", 1.0, positive());
   // Defaults to the particles' restitution; a different value is a deliberately different model

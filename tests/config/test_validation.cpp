@@ -54,6 +54,9 @@ TEST(CaseValidation, OutOfRangeNamesFileKeyAndValue) {
             "cases/test.toml: key 'system.diameter' = -1: must be > 0");
   EXPECT_EQ(error_of(with("run", "seed = -3")), "cases/test.toml: key 'run.seed' = -3: must be >= 0");
   EXPECT_EQ(error_of(with("continuum", "cells = 9")), "cases/test.toml: key 'continuum.cells' = 9: must be >= 10");
+  EXPECT_EQ(parse(with("continuum", "cells = 10000000")).continuum.cells, 10'000'000);
+  EXPECT_EQ(error_of(with("continuum", "cells = 10000001")),
+            "cases/test.toml: key 'continuum.cells' = 10000001: must be <= 1e7");
   EXPECT_EQ(error_of(with("system", "wall_restitution = 2")),
             "cases/test.toml: key 'system.wall_restitution' = 2: must be in [0, 1]");
   EXPECT_EQ(error_of(with("initial", "packing = 0.95")),
