@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
   bool long_run = false, check = false, all = false, resume = false;
   double stop_at = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> closures, t0_list;
-  app.add_flag("--long", long_run, "average over run.long_duration (the thesis uses 1e5 sqrt(d/g))");
+  app.add_flag("--long", long_run, "average over run.long_duration instead of run.duration (leidenfrost: 1e6 "
+                                   "instead of the thesis' 1e5 sqrt(d/g))");
   app.add_flag("--check", check, "evaluate the case's tolerances; exit 3 if any deviation exceeds them");
   app.add_flag("--all", all, "run every shipped case marked check = true (ignores --case)");
   app.add_option("--closure", closures, "closure sets to compare with (overrides continuum.closures)")

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
 
 #include "test_helpers.hpp"
 
@@ -31,6 +33,28 @@ TEST(ShippedCases, EveryCaseLoadsAndRoundTrips) {
     EXPECT_EQ(c.info.name, name);
     EXPECT_EQ(parse_case(to_toml(c), "resolved.toml"), c);
   }
+}
+
+// docs/case-files.md lists every shipped case with its true case.check flag (the list once missed
+// five cases and called column-3d unchecked).
+TEST(ShippedCases, DocumentedWithTheirCheckFlags) {
+  std::ifstream in(data_dir().parent_path() / "docs" / "case-files.md");
+  ASSERT_TRUE(in) << "docs/case-files.md next to " << data_dir();
+  std::map<std::string, std::string> rows;  // case -> last cell of its row in "## Shipped cases"
+  bool in_section = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("## ", 0) == 0) in_section = line == "## Shipped cases";
+    if (!in_section || line.rfind("| `", 0) != 0) continue;
+    const auto name_end = line.find('`', 3);
+    rows[line.substr(3, name_end - 3)] = line.substr(line.rfind('|', line.size() - 2) + 2);
+  }
+  for (const auto& name : list_cases()) {
+    SCOPED_TRACE(name);
+    ASSERT_EQ(rows.count(name), 1u) << "not listed";
+    const bool documented = rows[name].rfind("yes", 0) == 0;
+    EXPECT_EQ(documented, load_case(name).info.check) << rows[name];
+  }
+  EXPECT_EQ(rows.size(), list_cases().size()) << "a listed case is not shipped";
 }
 
 TEST(ShippedCases, LeidenfrostIsThesisChapter6) {
