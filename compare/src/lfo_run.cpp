@@ -166,7 +166,8 @@ std::string series_table(const std::vector<lfo::Series>& runs) {
 std::string spectrum_script(const std::string& title, const lfo::Analysis& a, double omega_drive) {
   std::ostringstream s;
   s << "set title '" << title << " - power spectrum of z_cm (" << a.runs << " runs x " << a.segments
-    << " segments)'\nset xlabel 'omega (angular frequency, sqrt(g/d))'\nset ylabel 'power spectral density'\n";
+    << " segments)'\nset xlabel 'omega (angular frequency, sqrt(g/d))'\n"
+    << "set ylabel 'psd of z_cm [d^2 (d/g)^1/2 / rad]'\n";
   s << "set logscale y\nset format y '%.0e'\nset key top right\n";
   // Logarithmic omega too: the LFO peak sits a few bins above DC, far below the drive line.
   s << fmt::format("set logscale x\nset xrange [{:.10g}:{:.10g}]\n", a.spectrum.domega, 2.5 * omega_drive);

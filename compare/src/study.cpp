@@ -18,6 +18,7 @@
 #include <numbers>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -592,10 +593,11 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& 
   write_text_atomically(work / "temperature_per_mass.dat", plot_table(z, T));
   std::ostringstream s;
   s << "set multiplot layout 1,2 title '" << title << "'\nset key top right\nset xlabel 'z / d_ref'\n";
-  const std::pair<const char*, const char*> panels[] = {{"packing_fraction.dat", "packing fraction"},
-                                                        {"temperature_per_mass.dat", "k_B T / m"}};
-  for (const auto& [file, ylabel] : panels) {
-    s << "set title '" << ylabel << "'\nset ylabel '" << ylabel << "'\nplot ";
+  const std::tuple<const char*, const char*, const char*> panels[] = {
+      {"packing_fraction.dat", "packing fraction", "packing fraction (dimensionless)"},
+      {"temperature_per_mass.dat", "k_B T / m", "k_B T / m [g d_ref]"}};
+  for (const auto& [file, panel_title, ylabel] : panels) {
+    s << "set title '" << panel_title << "'\nset ylabel '" << ylabel << "'\nplot ";
     for (std::size_t k = 0; k < labels.size(); ++k)
       s << fmt::format("{}'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}'", k ? ", " : "", file, 2 + k,
                        labels[k]);

@@ -24,6 +24,8 @@ done
 h5dump -a /provenance/case_toml "$dir/lfo.h5" | grep -q 'type = "vibration"' ||
   fail "lfo.h5 provenance lacks the resolved case"
 h5dump -a /provenance/program "$dir/lfo.h5" | grep -q '"lfo"' || fail "lfo.h5 provenance lacks program lfo"
+grep -q "set ylabel 'psd of z_cm \[d^2 (d/g)^1/2 / rad\]'" "$dir/plot-data/spectrum-png.gp" ||
+  fail "the spectrum's y axis has no units"
 file "$dir/spectrum.png" | grep -q PNG || fail "spectrum.png is not a PNG"
 grep -q '<svg' "$dir/spectrum.svg" || fail "spectrum.svg is not an SVG"
 echo "ok"
