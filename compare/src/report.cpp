@@ -1,5 +1,6 @@
 #include "gw/compare/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -106,6 +107,10 @@ nlohmann::json to_json(const CheckResult& c) {
 
 std::string fmt_num(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : "n/a"; }
 
+/// A deviation measure of a region, or "-" when the region has no cells: an empty region has no
+/// deviation, and printing its zero-initialised measures would read as perfect agreement.
+std::string fmt_region(const Deviation& d, double v) { return d.cells == 0 ? "-" : fmt_num(v); }
+
 }  // namespace
 
 std::string to_json(const Report& r) {
@@ -134,7 +139,11 @@ std::string to_json(const Report& r) {
     j["closures"].push_back(jc);
   }
   j["checked"] = r.checked;
-  if (r.checked) j["passed"] = r.passed();
+  if (r.checked) {
+    j["passed"] = r.passed();
+    j["check_basis"] = std::string(config::to_string(r.basis));
+    j["pass_means"] = pass_meaning(r);
+  }
   return j.dump(2) + "\n";
 }
 
@@ -151,6 +160,13 @@ std::string to_markdown(const Report& r) {
   o << "Deviation of the particles from the continuum. `rel L2` = ||p - c|| / ||c||; `max |p-c|`; "
        "`rms sigma` = root-mean-square deviation in standard errors of the particle field (about 1 "
        "when the gap is sampling noise, much larger when it is model error).\n\n";
+  if (r.checked) {
+    if (r.passed()) {
+      o << "**Check: PASS.** " << pass_meaning(r) << "\n\n";
+    } else {
+      o << "**Check: FAIL:** " << r.failures().size() << " check(s) outside their tolerances (marked below).\n\n";
+    }
+  }
   for (const auto& c : r.closures) {
     o << "## Closure `" << c.closure << "`\n\n";
     o << "| field | region | cells | rel L2 | max rel | max abs | rms sigma | max sigma |\n";
@@ -161,8 +177,8 @@ std::string to_markdown(const Report& r) {
       for (Region reg : {Region::dense, Region::dilute, Region::bed}) {
         const Deviation& d = it->second.at(reg);
         o << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", field, to_string(reg), d.cells,
-                         fmt_num(d.relative_l2), fmt_num(d.max_relative), fmt_num(d.max_abs),
-                         fmt_num(d.rms_sigma), fmt_num(d.max_sigma));
+                         fmt_region(d, d.relative_l2), fmt_region(d, d.max_relative), fmt_region(d, d.max_abs),
+                         fmt_region(d, d.rms_sigma), fmt_region(d, d.max_sigma));
       }
     }
     if (!c.checks.empty()) {
@@ -193,16 +209,40 @@ std::string terminal_table(const Report& r) {
       const auto& dn = it->second.at(Region::dense);
       const auto& dl = it->second.at(Region::dilute);
       if (metric_for(field) == Metric::max_abs) {
-        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}   (max |M|)\n", field, fmt_num(dn.max_abs),
-                         fmt_num(dn.rms_sigma), fmt_num(dl.max_abs), fmt_num(dl.rms_sigma));
+        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}   (max |M|)\n", field, fmt_region(dn, dn.max_abs),
+                         fmt_region(dn, dn.rms_sigma), fmt_region(dl, dl.max_abs), fmt_region(dl, dl.rms_sigma));
       } else {
-        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}\n", field, fmt_num(dn.relative_l2),
-                         fmt_num(dn.rms_sigma), fmt_num(dl.relative_l2), fmt_num(dl.rms_sigma));
+        o << fmt::format("  {:<17} {:>13} {:>13} {:>13} {:>13}\n", field, fmt_region(dn, dn.relative_l2),
+                         fmt_region(dn, dn.rms_sigma), fmt_region(dl, dl.relative_l2), fmt_region(dl, dl.rms_sigma));
       }
     }
   }
-  if (r.checked) o << (r.passed() ? "check: PASS\n" : "check: FAIL\n" + failure_summary(r));
+  if (r.checked) o << (r.passed() ? "check: PASS\n  " + pass_meaning(r) + "\n" : "check: FAIL\n" + failure_summary(r));
   return o.str();
+}
+
+std::string check_verdict(const Report& r) {
+  if (!r.passed()) return "FAIL";
+  return r.basis == config::CheckBasis::agreement ? "PASS (agreement)" : "PASS (within today's measured gap)";
+}
+
+std::string pass_meaning(const Report& r) {
+  double sigma = -1.0;
+  for (const auto& c : r.closures)
+    for (const auto& ck : c.checks)
+      if (std::isfinite(ck.sigma)) sigma = std::max(sigma, ck.sigma);
+  // The tolerances of a case are set one of two ways (its [check] basis, from docs/agreement.md);
+  // a pass claims only what they were set for.
+  if (r.basis == config::CheckBasis::agreement) {
+    std::string s = "PASS means the particles and the continuum agree: every deviation is within a tolerance set "
+                    "for agreement";
+    if (sigma >= 0) s += fmt::format(" (largest rms deviation {} standard errors; about 1 is sampling noise)", fmt_num(sigma));
+    return s + ".";
+  }
+  std::string s = "PASS means every deviation is within today's measured gap plus a margin: a regression guard "
+                  "that fails if the gap widens, not agreement";
+  if (sigma >= 0) s += fmt::format(" (the particles and the continuum differ by up to {} standard errors rms)", fmt_num(sigma));
+  return s + ".";
 }
 
 std::string failure_summary(const Report& r) {

@@ -47,6 +47,7 @@ std::string_view to_string(Kernel v) {
   }
   return "?";
 }
+std::string_view to_string(CheckBasis v) { return v == CheckBasis::agreement ? "agreement" : "measured_gap"; }
 
 double close_packing(int dimension) { return dimension == 3 ? close_packing_3d : close_packing_2d; }
 
@@ -457,7 +458,9 @@ Continuum read_continuum(Reader& r, const System& s, const Collision& collision)
     }
   }
   const auto cells = integer(r, "continuum.cells", 1000, 10);
-  if (cells > 100'000'000) r.fail("continuum.cells", "must be <= 1e8");
+  // The steady solver's own limit (continuum/src/steady.cpp): refused here, with the key's name,
+  // instead of after the case was accepted.
+  if (cells > 10'000'000) r.fail("continuum.cells", "must be <= 1e7");
   c.cells = static_cast<int>(cells);
   c.prandtl = number(r, "continuum.prandtl", 1.0, positive());
   // Defaults to the particles' restitution; a different value is a deliberately different model
@@ -474,6 +477,8 @@ Check read_check(Reader& r, const System& s) {
   if (c.min_packing > c.dense_threshold) {
     r.fail("check.min_packing", "must not exceed check.dense_threshold");
   }
+  c.basis = choice<CheckBasis>(r, "check.basis", CheckBasis::measured_gap,
+                               {CheckBasis::measured_gap, CheckBasis::agreement});
   for (auto field : check_fields()) {
     const std::string base = "check." + std::string(field);
     r.table_keys(base);  // marks the table; an unknown sub-key is reported by check_all_used

@@ -23,6 +23,14 @@ gw_cli_test(cli.compare.unknown_key unit 2 "collision.restitutoin" --absent ${OU
 gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension" --absent ${OUT}/dim
   -- $<TARGET_FILE:compare> --set system.dimension=3 --set system.lateral_size=[5.0,5.0]
      --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)
+gw_cli_test(cli.compare.duplicate_t0 unit 2 "--T0 15,30,30: 30 is given twice" --absent ${OUT}/t0-twice
+  -- $<TARGET_FILE:compare> --T0 15,30,30 --output ${OUT}/t0-twice)
+gw_cli_test(cli.compare.equal_t0 unit 2 "30 and 30.0 are the same temperature" --absent ${OUT}/t0-equal
+  -- $<TARGET_FILE:compare> --T0 30,30.0 --output ${OUT}/t0-equal)
+foreach(prog compare simulate)
+  gw_cli_test(cli.${prog}.negative_stop_at unit 2 "--stop-at -5: must be a simulated time >= 0"
+    --absent ${OUT}/stop-at-${prog} -- $<TARGET_FILE:${prog}> --stop-at -5 --output ${OUT}/stop-at-${prog})
+endforeach()
 gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
   $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
 gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical repairs" --
@@ -74,6 +82,8 @@ set(LFO_SHORT --set run.equilibration=5.235987755982988 --set run.duration=20.94
 add_test(NAME cli.lfo.short_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
   $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
 set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
+gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n/a \\(one run\\)" --
+  $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --output ${OUT}/lfo-one)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)

@@ -32,6 +32,10 @@ struct PipelineOptions {
   bool trajectory = false;  // also write trajectory.h5 (H5MD) when run.trajectory_interval > 0
 };
 
+/// Refuses a --stop-at time (case units) that is negative or not finite, with gw::InputError: it
+/// would stop before the run starts or never.
+void check_stop_at(double stop_at);
+
 /// The particle side of a case: coarse-grained fields (one set per equation of state, same
 /// samples) in case units, and what the run cost.
 struct ParticleResult {
@@ -68,6 +72,10 @@ void write_run_json(const config::Case& c, const PipelineOptions& options, const
 std::filesystem::path checkpoint_dir(const PipelineOptions& options);
 /// Removes the checkpoint directory (after a successful run).
 void remove_checkpoint(const PipelineOptions& options);
+
+/// Title of the comparison plots: the case name, N, the drive (T0, or A and w) and r, and the
+/// continuum's r when it differs from the particles'.
+std::string plot_title(const config::Case& c);
 
 /// Tolerances of a case in the report's terms.
 Tolerances tolerances(const config::Case& c);
