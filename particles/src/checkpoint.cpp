@@ -5,11 +5,12 @@
 // positions, velocities, local times and counters for inspection. Same binary/platform only.
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
-#include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
+#include "gw/fields/hdf5.hpp"
 #include "gw/particles/simulation.hpp"
 
 namespace gw::particles {
@@ -33,7 +34,8 @@ struct CheckpointScalars {
 
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
 // 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
-constexpr int kFormatVersion = 3;
+// 4: times relative to a moving origin ("time_origin": whole time quanta; before, origin 0).
+constexpr int kFormatVersion = 4;
 
 struct File {
   hid_t id;
@@ -116,14 +118,14 @@ void attr_double(hid_t f, const char* name, double x) {
 
 template <int D>
 void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    File f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)};
-    if (f.id < 0) throw Error("particles: cannot create checkpoint " + tmp.string());
+  // Built in memory and written as one image: a full disk fails cleanly (gw/fields/hdf5.hpp).
+  try {
+  fields::h5::write_file_atomically(path.string(), [&](hid_t fid) {
     const int dim = D, version = kFormatVersion;
-    put_value(f.id, "format_version", version);
-    put_value(f.id, "dimension", dim);
-    put_value(f.id, "params", params_);
-    put(f.id, "particles", parts_);
+    put_value(fid, "format_version", version);
+    put_value(fid, "dimension", dim);
+    put_value(fid, "params", params_);
+    put(fid, "particles", parts_);
     // The slots as the separate arrays of format 3: events, cell indices, cell-list back links.
     std::vector<Event> events(slots_.size());
     std::vector<std::uint32_t> cell(slots_.size()), cell_prev(slots_.size());
@@ -132,20 +134,21 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       cell[i] = slots_[i].cell;
       cell_prev[i] = slots_[i].cell_prev;
     }
-    put(f.id, "events", events);
-    put(f.id, "t_last", t_last_);
-    put(f.id, "ids", ids_);
-    put(f.id, "diameter", diam_);
-    put(f.id, "mass", mass_);
-    put(f.id, "angular_velocity", omega_);  // empty for smooth particles
-    put(f.id, "queue_times", queue_.times());
-    put(f.id, "cell_head", head_);
-    put(f.id, "cell_index", cell);
-    put(f.id, "cell_prev", cell_prev);
-    put(f.id, "time_series", series_);
+    put(fid, "events", events);
+    put(fid, "t_last", t_last_);
+    put(fid, "ids", ids_);
+    put(fid, "diameter", diam_);
+    put(fid, "mass", mass_);
+    put(fid, "angular_velocity", omega_);  // empty for smooth particles
+    put(fid, "queue_times", queue_.times());
+    put(fid, "cell_head", head_);
+    put(fid, "cell_index", cell);
+    put(fid, "cell_prev", cell_prev);
+    put(fid, "time_series", series_);
     CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
-    put_value(f.id, "scalars", s);
+    put_value(fid, "scalars", s);
+    put_value(fid, "time_origin", origin_quanta_);
     // Readable copies (internal order; "ids" maps to the original particle index).
     std::vector<double> x, v, t, cnt;
     for (const auto& p : parts_) {
@@ -154,18 +157,21 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       t.push_back(p.t);
       cnt.push_back(static_cast<double>(p.count));
     }
-    write_matrix(f.id, "readable_position", x, D);
-    write_matrix(f.id, "readable_velocity", v, D);
-    write_matrix(f.id, "readable_local_time", t, 1);
-    write_matrix(f.id, "readable_collision_counter", cnt, 1);
+    write_matrix(fid, "readable_position", x, D);
+    write_matrix(fid, "readable_velocity", v, D);
+    write_matrix(fid, "readable_local_time", t, 1);
+    write_matrix(fid, "readable_collision_counter", cnt, 1);
     if (!omega_.empty()) {
       std::vector<double> w;
       for (const auto& o : omega_) w.insert(w.end(), o.begin(), o.end());
-      write_matrix(f.id, "readable_angular_velocity", w, kSpin<D>);
+      write_matrix(fid, "readable_angular_velocity", w, kSpin<D>);
     }
-    attr_double(f.id, "time", now_);
-    attr_double(f.id, "seed", static_cast<double>(params_.seed));
+    attr_double(fid, "time", time());
+    attr_double(fid, "seed", static_cast<double>(params_.seed));
   });
+  } catch (const Error& e) {
+    throw Error("particles: cannot write checkpoint " + path.string() + ": " + e.what());
+  }
 }
 
 template <int D>
@@ -175,7 +181,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   int dim = 0, version = 0;
   get_value(f.id, "format_version", version);
   get_value(f.id, "dimension", dim);
-  if ((version != kFormatVersion && version != 2) || dim != D)
+  if (version < 2 || version > kFormatVersion || dim != D)
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
@@ -227,10 +233,26 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   n_ = s.n, h_ = s.h, L_ = s.L, periodic_ = s.periodic;
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
+  if (version >= 4) get_value(f.id, "time_origin", origin_quanta_);
+  for (std::size_t i = 0; i < N; ++i) {
+    bool finite = std::isfinite(parts_[i].t);
+    for (int k = 0; k < D; ++k) finite = finite && std::isfinite(parts_[i].x[k]) && std::isfinite(parts_[i].v[k]);
+    if (!omega_.empty())
+      for (const double w : omega_[i]) finite = finite && std::isfinite(w);
+    if (!finite)
+      throw InputError("particles: checkpoint " + path.string() + ": particle " + std::to_string(ids_[i]) +
+                       " has a non-finite position, velocity, angular velocity or time");
+  }
   setup_laws();
   setup_stencils();
   setup_drive();
-  check_state(1e-9);
+  try {
+    check_state(1e-9);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {  // a damaged or edited file, not an engine fault
+    throw InputError("particles: checkpoint " + path.string() + " is inconsistent: " + e.what());
+  }
 }
 
 template Simulation<2>::Simulation(const std::filesystem::path&);

@@ -9,6 +9,9 @@ function(gw_cli_test name label code regex)
 endfunction()
 
 gw_cli_test(cli.compare.version unit 0 "^compare [0-9.]+ \\(" -- $<TARGET_FILE:compare> --version)
+add_test(NAME cli.compare.version_commit
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_commit.sh $<TARGET_FILE:compare> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.compare.version_commit PROPERTIES LABELS unit)
 gw_cli_test(cli.compare.help unit 0 "--case" -- $<TARGET_FILE:compare> --help)
 gw_cli_test(cli.compare.bad_option unit 2 "error" -- $<TARGET_FILE:compare> --no-such-option)
 gw_cli_test(cli.compare.unknown_case unit 2 "no-such-case.*leidenfrost" --absent ${OUT}/unknown
@@ -22,10 +25,31 @@ gw_cli_test(cli.compare.name_escapes_output unit 2 "case.name' = \"../../escape\
 gw_cli_test(cli.compare.closure_dimension unit 2 "continuum.closures.*dimension" --absent ${OUT}/dim
   -- $<TARGET_FILE:compare> --set system.dimension=3 --set system.lateral_size=[5.0,5.0]
      --set "system.lateral_boundary=[\"periodic\",\"periodic\"]" --output ${OUT}/dim)
+gw_cli_test(cli.compare.duplicate_t0 unit 2 "--T0 15,30,30: 30 is given twice" --absent ${OUT}/t0-twice
+  -- $<TARGET_FILE:compare> --T0 15,30,30 --output ${OUT}/t0-twice)
+gw_cli_test(cli.compare.equal_t0 unit 2 "30 and 30.0 are the same temperature" --absent ${OUT}/t0-equal
+  -- $<TARGET_FILE:compare> --T0 30,30.0 --output ${OUT}/t0-equal)
+foreach(prog compare simulate)
+  gw_cli_test(cli.${prog}.negative_stop_at unit 2 "--stop-at -5: must be a simulated time >= 0"
+    --absent ${OUT}/stop-at-${prog} -- $<TARGET_FILE:${prog}> --stop-at -5 --output ${OUT}/stop-at-${prog})
+endforeach()
 gw_cli_test(cli.compare.unwritable_output unit 1 "output directory" --
   $<TARGET_FILE:compare> --output /proc/gw-cannot-write-here)
 gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical repairs" --
   $<TARGET_FILE:simulate> --case column-rough --set run.duration=20 --output ${OUT}/rough)
+gw_cli_test(cli.simulate.too_many_particles unit 2 "100000000 particles.*needs about [0-9.]+ GB of memory.*GB available"
+  -- $<TARGET_FILE:simulate> --case wide-box --set system.filling_layers=400000
+  --output ${OUT}/huge)
+# The same estimate on any host: 16 GB available (half of it).
+set_tests_properties(cli.simulate.too_many_particles PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=16e9)
+gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $<TARGET_FILE:simulate>
+  --set run.duration=10 --output ${OUT}/memlimit)
+set_tests_properties(cli.simulate.bad_memory_limit PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=lots)
+gw_cli_test(cli.simulate.endless_time_series unit 2 "samples.*needs about .* GB of memory" -- $<TARGET_FILE:simulate> --set run.duration=1e300 --output ${OUT}/endless)
+gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -- $<TARGET_FILE:solve> --bin 1e-9 --output ${OUT}/tinybin)
+add_test(NAME cli.compare.disk_full COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
+  ${OUT}/diskfull)
+set_tests_properties(cli.compare.disk_full PROPERTIES LABELS validation TIMEOUT 600)
 gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
 
 # Short versions of the automated agreement checks (full length: ctest -L long).
@@ -80,6 +104,8 @@ set(LFO_SHORT --set run.equilibration=5.235987755982988 --set run.duration=20.94
 add_test(NAME cli.lfo.short_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
   $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
 set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
+gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n/a \\(one run\\)" --
+  $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --output ${OUT}/lfo-one)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
