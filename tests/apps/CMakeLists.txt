@@ -77,7 +77,7 @@ add_test(NAME cli.simulate.files COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simulate_fi
   $<TARGET_FILE:simulate> ${TINY})
 set_tests_properties(cli.simulate.files PROPERTIES LABELS unit TIMEOUT 300)
 add_test(NAME cli.case_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case_file.sh ${OUT}/case-file ${PROJECT_SOURCE_DIR} --
-  $<TARGET_FILE:compare> $<TARGET_FILE:simulate> ${TINY})
+  $<TARGET_FILE:compare> $<TARGET_FILE:simulate> $<TARGET_FILE:solve> $<TARGET_FILE:scaling> ${TINY})
 set_tests_properties(cli.case_file PROPERTIES LABELS unit TIMEOUT 300)
 add_test(NAME cli.truncated_h5 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/truncated_h5.sh ${OUT}/truncated-h5 --
   $<TARGET_FILE:simulate> $<TARGET_FILE:compare> ${TINY})
