@@ -64,12 +64,15 @@ int main(int argc, char** argv) {
     const double z_max = gw::compare::grid_height(c);
     gw::log::info("{}: simulating {} particles for {} + {} time units", c.info.name, c.system.n_particles,
                   c.run.equilibration, c.run.duration);
+    // timeseries.csv, particles.h5 and run.json replace an earlier result together or not at all.
+    gw::OutputTransaction result(opt.output_dir);
     const auto r = gw::compare::simulate_particles(c, eos, z_max, opt);
     gw::fields::write(r.per_closure.front(), (opt.output_dir / "particles.h5").string());
     std::vector<std::string> files{"particles.h5", "timeseries.csv"};
     for (const auto& e : std::filesystem::directory_iterator(opt.output_dir))
       if (e.path().filename().string().rfind("trajectory", 0) == 0) files.push_back(e.path().filename().string());
     gw::compare::write_run_json(c, opt, r, files);
+    result.commit();
     gw::compare::remove_checkpoint(opt);
 
     const double rate = r.wall_seconds_this_process > 0

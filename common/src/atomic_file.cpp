@@ -20,6 +20,47 @@ fs::path temporary_path_for(const fs::path& target) {
   return target.parent_path() / name;
 }
 
+namespace {
+thread_local OutputTransaction* open_transaction = nullptr;
+}
+
+void move_into_place(const fs::path& tmp, const fs::path& target) {
+  if (OutputTransaction* t = open_transaction; t && target.parent_path() == t->dir_) {
+    t->staged_.emplace_back(tmp, target);
+    return;
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error("cannot move output into place at '" + target.string() + "': " + ec.message());
+  }
+}
+
+OutputTransaction::OutputTransaction(fs::path dir) : dir_(std::move(dir)), outer_(open_transaction) {
+  open_transaction = this;
+}
+
+OutputTransaction::~OutputTransaction() {
+  open_transaction = outer_;
+  std::error_code ec;
+  for (const auto& [tmp, target] : staged_) fs::remove(tmp, ec);
+}
+
+void OutputTransaction::commit() {
+  open_transaction = outer_;
+  auto staged = std::move(staged_);
+  staged_.clear();
+  for (std::size_t k = 0; k < staged.size(); ++k) {
+    std::error_code ec;
+    fs::rename(staged[k].first, staged[k].second, ec);
+    if (ec) {
+      for (std::size_t m = k; m < staged.size(); ++m) fs::remove(staged[m].first, ec);
+      throw Error("cannot move output into place at '" + staged[k].second.string() + "': " + ec.message());
+    }
+  }
+}
+
 void write_atomically(const fs::path& target, const std::function<void(const fs::path&)>& write) {
   const fs::path tmp = temporary_path_for(target);
   try {
@@ -29,12 +70,7 @@ void write_atomically(const fs::path& target, const std::function<void(const fs:
     fs::remove(tmp, ec);
     throw;
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error("cannot move output into place at '" + target.string() + "': " + ec.message());
-  }
+  move_into_place(tmp, target);
 }
 
 void write_text_atomically(const fs::path& target, std::string_view bytes) {

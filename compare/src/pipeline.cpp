@@ -409,6 +409,8 @@ Report run_case(const config::Case& c, const PipelineOptions& o) {
   report.basis = c.check.basis;
   const Tolerances tol = o.check ? tolerances(c) : Tolerances{};
 
+  // The result's files replace the previous result's together, or not at all (a full disk).
+  OutputTransaction result(o.output_dir);
   const fs::path particle_file = o.output_dir / "particles.h5";
   fields::write(pr.per_closure.front(), particle_file.string());
   report.particle_file = particle_file.filename().string();
@@ -436,6 +438,7 @@ Report run_case(const config::Case& c, const PipelineOptions& o) {
   } else {
     log::warn("gnuplot with pngcairo/svg not found: plots skipped (scripts/install-deps.sh installs it)");
   }
+  result.commit();
   remove_checkpoint(o);
   return report;
 }

@@ -36,7 +36,7 @@ std::vector<fs::path> run_gnuplot(const fs::path& dir, const std::string& stem, 
       fs::remove(tmp, ec);
       throw Error("gnuplot failed making " + target.string() + " (see " + (work / "gnuplot.log").string() + ")");
     }
-    fs::rename(tmp, target);
+    move_into_place(tmp, target);
     images.push_back(target);
   }
   return images;

@@ -154,6 +154,11 @@ std::string to_markdown(const Report& r) {
                    "{} samples, {} numerical repairs.\n\n",
                    r.run.duration, r.run.equilibration, r.run.events, r.run.wall_seconds, r.run.samples,
                    r.run.numerical_repairs);
+  o << "Numerical repairs are events the engine re-derived from the particles' current states and "
+       "found inconsistent with their schedule by round-off: a pair met slightly overlapped (beyond 1e-10 "
+       "of the contact distance) or not approaching, a wall event with the particle moving away, an "
+       "outgoing wall speed of zero raised to 1e-12. Each is fixed and counted (docs/particles.md, "
+       "\"Numerical repairs\"); well below one per million events they do not affect the fields.\n\n";
   o << fmt::format("Regions: cells above z = {} d; dense where the particle packing fraction >= {}, dilute "
                    "below it down to {}.\n\n",
                    r.regions.wall_layer, r.regions.dense_threshold, r.regions.min_packing);

@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
@@ -54,4 +57,46 @@ TEST(AtomicFile, UnwritableDirectoryIsAClearError) {
   } catch (const gw::Error& e) {
     EXPECT_NE(std::string(e.what()).find("file"), std::string::npos);
   }
+}
+
+namespace {
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> n;
+  for (const auto& e : fs::directory_iterator(dir)) n.push_back(e.path().filename().string());
+  std::sort(n.begin(), n.end());
+  return n;
+}
+}  // namespace
+
+// The files of a result appear together at the commit; an abandoned transaction (an error half
+// way) leaves the previous result whole and no temporaries; files in subdirectories are written
+// at once (plot inputs).
+TEST(OutputTransaction, FilesAppearTogetherOrNotAtAll) {
+  auto dir = scratch("transaction");
+  gw::write_text_atomically(dir / "a.h5", "old a");
+  gw::write_text_atomically(dir / "b.xmf", "old b");
+  fs::create_directories(dir / "plot-data");
+  {
+    gw::OutputTransaction t(dir);
+    gw::write_text_atomically(dir / "a.h5", "new a");
+    gw::write_text_atomically(dir / "plot-data" / "x.dat", "x");
+    EXPECT_EQ(slurp(dir / "a.h5"), "old a");  // staged, not yet in place
+    EXPECT_EQ(slurp(dir / "plot-data" / "x.dat"), "x");
+    // b fails: the transaction is abandoned
+  }
+  EXPECT_EQ(slurp(dir / "a.h5"), "old a");
+  EXPECT_EQ(slurp(dir / "b.xmf"), "old b");
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"a.h5", "b.xmf", "plot-data"}));
+  {
+    gw::OutputTransaction t(dir);
+    gw::write_text_atomically(dir / "a.h5", "new a");
+    gw::write_text_atomically(dir / "b.xmf", "new b");
+    EXPECT_EQ(slurp(dir / "b.xmf"), "old b");
+    t.commit();
+    gw::write_text_atomically(dir / "c.txt", "after");  // committed: writes go straight through
+    EXPECT_EQ(slurp(dir / "c.txt"), "after");
+  }
+  EXPECT_EQ(slurp(dir / "a.h5"), "new a");
+  EXPECT_EQ(slurp(dir / "b.xmf"), "new b");
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"a.h5", "b.xmf", "c.txt", "plot-data"}));
 }

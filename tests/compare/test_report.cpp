@@ -106,6 +106,8 @@ TEST(Report, JsonAndMarkdownCarryTheNumbers) {
   auto md = to_markdown(r);
   EXPECT_NE(md.find("| temperature | dense | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("name = \"constructed\""), std::string::npos);
+  // The repair count is explained where it is shown.
+  EXPECT_NE(md.find("0 numerical repairs.\n\nNumerical repairs are events"), std::string::npos) << md;
 }
 
 TEST(Report, SaysWhatAPassMeansForTheCase) {
