@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     prov.case_toml = gw::config::to_toml(c);
     prov.seed = c.run.seed;
     prov.command_line = gw::join_command_line(argc, argv);
-    gw::particles::lfo::write_hdf5(dir / "lfo.h5", a, &prov);
+    gw::analysis::lfo::write_hdf5(dir / "lfo.h5", a, &prov);
     std::string plots = "no plots (gnuplot with pngcairo and svg not found)";
     if (gw::compare::plotting_available()) {
       gw::compare::write_lfo_plots(dir, c.info.name, a, e.omega_drive);

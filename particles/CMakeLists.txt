@@ -4,7 +4,6 @@ add_library(gw_particles
   src/initial_state.cpp
   src/checkpoint.cpp
   src/h5md.cpp
-  src/lfo.cpp
   src/vibration.cpp)
 # The pair scan's AVX-512 level filter, chosen at run time (docs/particles.md, "Speed"); only this
 # file is built for that ISA. No fused multiply-add anywhere (also set project-wide), so it keeps
@@ -16,7 +15,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   target_compile_definitions(gw_particles PRIVATE GW_WIDE_SCAN=1)
 endif()
 target_include_directories(gw_particles PUBLIC include)
-target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_fields gw_hdf5 PkgConfig::FFTW3 gw_warnings)
+target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_fields gw_hdf5 gw_warnings)
 if(GW_VALIDATE)
   target_compile_definitions(gw_particles PRIVATE GW_VALIDATE=1)
 endif()

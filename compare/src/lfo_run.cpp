@@ -22,7 +22,7 @@
 
 namespace gw::compare {
 namespace fs = std::filesystem;
-namespace lfo = particles::lfo;
+namespace lfo = analysis::lfo;
 
 void require_vibrated(const config::Case& c) {
   if (c.drive.type != config::DriveType::vibration)

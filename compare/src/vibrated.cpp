@@ -24,7 +24,7 @@
 
 namespace gw::compare::study {
 namespace fs = std::filesystem;
-namespace lfo = particles::lfo;
+namespace lfo = analysis::lfo;
 
 std::string to_string(MemberFields f) { return f == MemberFields::z ? "z" : "xz"; }
 

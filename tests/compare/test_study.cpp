@@ -343,7 +343,7 @@ TEST(StudyVibratedConvection, OnsetOfASyntheticCurve) {
 TEST(StudyVibratedLfo, SineSeriesGivesItsAmplitudeAndFrequency) {
   // z = z0 + a sin(w t): std = a / sqrt(2) (exact for whole periods per block), peak at w.
   // 8 blocks of 4096 samples, dt = 0.05, w placed on a bin of the block spectrum (32 periods each).
-  particles::lfo::Series z;
+  analysis::lfo::Series z;
   z.dt = 0.05;
   const std::size_t n = 8 * 4096 + 100;
   const double T_block = 4096 * z.dt, w = 2 * M_PI * 32 / T_block, a = 0.3;

@@ -2,7 +2,7 @@
 // Low-frequency oscillation runs of a vibrated case (issue 4, docs/lfo.md "Running"): R independent
 // seeds of the engine, the centre-of-mass series z_cm(t) sampled every 0.05 T at fixed drive
 // phases, the density profile centred on z_cm accumulated after the transient, the analysis of
-// gw/particles/lfo.hpp, and the plots of the spectrum and the series.
+// gw/analysis/lfo.hpp, and the plots of the spectrum and the series.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "gw/config/case.hpp"
-#include "gw/particles/lfo.hpp"
+#include "gw/analysis/lfo.hpp"
 
 namespace gw::compare {
 
@@ -27,9 +27,9 @@ struct LfoRunOptions {
 
 /// Everything the engine runs produce, in particle units (d = m = g = 1).
 struct LfoEnsemble {
-  std::vector<particles::lfo::Series> runs;  // z_cm from t = 0 (the transient is still in)
-  particles::lfo::Profile profile;           // density centred on z_cm, after the transient
-  particles::lfo::ModelOptions model;        // b and xi of that profile (CentredProfile)
+  std::vector<analysis::lfo::Series> runs;  // z_cm from t = 0 (the transient is still in)
+  analysis::lfo::Profile profile;           // density centred on z_cm, after the transient
+  analysis::lfo::ModelOptions model;        // b and xi of that profile (CentredProfile)
   double profile_outside_fraction = 0.0;     // particles outside the profile's range
   double omega_drive = 0.0;                  // angular drive frequency omega_f
   double period = 0.0;                       // T = 2 pi / omega_f
@@ -47,15 +47,15 @@ LfoEnsemble run_lfo_ensemble(const config::Case& c, const LfoRunOptions& opt);
 /// Analysis options for an ensemble: transient run.equilibration, drive frequency omega_f, Welch
 /// segments of `segment_length` samples (0: each run is one segment; a segment longer than the
 /// analysed series is shortened to the whole run), Hann window, model b and xi from the profile.
-particles::lfo::AnalysisOptions lfo_analysis_options(const LfoEnsemble& e, std::size_t segment_length);
+analysis::lfo::AnalysisOptions lfo_analysis_options(const LfoEnsemble& e, std::size_t segment_length);
 
 /// lfo::analyse of the ensemble with those options (the profile gives the model frequencies).
-particles::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segment_length);
+analysis::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segment_length);
 
 /// Writes spectrum.{png,svg} (log power vs omega, omega_f and omega_0 marked) and zcm.{png,svg}
 /// (the analysed z_cm series of every run) into `dir` through gnuplot, each image atomically;
 /// data and scripts go to dir/plot-data. Returns the images. Throws gw::Error if gnuplot fails.
 std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& dir, const std::string& title,
-                                                   const particles::lfo::Analysis& a, double omega_drive);
+                                                   const analysis::lfo::Analysis& a, double omega_drive);
 
 }  // namespace gw::compare

@@ -13,7 +13,7 @@
 
 #include "gw/config/case.hpp"
 #include "gw/fields/field_set.hpp"
-#include "gw/particles/lfo.hpp"
+#include "gw/analysis/lfo.hpp"
 
 namespace gw::compare::study {
 
@@ -59,7 +59,7 @@ struct LfoEstimate {
 /// estimated on each alone, and the error is the standard deviation of the block values over
 /// sqrt(blocks) (blocks much longer than the LFO period are nearly independent). Throws
 /// gw::InputError for fewer than 2 blocks or blocks of fewer than 16 samples.
-LfoEstimate estimate_lfo(const particles::lfo::Series& z, double t_transient, double omega_drive,
+LfoEstimate estimate_lfo(const analysis::lfo::Series& z, double t_transient, double omega_drive,
                          std::size_t blocks);
 
 // ---- Weighted power-law fit -----------------------------------------------------------------------

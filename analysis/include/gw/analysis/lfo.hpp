@@ -14,7 +14,7 @@
 
 #include "gw/common/provenance.hpp"
 
-namespace gw::particles::lfo {
+namespace gw::analysis::lfo {
 
 /// A uniformly sampled series: value[i] is the sample at time t0 + i * dt.
 struct Series {
@@ -227,4 +227,4 @@ Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt,
 void write_hdf5(const std::filesystem::path& path, const Analysis& a,
                 const Provenance* provenance = nullptr);
 
-}  // namespace gw::particles::lfo
+}  // namespace gw::analysis::lfo

@@ -1,6 +1,6 @@
 // LFO analysis: spectra of z_cm(t) with FFTW, the LFO peak and its intensity, A_0, and the
 // two-phase model frequencies (2.23) and (2.25). See docs/lfo.md for definitions and choices.
-#include "gw/particles/lfo.hpp"
+#include "gw/analysis/lfo.hpp"
 
 #include <fftw3.h>
 #include <hdf5.h>
@@ -13,7 +13,7 @@
 #include "gw/common/error.hpp"
 #include "gw/fields/hdf5.hpp"
 
-namespace gw::particles::lfo {
+namespace gw::analysis::lfo {
 
 namespace {
 
@@ -535,4 +535,4 @@ void write_hdf5(const std::filesystem::path& path, const Analysis& a, const Prov
   }
 }
 
-}  // namespace gw::particles::lfo
+}  // namespace gw::analysis::lfo

@@ -1,4 +1,4 @@
-// Unit tests of the LFO analysis (gw::particles::lfo) on synthetic signals with known spectra.
+// Unit tests of the LFO analysis (gw::analysis::lfo) on synthetic signals with known spectra.
 // Drive as in the thesis column runs: omega_f = 12 (S = 144 at A = 1), sampling dt = 0.05 T.
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "gw/common/error.hpp"
-#include "gw/particles/lfo.hpp"
+#include "gw/analysis/lfo.hpp"
 
-namespace lfo = gw::particles::lfo;
+namespace lfo = gw::analysis::lfo;
 
 namespace {
 
