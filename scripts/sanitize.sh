@@ -3,8 +3,9 @@
 # and runs the unit tests there (any report fails the run). Extra arguments go to ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGW_SANITIZE=ON -DGW_BUILD_BENCH=OFF \
-  ${CI:+-DGW_WERROR=ON} >/dev/null
+# Warnings are not errors here: with the sanitizers' instrumentation GCC 12 reports
+# -Wmaybe-uninitialized inside its own AVX-512 headers (the Release build is warning-free).
+cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGW_SANITIZE=ON -DGW_BUILD_BENCH=OFF >/dev/null
 cmake --build build-sanitize -j"$(nproc)"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}

@@ -234,7 +234,10 @@ void write_file_atomically(const std::string& path, const std::function<void(hid
     // HDF5 1.8 object headers: dense attribute storage lifts the 64 KiB limit on attributes
     // (large metadata arrays) and every HDF5 >= 1.8 (and h5py) reads the result.
     check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), "file access list");
-    Handle file(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "cannot create HDF5 file"),
+    // The in-memory file is named after a path that does not exist: given an existing file's
+    // name, the core driver reads that file in (and HDF5 1.10 leaks the buffer).
+    const std::string name = temporary_path_for(path).string() + ".image";
+    Handle file(check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "cannot create HDF5 file"),
                 H5Fclose);
     fill(file.get());
     file.close("cannot close HDF5 file");

@@ -317,7 +317,9 @@ void expect_scans_agree(const char* name, const SystemParams<3>& p, const Initia
   EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.position.size_bytes()), 0);
   EXPECT_EQ(std::memcmp(a.velocity.data(), b.velocity.data(), a.velocity.size_bytes()), 0);
   ASSERT_EQ(a.angular_velocity.size(), b.angular_velocity.size());
-  EXPECT_EQ(std::memcmp(a.angular_velocity.data(), b.angular_velocity.data(), a.angular_velocity.size_bytes()), 0);
+  if (!a.angular_velocity.empty()) {  // smooth particles: empty spans, whose data() may be null
+    EXPECT_EQ(std::memcmp(a.angular_velocity.data(), b.angular_velocity.data(), a.angular_velocity.size_bytes()), 0);
+  }
 }
 
 }  // namespace
