@@ -106,14 +106,6 @@ void write_matrix(hid_t f, const std::string& name, const std::vector<double>& v
   H5Sclose(space);
 }
 
-void attr_double(hid_t f, const char* name, double x) {
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t a = H5Acreate2(f, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(a, H5T_NATIVE_DOUBLE, &x);
-  H5Aclose(a);
-  H5Sclose(space);
-}
-
 }  // namespace
 
 template <int D>
@@ -166,8 +158,8 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
       for (const auto& o : omega_) w.insert(w.end(), o.begin(), o.end());
       write_matrix(fid, "readable_angular_velocity", w, kSpin<D>);
     }
-    attr_double(fid, "time", time());
-    attr_double(fid, "seed", static_cast<double>(params_.seed));
+    fields::h5::write_attribute(fid, "time", time());
+    fields::h5::write_attribute(fid, "seed", static_cast<std::uint64_t>(params_.seed));  // exact above 2^53
   });
   } catch (const Error& e) {
     throw Error("particles: cannot write checkpoint " + path.string() + ": " + e.what());

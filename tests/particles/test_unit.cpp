@@ -640,6 +640,23 @@ TEST(NonFiniteState, IsRefusedNamingParticleAndFile) {
   std::filesystem::remove(traj);
 }
 
+// The checkpoint's readable seed attribute is the seed exactly, also above 2^53.
+TEST(Checkpoint, ReadableSeedIsExact) {
+  auto p = checkpoint_bed();
+  p.seed = 0xfffffffffffffffdull;
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_seed_ckpt.h5";
+  write_checkpoint_at(p, perturbed_lattice(p, 150, 0.35, 1.0), 1.0, path);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t a = H5Aopen(f, "seed", H5P_DEFAULT);
+  std::uint64_t seed = 0;
+  H5Aread(a, H5T_NATIVE_UINT64, &seed);
+  H5Aclose(a);
+  H5Fclose(f);
+  std::filesystem::remove(path);
+  EXPECT_EQ(seed, 0xfffffffffffffffdull);
+}
+
 // A checkpoint edited so that one particle sits on another is refused as an overlap (not as a
 // particle outside its cell), as an input error naming the file.
 TEST(Checkpoint, OverlapIsReportedAsOverlap) {
