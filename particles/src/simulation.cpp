@@ -969,7 +969,8 @@ void Simulation<D>::execute_moving_wall(std::uint32_t i, int side) {
   const double wall_z = (side == 0 ? params_.lo[z] : params_.hi[z]) + floor_.position(now_);
   const double gap = sign * (p.x[z] - wall_z) - r;
   // A contact is only resolved to ulp(now) times the speeds involved (now is relative, below
-  // kOriginSpan plus an event's flight). The sine search accepts contacts with gaps in [-tol, tol] (see vibration.cpp).
+  // kOriginSpan plus an event's flight). The sine search accepts contacts with gaps in
+  // [-tol, tol] (see vibration.cpp).
   const double allowed = kFloorRepairTol + 2 * floor_.contact_tolerance(now_, v_rel);
   if (gap < -allowed) {
     // Found beyond the wall (never expected): move back to contact, book the potential energy
