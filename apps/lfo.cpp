@@ -1,4 +1,4 @@
-// lfo: low-frequency oscillations of a vibrated bed (issue 4, thesis ch. 2; docs/lfo.md "Running").
+// lfo: low-frequency oscillations of a vibrated bed (thesis ch. 2; docs/lfo.md "Running").
 //
 //   lfo --case column-lfo                    # output/column-lfo/{lfo.h5, spectrum.{png,svg}, zcm.{png,svg}}
 //   lfo --case column-lfo --runs 4           # ensemble of seeds run.seed .. run.seed + 3

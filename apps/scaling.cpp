@@ -1,4 +1,4 @@
-// scaling: a study of macroscopically equivalent systems with different particle sizes (issue 8).
+// scaling: a study of macroscopically equivalent systems with different particle sizes (thesis ch. 5).
 //
 //   scaling --case column-quasielastic --d 1,1/2,1/4          # generate, run (all cores), report
 //   scaling --case leidenfrost --d 1,1/2 --dry-run             # only print the table, write the cases

@@ -1,4 +1,4 @@
-// Cost of the members of a vibrated scaling family (issue 8 "Speed"): for every d, the member
+// Cost of the members of a vibrated scaling family: for every d, the member
 // S_d of the study generator (gw/compare/study.hpp) is set up exactly as `scaling` runs it (engine
 // parameters in particle units, perturbed lattice start, z_cm sampled every 0.05 T at phase 0) and
 // run for a number of drive periods, without coarse-graining. Prints one JSON line per member:

@@ -216,7 +216,7 @@ TEST(CaseValidation, CollisionModelKeys) {
                   "key 'collision.friction' = 0.3: only allowed with collision.model = \"rough\"");
 }
 
-// Rough particles: dynamic friction and the walls' own roughness (issue 4). Each key is optional,
+// Rough particles: dynamic friction and the walls' own roughness. Each key is optional,
 // defaults to the pairs' value, has its range, and is only allowed with model = "rough".
 TEST(CaseValidation, RoughDynamicFrictionAndWallKeys) {
   const std::string pair = "model = \"rough\"\ntangential_restitution = -0.5\nfriction = 0.2";

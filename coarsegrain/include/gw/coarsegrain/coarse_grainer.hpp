@@ -1,5 +1,5 @@
 #pragma once
-// Particle data -> continuum fields with honest error bars (issue 6, docs/coarsegrain.md).
+// Particle data -> continuum fields with honest error bars (docs/coarsegrain.md).
 //
 // One template over (resolved coordinates: Global | Z profile | XZ map) and kernel
 // (Heaviside | Lucy | Gauss). CoarseGrainer<D> is a particles::Observer<D>: hand it to the engine

@@ -1,5 +1,5 @@
 #pragma once
-// Low-frequency oscillation runs of a vibrated case (issue 4, docs/lfo.md "Running"): R independent
+// Low-frequency oscillation runs of a vibrated case (docs/lfo.md "Running"): R independent
 // seeds of the engine, the centre-of-mass series z_cm(t) sampled every 0.05 T at fixed drive
 // phases, the density profile centred on z_cm accumulated after the transient, the analysis of
 // gw/analysis/lfo.hpp, and the plots of the spectrum and the series.

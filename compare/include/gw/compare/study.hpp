@@ -1,5 +1,5 @@
 #pragma once
-// Scaling studies (issue 8, thesis ch. 5 and Fig. 6.3): a reference case, the macroscopically
+// Scaling studies (thesis ch. 5 and Fig. 6.3): a reference case, the macroscopically
 // equivalent family S_d from gw/compare/scaling.hpp, one separate process per member, and a report
 // on a common grid in reference units. `scaling --case X --d 1,1/2,1/4` is the front end
 // (apps/scaling.cpp); docs/scaling.md describes the mapping and the report.

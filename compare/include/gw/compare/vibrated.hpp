@@ -1,5 +1,5 @@
 #pragma once
-// Vibrated scaling studies (issue 8, thesis sec. 5.4, Figs. 5.4-5.5; docs/scaling.md "Vibrated
+// Vibrated scaling studies (thesis sec. 5.4, Figs. 5.4-5.5; docs/scaling.md "Vibrated
 // studies"): the member run of a vibrated S_d (engine with z_cm every 0.05 T, coarse-grained z
 // profiles or x-z maps, checkpoints), and the estimators of the reports: the LFO amplitude
 // a0 = std(z_cm) and frequency w0 with block errors, a weighted power-law fit, the convection

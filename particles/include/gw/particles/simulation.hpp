@@ -121,7 +121,7 @@ class Simulation {
 
   // A particle's event and its place in the cell lists, in one record (two per line): at
   // N >= 1e5, where separate arrays cost a missing line each, 5-8 % less time per event; a
-  // 4-byte cell index array was faster only at N <= 1e4 (docs/benchmarks.md, session 6).
+  // 4-byte cell index array was faster only at N <= 1e4 (docs/history.md, commit 86ccc55).
   // Beside the event rather than in it, so that copying the event never reads the fields a
   // crossing has just written.
   struct EventSlot {
