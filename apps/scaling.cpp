@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
     const auto reference = common.load_case();
     const auto ds = gw::compare::scaling::parse_d_list(d_list);
     if (study_name.empty()) study_name = reference.info.name + "-scaling";
+    if (!gw::config::is_plain_file_name(study_name))  // it names a directory under --output
+      throw gw::InputError("--study '" + study_name + "' must be a plain file name (no '/' or '\\', not '.' or '..')");
     gw::compare::study::PlanOptions po;
     if (!s_list.empty()) po.strengths = gw::compare::study::parse_strength_list(s_list, "--S");
     // auto: a study over S is a convection study (wide box); so is a 3D box much wider than deep

@@ -78,6 +78,12 @@ const std::vector<std::string_view>& check_fields() {
   return fields;
 }
 
+bool is_plain_file_name(std::string_view name) {
+  return !name.empty() && name != "." && name != ".." && std::none_of(name.begin(), name.end(), [](char ch) {
+    return ch == '/' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20;
+  });
+}
+
 namespace {
 
 // ---- validation helpers: each reads one key, applies its default and its range --------------
@@ -154,11 +160,7 @@ CaseInfo read_info(Reader& r, const std::filesystem::path& file) {
   info.name = r.string("case.name").value_or(file.stem().string());
   if (info.name.empty()) r.fail("case.name", "must not be empty");
   // The name is the output subdirectory: a path ("../x", "a/b") would write outside --output.
-  const bool plain = info.name != "." && info.name != ".." &&
-                     std::none_of(info.name.begin(), info.name.end(), [](char ch) {
-                       return ch == '/' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20;
-                     });
-  if (!plain) {
+  if (!is_plain_file_name(info.name)) {
     r.fail("case.name", "must be a plain file name (no '/' or '\\', not '.' or '..'): it names the output directory",
            fmt::format("\"{}\"", info.name));
   }

@@ -50,6 +50,9 @@ gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -
 add_test(NAME cli.compare.disk_full COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
   ${OUT}/diskfull)
 set_tests_properties(cli.compare.disk_full PROPERTIES LABELS validation TIMEOUT 600)
+gw_cli_test(cli.scaling.study_escapes_output unit 2 "--study '../escape' must be a plain file name"
+  --absent ${OUT}/escape -- $<TARGET_FILE:scaling> --case leidenfrost --d 1,1/2 --dry-run --study ../escape
+  --output ${OUT}/scaling-escape)
 gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:solve> --output ${OUT}/solve)
 
 # Short versions of the automated agreement checks (full length: ctest -L long).

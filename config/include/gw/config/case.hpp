@@ -177,6 +177,9 @@ struct ClosureInfo {
   bool has_3d;
 };
 const std::vector<ClosureInfo>& known_closures();
+/// A name that can be one output subdirectory: not empty, no '/' or '\\' or control
+/// character, not "." or ".." (case.name, a study name).
+bool is_plain_file_name(std::string_view name);
 /// Field names accepted as [check.<field>].
 const std::vector<std::string_view>& check_fields();
 
