@@ -37,7 +37,7 @@ include(cmake/Dependencies.cmake)
 
 # Module libraries, in dependency order: compare -> (analysis, particles, coarsegrain, continuum) -> fields -> common.
 # GW_MODULES restricts the build to some modules (development aid; the default builds everything).
-set(GW_MODULES common fields config analysis particles continuum coarsegrain compare apps CACHE STRING
+set(GW_MODULES common fields config analysis particles runs continuum coarsegrain compare apps CACHE STRING
     "Modules to build, in dependency order")
 foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -3,10 +3,12 @@
 //   lfo --case column-lfo                    # output/column-lfo/{lfo.h5, spectrum.{png,svg}, zcm.{png,svg}}
 //   lfo --case column-lfo --runs 4           # ensemble of seeds run.seed .. run.seed + 3
 //   lfo --case column-lfo --set drive.shape=sine --segment-length 0
+//   lfo --case column-lfo --runs 4 --resume  # continue after Ctrl-C from output/column-lfo/checkpoint
 //
 // Prints omega_0, I_0, A_0 (with its standard error over runs) and the model frequencies (2.23), (2.25).
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -16,9 +18,11 @@
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/lfo_run.hpp"
+#include "gw/compare/pipeline.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
+#include "gw/runs/run.hpp"
 
 int main(int argc, char** argv) {
   gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
@@ -36,8 +40,14 @@ int main(int argc, char** argv) {
       ->check(gw::config::positive_number());
   app.add_option("--segment-length", segment_length,
                  "Welch segment length in samples (0 or longer than a run: each run is one segment)");
+  bool resume = false;
+  double stop_at = std::numeric_limits<double>::quiet_NaN();
+  app.add_flag("--resume", resume, "continue from <output>/<case>/checkpoint/ (saved on Ctrl-C and every "
+                                   "run.checkpoint_interval s) if there is one");
+  app.add_option("--stop-at", stop_at, "for tests: save a checkpoint and stop as if interrupted at this time");
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
+    if (app.count("--stop-at") > 0) gw::compare::check_stop_at(stop_at);
     const auto c = common.load_case();
     gw::compare::require_vibrated(c);  // before anything is created or run
     const auto dir = std::filesystem::path(common.output) / c.info.name;
@@ -50,6 +60,9 @@ int main(int argc, char** argv) {
     gw::compare::LfoRunOptions ro;
     ro.runs = runs;
     ro.progress = true;
+    ro.checkpoint_dir = dir / "checkpoint";
+    ro.resume = resume;
+    ro.stop_at = stop_at;
     const auto e = gw::compare::run_lfo_ensemble(c, ro);
     const auto a = gw::compare::analyse_ensemble(e, segment_length);
     if (e.profile_outside_fraction > 1e-3)
@@ -63,6 +76,8 @@ int main(int argc, char** argv) {
     prov.case_toml = gw::config::to_toml(c);
     prov.seed = c.run.seed;
     prov.command_line = gw::join_command_line(argc, argv);
+    // lfo.h5 and the plots replace an earlier result together or not at all.
+    gw::OutputTransaction result(dir);
     gw::analysis::lfo::write_hdf5(dir / "lfo.h5", a, &prov);
     std::string plots = "no plots (gnuplot with pngcairo and svg not found)";
     if (gw::compare::plotting_available()) {
@@ -71,6 +86,8 @@ int main(int argc, char** argv) {
     } else {
       gw::log::warn("{}: {}", c.info.name, plots);
     }
+    result.commit();
+    gw::runs::remove_checkpoint(ro.checkpoint_dir);
 
     const double T = e.period;
     std::cout << fmt::format("{}: {} run(s) x {:.4g} T analysed (T = {:.4g}, z_cm every {:.3g} T), {} x {} "

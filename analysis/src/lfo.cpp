@@ -365,6 +365,17 @@ void CentredProfile::add(const std::vector<double>& heights, double z_wall) {
   ++snapshots_;
 }
 
+void CentredProfile::restore(const State& s) {
+  if (s.counts.size() != counts_.size())
+    throw InputError("centred profile state has " + std::to_string(s.counts.size()) + " bins, this profile " +
+                     std::to_string(counts_.size()));
+  counts_ = s.counts;
+  snapshots_ = s.snapshots;
+  particles_ = s.particles;
+  outside_ = s.outside;
+  sum_height_ = s.sum_height;
+}
+
 double CentredProfile::mean_height_above_wall() const {
   if (snapshots_ == 0) throw InputError("lfo: centred profile has no snapshots");
   return sum_height_ / static_cast<double>(snapshots_);

@@ -1,24 +1,23 @@
 #include "gw/compare/lfo_run.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <numbers>
 #include <sstream>
 #include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
-#include "gw/common/log.hpp"
-#include "gw/common/progress.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
+#include "gw/compare/units.hpp"
+#include "gw/fields/hdf5.hpp"
 #include "gw/particles/simulation.hpp"
+#include "gw/runs/run.hpp"
 
 namespace gw::compare {
 namespace fs = std::filesystem;
@@ -59,61 +58,143 @@ struct ProfileObserver : particles::Observer<D> {
   }
 };
 
+// The ensemble's checkpoint part: the finished runs' z_cm series and costs, and the profile
+// accumulated so far (the current run's series is in the engine's own checkpoint).
+void save_ensemble(const fs::path& path, const LfoEnsemble& e, const lfo::CentredProfile& profile) {
+  namespace h5 = fields::h5;
+  fields::h5::write_file_atomically(path.string(), [&](hid_t file) {
+    const auto runs = h5::create_group(file, "runs");
+    for (std::size_t r = 0; r < e.runs.size(); ++r) {
+      const auto g = h5::create_group(runs.get(), std::to_string(r));
+      h5::write_dataset(g.get(), "z_cm", e.runs[r].value, {e.runs[r].value.size()});
+      h5::write_attribute(g.get(), "dt", e.runs[r].dt);
+      h5::write_attribute(g.get(), "t0", e.runs[r].t0);
+      h5::write_attribute(g.get(), "seed", e.seeds[r]);
+    }
+    h5::write_attribute(file, "events", e.events);
+    h5::write_attribute(file, "floor_repairs", e.floor_repairs);
+    const auto st = profile.state();
+    const auto p = h5::create_group(file, "profile");
+    h5::write_dataset(p.get(), "counts", st.counts, {st.counts.size()});
+    h5::write_attribute(p.get(), "snapshots", static_cast<std::uint64_t>(st.snapshots));
+    h5::write_attribute(p.get(), "particles", st.particles);
+    h5::write_attribute(p.get(), "outside", st.outside);
+    h5::write_attribute(p.get(), "sum_height", st.sum_height);
+  });
+}
+
+void load_ensemble(const fs::path& path, std::size_t finished, LfoEnsemble& e, lfo::CentredProfile& profile) {
+  namespace h5 = fields::h5;
+  const std::string where = path.string();
+  try {
+    const auto file = h5::open_file_readonly(where);
+    const auto runs = h5::open_group(file.get(), "runs", where);
+    if (h5::child_names(runs.get()).size() != finished)
+      throw InputError(fmt::format("{}: {} finished runs stored, the manifest says {}", where,
+                                   h5::child_names(runs.get()).size(), finished));
+    for (std::size_t r = 0; r < finished; ++r) {
+      const auto g = h5::open_group(runs.get(), std::to_string(r), where);
+      const std::string at = where + ":/runs/" + std::to_string(r);
+      lfo::Series z;
+      z.value = h5::read_double_dataset(g.get(), "z_cm", h5::dataset_shape(g.get(), "z_cm", at), at);
+      z.dt = std::get<double>(h5::read_metadata_attribute(g.get(), "dt", at));
+      z.t0 = std::get<double>(h5::read_metadata_attribute(g.get(), "t0", at));
+      e.runs.push_back(std::move(z));
+      e.seeds.push_back(h5::read_uint64_attribute(g.get(), "seed", at));
+    }
+    e.events = h5::read_uint64_attribute(file.get(), "events", where);
+    e.floor_repairs = h5::read_uint64_attribute(file.get(), "floor_repairs", where);
+    const auto p = h5::open_group(file.get(), "profile", where);
+    const std::string at = where + ":/profile";
+    lfo::CentredProfile::State st;
+    st.counts = h5::read_double_dataset(p.get(), "counts", h5::dataset_shape(p.get(), "counts", at), at);
+    st.snapshots = h5::read_uint64_attribute(p.get(), "snapshots", at);
+    st.particles = std::get<double>(h5::read_metadata_attribute(p.get(), "particles", at));
+    st.outside = std::get<double>(h5::read_metadata_attribute(p.get(), "outside", at));
+    st.sum_height = std::get<double>(h5::read_metadata_attribute(p.get(), "sum_height", at));
+    profile.restore(st);
+  } catch (const std::bad_variant_access&) {
+    throw InputError(where + ": an attribute of the LFO ensemble state has the wrong type");
+  }
+}
+
+template <int D>
+std::unique_ptr<particles::Simulation<D>> make_member(const config::Case& c, std::size_t r, double sample_interval) {
+  config::Case cr = c;
+  cr.run.seed = c.run.seed + r;
+  auto p = particle_params<D>(cr);
+  // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
+  // then every 0.05 T.
+  p.sample_interval = sample_interval;
+  p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
+  p.first_sample = 0.0;
+  return std::make_unique<particles::Simulation<D>>(p, initial_state<D>(cr, p));
+}
+
+/// The runs one after another in one runs::Run: its stage "run <r>" names the run in progress, so
+/// a resumed ensemble continues that run and keeps the finished ones.
 template <int D>
 LfoEnsemble run_ensemble(const config::Case& c, const LfoRunOptions& opt) {
   LfoEnsemble e;
   const auto times = particle_times(c);
+  const auto p0 = particle_params<D>(c);
   e.t_transient = times.equilibration;
-  std::unique_ptr<lfo::CentredProfile> profile;
-  for (std::size_t r = 0; r < opt.runs; ++r) {
-    config::Case cr = c;
-    cr.run.seed = c.run.seed + r;
-    auto p = particle_params<D>(cr);
-    e.omega_drive = p.drive.frequency;
-    e.period = 2 * std::numbers::pi / p.drive.frequency;
-    // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
-    // then every 0.05 T.
-    e.sample_interval = kLfoSampleFraction * e.period;
-    p.sample_interval = e.sample_interval;
-    p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
-    p.first_sample = 0.0;
-    if (!profile) {
-      const double F = static_cast<double>(c.system.n_particles) / base_area(p);
-      profile = std::make_unique<lfo::CentredProfile>(kProfileBinWidth, 40.0 + 4.0 * F, base_area(p));
-    }
-    particles::Simulation<D> sim(p, initial_state<D>(cr, p));
+  e.omega_drive = p0.drive.frequency;
+  e.period = 2 * std::numbers::pi / p0.drive.frequency;
+  e.sample_interval = kLfoSampleFraction * e.period;
+  const double F = static_cast<double>(c.system.n_particles) / base_area(p0);
+  lfo::CentredProfile profile(kProfileBinWidth, 40.0 + 4.0 * F, base_area(p0));
+
+  runs::Options ro;
+  ro.checkpoint_dir = opt.checkpoint_dir;
+  ro.label = c.info.name;
+  ro.key = config::to_toml(c) + fmt::format("# runs {}\n", opt.runs);
+  ro.resume = opt.resume;
+  ro.checkpoint_interval = c.run.checkpoint_interval;
+  ro.progress = opt.progress;
+  if (std::isfinite(opt.stop_at)) ro.stop_at = units::scale_of(c).to_particle(opt.stop_at, units::time);
+  const units::Scale u = units::scale_of(c);
+  ro.case_time = [u](double t) { return u.to_case(t, units::time); };
+  runs::Run<D> run(ro, [&] { return make_member<D>(c, 0, e.sample_interval); });
+
+  std::size_t first = 0;
+  if (run.resumed()) {
+    const std::string& stage = run.stage();
+    if (stage.rfind("run ", 0) != 0 || !(std::istringstream(stage.substr(4)) >> first) || first >= opt.runs)
+      throw InputError("checkpoint " + opt.checkpoint_dir.string() + " has an unknown stage '" + stage + "'");
+    const auto file = run.saved_part("ensemble");
+    if (!file) throw InputError("checkpoint " + opt.checkpoint_dir.string() + " has no ensemble state");
+    load_ensemble(*file, first, e, profile);
+  }
+  run.add_part({"ensemble", [&](const fs::path& path) { save_ensemble(path, e, profile); }});
+
+  for (std::size_t r = first; r < opt.runs; ++r) {
+    if (r > first) run.replace_engine(make_member<D>(c, r, e.sample_interval));
+    run.set_stage(fmt::format("run {}", r));
+    auto& sim = run.engine();
     ProfileObserver<D> obs;
     obs.t_from = times.equilibration;
-    obs.profile = profile.get();
+    obs.profile = &profile;
     sim.add_observer(&obs);
-    std::unique_ptr<Progress> progress;
-    if (opt.progress && Progress::terminal_wanted()) {
-      progress = std::make_unique<Progress>(fmt::format("{} run {}/{}", c.info.name, r + 1, opt.runs), times.end);
-      sim.set_progress(progress.get());
-    }
-    const auto wall0 = std::chrono::steady_clock::now();
-    sim.run_until(times.end);
-    e.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    if (progress) progress->finish();
-    if (sim.interrupted()) throw Error(fmt::format("{}: interrupted in run {} of {}, nothing written", c.info.name,
-                                                   r + 1, opt.runs));
+    run.advance(times.end, fmt::format("run {}/{}", r + 1, opt.runs));
     lfo::Series z;
     z.dt = e.sample_interval;
     if (!sim.time_series().empty()) z.t0 = sim.time_series().front().time;
     for (const auto& row : sim.time_series()) z.value.push_back(row.centre_of_mass[D - 1]);
     e.runs.push_back(std::move(z));
-    e.seeds.push_back(cr.run.seed);
+    e.seeds.push_back(c.run.seed + r);
     e.events += sim.stats().events;
     e.floor_repairs += sim.stats().floor_repairs;
   }
+  e.wall_seconds = run.wall_seconds();
   // Same parameters and end time give the same sample count; guard against a last sample that
   // falls on either side of the end by round-off, since the spectrum needs equal lengths.
   std::size_t n = e.runs.front().value.size();
   for (const auto& s : e.runs) n = std::min(n, s.value.size());
   for (auto& s : e.runs) s.value.resize(n);
-  e.profile = profile->profile();
-  e.model = profile->model_options();
-  e.profile_outside_fraction = profile->outside_fraction();
+  e.profile = profile.profile();
+  e.model = profile.model_options();
+  e.profile_outside_fraction = profile.outside_fraction();
   return e;
 }
 

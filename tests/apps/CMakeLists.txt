@@ -107,6 +107,9 @@ set(LFO_SHORT --set run.equilibration=5.235987755982988 --set run.duration=20.94
 add_test(NAME cli.lfo.short_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
   $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
 set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
+add_test(NAME cli.lfo.resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_resume.sh ${OUT}/lfo-resume --
+  $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
+set_tests_properties(cli.lfo.resume PROPERTIES LABELS validation TIMEOUT 300)
 gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n/a \\(one run\\)" --
   $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --output ${OUT}/lfo-one)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal

@@ -28,7 +28,7 @@ grep -q "interrupted" "$out/stop1.log" || fail "no 'interrupted' message"
 grep -q -- "--resume" "$out/stop1.log" || fail "the message does not say how to resume"
 [ -f "$out/parts/$case_dir/checkpoint/manifest.json" ] || fail "no checkpoint after the stop"
 [ -e "$out/parts/$case_dir/particles.h5" ] && fail "particles.h5 written by an interrupted run"
-grep -q '"phase": "equilibration"' "$out/parts/$case_dir/checkpoint/manifest.json" || fail "not an equilibration checkpoint"
+grep -q '"stage": "equilibration"' "$out/parts/$case_dir/checkpoint/manifest.json" || fail "not an equilibration checkpoint"
 
 # Another resolved case (longer averaging) must not continue this checkpoint.
 run 2 "$out/other.log" "$@" --output "$out/parts" --resume --set run.duration=1000
@@ -37,7 +37,7 @@ grep -q "run.duration\|duration = " "$out/other.log" || fail "the message does n
 
 run 1 "$out/stop2.log" "$@" --output "$out/parts" --resume --stop-at 500
 grep -q "resuming equilibration" "$out/stop2.log" || fail "did not resume equilibration"
-grep -q '"phase": "averaging"' "$out/parts/$case_dir/checkpoint/manifest.json" || fail "not an averaging checkpoint"
+grep -q '"stage": "averaging"' "$out/parts/$case_dir/checkpoint/manifest.json" || fail "not an averaging checkpoint"
 ls "$out/parts/$case_dir/checkpoint" | grep -q '^cg-' || fail "no coarse-grainer state in the checkpoint"
 
 run 0 "$out/final.log" "$@" --output "$out/parts" --resume

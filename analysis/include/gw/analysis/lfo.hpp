@@ -168,6 +168,16 @@ class CentredProfile {
   /// `base` with z_interface = 0 (the centre of mass) and z_bottom = -<z_cm - b>.
   ModelOptions model_options(ModelOptions base = {}) const;
 
+  /// What has been accumulated, for checkpoints: restore(state()) continues bit for bit.
+  struct State {
+    std::vector<double> counts;
+    std::size_t snapshots = 0;
+    double particles = 0.0, outside = 0.0, sum_height = 0.0;
+  };
+  State state() const { return {counts_, snapshots_, particles_, outside_, sum_height_}; }
+  /// Throws gw::InputError if the state has another number of bins.
+  void restore(const State& s);
+
  private:
   double width_, half_range_, area_;
   std::vector<double> counts_;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ void require_vibrated(const config::Case& c);
 struct LfoRunOptions {
   std::size_t runs = 1;   // seeds run.seed, run.seed + 1, ...
   bool progress = false;  // gw::Progress line per run (only shown on a terminal, not in CI)
+  // The ensemble checkpoints into checkpoint_dir (on Ctrl-C and every run.checkpoint_interval
+  // wall seconds) with the finished runs; see gw/runs/run.hpp for the resume policy.
+  std::filesystem::path checkpoint_dir;
+  bool resume = false;
+  /// For tests: stop as if interrupted at this simulated time (case units) of every run; NaN: never.
+  double stop_at = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Everything the engine runs produce, in particle units (d = m = g = 1).
@@ -41,7 +48,9 @@ struct LfoEnsemble {
 };
 
 /// Runs the vibrated case once per seed (one after another), to run.equilibration + run.duration.
-/// Throws gw::InputError for a case that is not vibrated and gw::Error if interrupted (Ctrl-C).
+/// Throws gw::InputError for a case that is not vibrated and gw::Error if interrupted (Ctrl-C),
+/// after saving the checkpoint. The checkpoint is left for the caller to remove once the results
+/// are written (runs::remove_checkpoint).
 LfoEnsemble run_lfo_ensemble(const config::Case& c, const LfoRunOptions& opt);
 
 /// Analysis options for an ensemble: transient run.equilibration, drive frequency omega_f, Welch

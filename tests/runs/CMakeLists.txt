@@ -1,0 +1,1 @@
+gw_add_gtest(test_runs LABEL unit SOURCES test_run.cpp LIBS gw_runs nlohmann_json::nlohmann_json)
