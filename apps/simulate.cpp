@@ -5,8 +5,9 @@
 //   simulate --case leidenfrost --resume        # continue after Ctrl-C from output/leidenfrost/checkpoint
 //   simulate --set run.trajectory_interval=10   # also output/leidenfrost/trajectory.h5 (H5MD)
 //
-// run.json holds the provenance and the summary. particles.h5 carries the sound speed and Mach number from the first closure's equation of state;
-// the grid height is the case's coarsegrain.z_max, else from the first closure's steady state.
+// run.json holds the provenance and the summary. particles.h5 carries the sound speed and Mach number
+// from the first closure's equation of state; the grid height is the case's coarsegrain.z_max (no
+// continuum model is solved).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
       sets.push_back(fmt::format("run.duration={:.17g}", base.run.long_duration));
     }
     const auto c = gw::config::load_case(common.case_name, sets);
+    const double z_max = gw::compare::case_grid_height(c);  // before anything is created
     gw::compare::PipelineOptions opt;
     opt.output_dir = std::filesystem::path(common.output) / c.info.name;
     opt.program = "simulate";
@@ -65,7 +67,6 @@ int main(int argc, char** argv) {
 
     std::vector<std::unique_ptr<gw::continuum::Closure>> eos;
     eos.push_back(gw::continuum::make_closure(c.continuum.closures.front(), gw::compare::closure_params(c)));
-    const double z_max = gw::compare::grid_height(c);
     gw::log::info("{}: simulating {} particles for {} + {} time units", c.info.name, c.system.n_particles,
                   c.run.equilibration, c.run.duration);
     // timeseries.csv, particles.h5 and run.json replace an earlier result together or not at all.

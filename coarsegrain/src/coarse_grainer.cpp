@@ -631,18 +631,21 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
 }  // namespace
 
 template <int D>
-fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Provenance& prov) const {
+fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Provenance& prov,
+                                          const EquationOfState* eos) const {
   using L = Layout<D>;
   BlockInfo info;
   const std::vector<detail::Block> blocks = st.blocks(opt_, info);
   if (blocks.empty()) throw Error("coarsegrain: no samples to average");
   const Geometry& g = *geo_;
   const std::size_t ncell = g.cells();
+  const SoundSpeedSquared none;
+  const SoundSpeedSquared& c2 = eos ? eos->sound_speed_squared : none;
   std::vector<FieldSpec> specs;
   {
     std::array<double, L::nk> k{};
     std::array<double, L::nc> c{};
-    cell_fields<D>(k.data(), c.data(), 1.0, opt_.sound_speed_squared, &specs, nullptr);
+    cell_fields<D>(k.data(), c.data(), 1.0, c2, &specs, nullptr);
   }
   const std::size_t nf = specs.size();
   // values of all fields of all cells from one (partial) total
@@ -655,7 +658,7 @@ fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Proven
         k[f] = b.kin[cell * L::nk + f] / static_cast<double>(b.samples);
       for (std::size_t f = 0; f < L::nc; ++f)
         c[f] = b.duration > 0.0 ? b.col[cell * L::nc + f] / b.duration : 0.0;
-      cell_fields<D>(k.data(), c.data(), g.cell_volume, opt_.sound_speed_squared, nullptr,
+      cell_fields<D>(k.data(), c.data(), g.cell_volume, c2, nullptr,
                      &out[cell * nf]);
     }
   };
@@ -746,7 +749,7 @@ fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Proven
   md["conventions.temperature"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
   md["conventions.stress"] = std::string(
       "positive in compression; collisional_stress_ab = (1/(V t)) sum r_ij,a J_i,b (branch index first)");
-  if (!opt_.eos_name.empty()) md["coarse_graining.eos"] = opt_.eos_name;
+  if (eos) md["coarse_graining.eos"] = eos->name;
   // Wall momentum and energy input per unit base area and time (global).
   std::vector<double> wf(D);
   for (std::size_t a = 0; a < D; ++a)
@@ -758,17 +761,18 @@ fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Proven
 }
 
 template <int D>
-fields::FieldSet CoarseGrainer<D>::result(const Provenance& provenance) const {
+fields::FieldSet CoarseGrainer<D>::result(const Provenance& provenance, const EquationOfState* eos) const {
   if (!all_ || all_->samples() == 0) throw Error("coarsegrain: no samples taken");
-  return finish(*all_, provenance);
+  return finish(*all_, provenance, eos);
 }
 
 template <int D>
-std::vector<fields::FieldSet> CoarseGrainer<D>::phase_results(const Provenance& provenance) const {
+std::vector<fields::FieldSet> CoarseGrainer<D>::phase_results(const Provenance& provenance,
+                                                              const EquationOfState* eos) const {
   std::vector<fields::FieldSet> out;
   for (std::size_t p = 0; p < phase_.size(); ++p) {
     if (phase_[p]->samples() == 0) throw Error("coarsegrain: phase bin " + std::to_string(p) + " has no samples");
-    out.push_back(finish(*phase_[p], provenance));
+    out.push_back(finish(*phase_[p], provenance, eos));
     const double w = 2.0 * std::numbers::pi / static_cast<double>(phase_.size());
     out.back().metadata["phase.bin"] = static_cast<std::int64_t>(p);
     out.back().metadata["phase.lo"] = w * static_cast<double>(p);

@@ -24,7 +24,7 @@ namespace gw::coarsegrain {
 
 namespace {
 
-constexpr int kStateFormat = 1;
+constexpr int kStateFormat = 2;  // 2: no equation of state among the options
 
 struct Handle {
   hid_t id;
@@ -51,9 +51,6 @@ void put(hid_t loc, const std::string& name, const std::vector<double>& v, hsize
 }
 void put(hid_t loc, const std::string& name, const std::vector<std::int64_t>& v) {
   write_array(loc, name, H5T_NATIVE_INT64, v.data(), 1, v.size());
-}
-void put_string(hid_t loc, const std::string& name, const std::string& s) {
-  write_array(loc, name, H5T_NATIVE_UINT8, s.data(), 1, s.size());
 }
 
 struct Reader {
@@ -90,18 +87,11 @@ struct Reader {
     read(name, H5T_NATIVE_INT64, v.data(), v.size());
     return v;
   }
-  std::string string(const std::string& name) const {
-    std::string s(size(name), '\0');
-    read(name, H5T_NATIVE_UINT8, s.data(), s.size());
-    return s;
-  }
 };
 
-// Options that decide what is accumulated (the sound-speed function is applied only in
-// result(); its name is compared instead).
+// The options, all of which decide what is accumulated.
 struct OptionValues {
   std::vector<std::pair<std::string, double>> numbers;
-  std::vector<std::pair<std::string, std::string>> strings;
 };
 
 OptionValues option_values(const Options& o) {
@@ -121,9 +111,7 @@ OptionValues option_values(const Options& o) {
                {"wall_collisions_in_fields", o.wall_collisions_in_fields ? 1.0 : 0.0},
                {"block_length", static_cast<double>(o.block_length)},
                {"block_factor", o.block_factor},
-               {"min_blocks", static_cast<double>(o.min_blocks)},
-               {"has_sound_speed", o.sound_speed_squared ? 1.0 : 0.0}};
-  v.strings = {{"eos_name", o.eos_name}};
+               {"min_blocks", static_cast<double>(o.min_blocks)}};
   return v;
 }
 
@@ -247,7 +235,6 @@ void CoarseGrainer<D>::save_state(const std::filesystem::path& path) const {
       Handle g{H5Gcreate2(file, "options", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       const OptionValues ov = option_values(opt_);
       for (const auto& [name, value] : ov.numbers) put(g.id, name, std::vector<double>{value});
-      for (const auto& [name, value] : ov.strings) put_string(g.id, name, value);
     }
     put(file, "scalars",
         std::vector<double>{have_sample_ ? 1.0 : 0.0, t_prev_, t_first_, z_shift_,
@@ -295,12 +282,6 @@ CoarseGrainer<D> CoarseGrainer<D>::load_state(const std::filesystem::path& path,
       throw InputError("coarsegrain: state " + path.string() + " was accumulated with option " + name + " = " +
                        (stored.empty() ? std::string("?") : show(stored.front())) + ", this run has " +
                        show(value));
-  }
-  for (const auto& [name, value] : want.strings) {
-    const std::string stored = r.string("options/" + name);
-    if (stored != value)
-      throw InputError("coarsegrain: state " + path.string() + " was accumulated with option " + name + " = '" +
-                       stored + "', this run has '" + value + "'");
   }
   CoarseGrainer cg(std::move(options));
   std::vector<double> sc(5);

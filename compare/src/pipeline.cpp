@@ -66,9 +66,10 @@ Provenance provenance_for(const config::Case& c, const PipelineOptions& o, std::
   return p;
 }
 
-/// One particle run of a case: equilibration, then averaging with one coarse-grainer per
-/// equation of state and the trajectory writer, driven by a runs::Run (checkpoints, resume,
-/// Ctrl-C). The coarse-grainers are the run's checkpoint parts "cg-<k>".
+/// One particle run of a case: equilibration, then averaging with one coarse-grainer and the
+/// trajectory writer, driven by a runs::Run (checkpoints, resume, Ctrl-C). The coarse-grainer is
+/// the run's checkpoint part "cg"; the fields that need an equation of state are formed from it
+/// for every closure at the end.
 template <int D>
 class ParticleRun {
  public:
@@ -81,15 +82,10 @@ class ParticleRun {
         }) {
     if (run_.stage().empty()) run_.set_stage("equilibration");
     if (run_.stage() == "averaging") {
-      for (std::size_t k = 0; k < eos_.size(); ++k) {
-        const auto file = run_.saved_part(part_name(k));
-        if (!file)
-          throw InputError(fmt::format("checkpoint {} has no coarse-grainer '{}': it was written for fewer "
-                                       "closures than this run compares",
-                                       checkpoint_dir(o).string(), part_name(k)));
-        add_coarse_grainer(std::make_unique<coarsegrain::CoarseGrainer<D>>(
-            coarsegrain::CoarseGrainer<D>::load_state(*file, coarsegrain_options(c_, z_max_, eos_[k].get()))));
-      }
+      const auto file = run_.saved_part("cg");
+      if (!file) throw InputError("checkpoint " + checkpoint_dir(o).string() + " has no coarse-grainer");
+      attach(std::make_unique<coarsegrain::CoarseGrainer<D>>(
+          coarsegrain::CoarseGrainer<D>::load_state(*file, coarsegrain_options(c_, z_max_))));
     } else if (run_.stage() != "equilibration") {
       throw InputError("checkpoint " + checkpoint_dir(o).string() + " has an unknown stage '" + run_.stage() + "'");
     }
@@ -115,10 +111,8 @@ class ParticleRun {
   const PipelineOptions& o_;
   ParticleTimes times_;
   runs::Run<D> run_;
-  std::vector<std::unique_ptr<coarsegrain::CoarseGrainer<D>>> cg_;
+  std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg_;
   std::unique_ptr<particles::H5mdWriter<D>> h5md_;
-
-  static std::string part_name(std::size_t k) { return fmt::format("cg-{}", k); }
 
   static runs::Options run_options(const config::Case& c, const PipelineOptions& o) {
     runs::Options r;
@@ -136,11 +130,10 @@ class ParticleRun {
 
   double case_time() const { return units::scale_of(c_).to_case(run_.engine().time(), units::time); }
 
-  void add_coarse_grainer(std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg) {
-    auto* g = cg.get();
-    run_.engine().add_observer(g);
-    run_.add_part({part_name(cg_.size()), [g](const fs::path& p) { g->save_state(p); }});
-    cg_.push_back(std::move(cg));
+  void attach(std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg) {
+    cg_ = std::move(cg);
+    run_.engine().add_observer(cg_.get());
+    run_.add_part({"cg", [g = cg_.get()](const fs::path& p) { g->save_state(p); }});
   }
 
   void open_trajectory() {
@@ -157,8 +150,7 @@ class ParticleRun {
   }
 
   void start_averaging() {
-    for (const auto& e : eos_)
-      add_coarse_grainer(std::make_unique<coarsegrain::CoarseGrainer<D>>(coarsegrain_options(c_, z_max_, e.get())));
+    attach(std::make_unique<coarsegrain::CoarseGrainer<D>>(coarsegrain_options(c_, z_max_)));
     run_.set_value("events_at_averaging", static_cast<double>(run_.engine().stats().events));
     run_.set_stage("averaging");
   }
@@ -172,7 +164,7 @@ class ParticleRun {
     r.run.events = st.events - events_at_averaging;
     r.wall_seconds_this_process = run_.wall_seconds_this_process();
     r.run.wall_seconds = run_.wall_seconds();
-    r.run.samples = static_cast<std::size_t>(cg_.front()->samples());
+    r.run.samples = static_cast<std::size_t>(cg_->samples());
     r.run.numerical_repairs = st.overlapped_pairs + st.receding_pairs + st.receding_walls + st.wall_speed_floor;
     r.total_events = st.events;
     r.pair_collisions = st.pair_collisions;
@@ -180,8 +172,9 @@ class ParticleRun {
     r.events_this_process = run_.events_this_process();
     r.resumed = run_.resumed();
     const Provenance prov = provenance_for(c_, o_, "particles");
-    for (auto& g : cg_) {
-      auto f = units::to_case_units(g->result(prov), units::scale_of(c_));
+    for (const auto& closure : eos_) {
+      const coarsegrain::EquationOfState eos = equation_of_state(c_, *closure);
+      auto f = units::to_case_units(cg_->result(prov, &eos), units::scale_of(c_));
       f.metadata["events"] = static_cast<std::int64_t>(r.run.events);
       f.metadata["pair_collisions"] = static_cast<std::int64_t>(st.pair_collisions);
       f.metadata["wall_collisions"] = static_cast<std::int64_t>(st.wall_collisions);
@@ -197,16 +190,25 @@ class ParticleRun {
 }  // namespace
 
 double grid_height(const config::Case& c, const continuum::SteadySolution& sol) {
-  if (c.coarsegrain.z_max > 0) return c.coarsegrain.z_max;
   const double N = sol.sigma_faces.back();
   const double z = sol.z_of_sigma(1e-5 * N);
   const double bin = c.coarsegrain.bin_width;
-  return (std::ceil(z / bin) + 2.0) * bin;
+  const double automatic = (std::ceil(z / bin) + 2.0) * bin;
+  if (!(c.coarsegrain.z_max > 0)) return automatic;
+  if (c.coarsegrain.z_max < z)
+    log::warn("{}: coarsegrain.z_max = {:g} lies below the height holding all but 1e-5 of the continuum bed "
+              "({:.4g}); the grid misses part of the gas (coarsegrain.z_max = 0 sizes it automatically)",
+              c.info.name, c.coarsegrain.z_max, z);
+  return c.coarsegrain.z_max;
 }
 
-double grid_height(const config::Case& c) {
-  if (c.coarsegrain.z_max > 0) return c.coarsegrain.z_max;
-  return grid_height(c, continuum::solve_steady(steady_params(c, c.continuum.closures.front())));
+double case_grid_height(const config::Case& c) {
+  if (!(c.coarsegrain.z_max > 0))
+    throw InputError(fmt::format("case '{}': key 'coarsegrain.z_max' = 0: the particle run alone takes its grid "
+                                 "from the case (set coarsegrain.z_max > 0; only compare sizes it from the "
+                                 "continuum bed)",
+                                 c.info.name));
+  return c.coarsegrain.z_max;
 }
 
 void write_run_json(const config::Case& c, const PipelineOptions& o, const ParticleResult& r,

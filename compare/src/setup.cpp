@@ -196,7 +196,7 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
   return s;
 }
 
-coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max, const continuum::Closure* eos) {
+coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max) {
   coarsegrain::Options o;
   o.coordinates = coarsegrain::Coordinates::Z;
   switch (c.coarsegrain.kernel) {
@@ -216,18 +216,22 @@ coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max, co
     const double samples = c.run.duration / c.run.sample_interval;
     o.block_length = std::max<std::int64_t>(1, static_cast<std::int64_t>(samples / c.coarsegrain.blocks));
   }
-  if (eos) {
-    // The closure is in case units (closure_params), the coarse-grainer asks in particle units.
-    const int D = c.system.dimension;
-    o.sound_speed_squared = [eos, u, D](double n_p, double T_p) {
-      const double n = u.to_case(n_p, {-D, 0, 0});
-      const double T = u.to_case(T_p, units::energy);
-      if (!(n > 0) || !(T > 0) || n >= eos->n_max()) return std::numeric_limits<double>::quiet_NaN();
-      return u.to_particle(eos->sound_speed_squared(n, T).value, {2, 0, -2});
-    };
-    o.eos_name = eos->name();
-  }
   return o;
+}
+
+coarsegrain::EquationOfState equation_of_state(const config::Case& c, const continuum::Closure& closure) {
+  // The closure is in case units (closure_params), the coarse-grainer asks in particle units.
+  const units::Scale u = units::scale_of(c);
+  const int D = c.system.dimension;
+  coarsegrain::EquationOfState e;
+  e.name = closure.name();
+  e.sound_speed_squared = [eos = &closure, u, D](double n_p, double T_p) {
+    const double n = u.to_case(n_p, {-D, 0, 0});
+    const double T = u.to_case(T_p, units::energy);
+    if (!(n > 0) || !(T > 0) || n >= eos->n_max()) return std::numeric_limits<double>::quiet_NaN();
+    return u.to_particle(eos->sound_speed_squared(n, T).value, {2, 0, -2});
+  };
+  return e;
 }
 
 ParticleTimes particle_times(const config::Case& c) {

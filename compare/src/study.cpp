@@ -174,15 +174,10 @@ config::Case case_of(const config::Case& ref, const sc::System& s, const std::st
 
 namespace {
 
-/// Like compare's grid height: where the continuum bed holds all but 1e-5 of its mass, rounded up to
-/// whole bins plus two bins of margin.
+/// compare's grid height of the reference (its z_max, else from its first closure's steady state).
 double common_height(const config::Case& ref) {
   if (ref.coarsegrain.z_max > 0) return ref.coarsegrain.z_max;
-  const auto sol = continuum::solve_steady(steady_params(ref, ref.continuum.closures.front()));
-  const double N = sol.sigma_faces.back();
-  const double z = sol.z_of_sigma(1e-5 * N);
-  const double bin = ref.coarsegrain.bin_width;
-  return (std::ceil(z / bin) + 2.0) * bin;
+  return grid_height(ref, continuum::solve_steady(steady_params(ref, ref.continuum.closures.front())));
 }
 
 /// The reference at shaking strength S: amplitude kept, w = sqrt(S g d) / A, the sample interval the same

@@ -219,7 +219,7 @@ namespace {
 constexpr long long kCoarseGrainStride = 7;
 
 coarsegrain::Options member_cg_options(const config::Case& c, MemberFields f) {
-  coarsegrain::Options o = coarsegrain_options(c, c.coarsegrain.z_max, nullptr);
+  coarsegrain::Options o = coarsegrain_options(c, c.coarsegrain.z_max);
   if (f == MemberFields::xz) o.coordinates = coarsegrain::Coordinates::XZ;  // x range: the box
   // coarsegrain.blocks counts samples at run.sample_interval; the coarse-grainer sees every k-th.
   if (o.block_length > 0) o.block_length = std::max<std::int64_t>(1, o.block_length / kCoarseGrainStride);

@@ -40,6 +40,10 @@ gw_cli_test(cli.simulate.rough unit 0 "column-rough: [0-9]+ events.* 0 numerical
 gw_cli_test(cli.simulate.too_many_particles unit 2 "100000000 particles.*needs about [0-9.]+ GB of memory.*GB available"
   -- $<TARGET_FILE:simulate> --case wide-box --set system.filling_layers=400000
   --output ${OUT}/huge)
+# simulate solves no continuum model: a case that leaves the grid height open is refused before
+# anything is created.
+gw_cli_test(cli.simulate.needs_grid_height unit 2 "key 'coarsegrain.z_max' = 0: the particle run alone takes its grid"
+  --absent ${OUT}/no-zmax -- $<TARGET_FILE:simulate> --set coarsegrain.z_max=0 --output ${OUT}/no-zmax)
 # The same estimate on any host: 16 GB available (half of it).
 set_tests_properties(cli.simulate.too_many_particles PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=16e9)
 gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $<TARGET_FILE:simulate>

@@ -126,8 +126,11 @@ void round_trip(const Options& o, int n, int k, const std::string& tag, bool mer
   std::filesystem::remove(path);
   EXPECT_EQ(resumed.samples(), k);
   feed(resumed, f, k, n);
+  // With an equation of state too: its fields come from the same restored primaries.
+  const EquationOfState eos{"thesis", thesis_sound_speed_squared()};
   expect_identical(whole.result(), resumed.result());
-  const auto pa = whole.phase_results(), pb = resumed.phase_results();
+  expect_identical(whole.result({}, &eos), resumed.result({}, &eos));
+  const auto pa = whole.phase_results({}, &eos), pb = resumed.phase_results({}, &eos);
   ASSERT_EQ(pa.size(), pb.size());
   for (std::size_t p = 0; p < pa.size(); ++p) expect_identical(pa[p], pb[p]);
 }
@@ -147,10 +150,7 @@ Options options(Coordinates c, KernelType k, double bin) {
 }  // namespace
 
 TEST(CoarseGrainState, ProfileHeavisideRoundTripIsExact) {
-  Options o = options(Coordinates::Z, KernelType::Heaviside, 0.5);
-  o.sound_speed_squared = thesis_sound_speed_squared();
-  o.eos_name = "thesis";
-  round_trip<2>(o, 120, 47, "z-heaviside");
+  round_trip<2>(options(Coordinates::Z, KernelType::Heaviside, 0.5), 120, 47, "z-heaviside");
 }
 
 TEST(CoarseGrainState, LucyWithPhaseBinsAndComShift) {
@@ -197,10 +197,6 @@ TEST(CoarseGrainState, RefusesAStateWithOtherOptions) {
   } catch (const gw::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bin = 0.5"), std::string::npos) << e.what();
   }
-  Options eos = o;
-  eos.eos_name = "kinetic";
-  eos.sound_speed_squared = thesis_sound_speed_squared();
-  EXPECT_THROW((void)CoarseGrainer<2>::load_state(path, eos), gw::InputError);
   EXPECT_THROW((void)CoarseGrainer<3>::load_state(path, o), gw::InputError);  // other dimension
   {
     // Same options, but the next sample comes from a wider box: the grid would not fit.

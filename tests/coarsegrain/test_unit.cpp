@@ -488,11 +488,16 @@ TEST(CoarseGrainEos, ThesisSoundSpeedAndMach) {
   // dilute enough (n ~ 0.5 < n_c) that c^2 > 0; ~7 particles per bin so T > 0
   auto st = cgtest::random_state<2>(40, 5.0, 0.0, 10.0, 77);
   Options o = opts(Coordinates::Z, KernelType::Heaviside, 2.0, 0.0, 10.0);
-  o.sound_speed_squared = c2;
-  o.eos_name = "thesis (6.2)";
   CoarseGrainer<2> cg(o);
   cg.on_sample(st.snapshot());
-  const auto fs = cg.result();
+  const EquationOfState eos{"thesis (6.2)", c2};
+  const auto fs = cg.result({}, &eos);
+  EXPECT_EQ(std::get<std::string>(fs.metadata.at("coarse_graining.eos")), "thesis (6.2)");
+  // Without an equation of state the same accumulation has no closure-dependent fields.
+  const auto plain = cg.result();
+  EXPECT_EQ(plain.find("sound_speed"), nullptr);
+  EXPECT_EQ(plain.find("mach_number"), nullptr);
+  EXPECT_EQ(plain.fields.size() + 2, fs.fields.size());
   for (std::size_t k = 0; k < fs.grid.nz(); ++k) {
     const double nn = fs.at("number_density").value[k], TT = fs.at("temperature").value[k];
     if (!(nn > 0.0)) continue;
@@ -595,14 +600,13 @@ TEST(CoarseGrainOutput, FieldFileRoundTrip) {
   // The result is a valid field set and survives the shared field format (NaN in empty cells).
   auto st = cgtest::random_state<2>(80, 5.0, 1.0, 6.0, 4);
   Options o = opts(Coordinates::Z, KernelType::Heaviside, 1.0, 0.0, 10.0);
-  o.sound_speed_squared = thesis_sound_speed_squared();
-  o.eos_name = "rivas2015";
   CoarseGrainer<2> cg(o);
   for (int s = 0; s < 40; ++s) {
     st.time = s;
     cg.on_sample(st.snapshot());
   }
-  auto fs = cg.result(gw::make_provenance("particles", "test_coarsegrain_unit"));
+  const EquationOfState eos{"rivas2015", thesis_sound_speed_squared()};
+  auto fs = cg.result(gw::make_provenance("particles", "test_coarsegrain_unit"), &eos);
   fs.validate();
   const std::string path = std::string(GW_BINARY_DIR) + "/cg_roundtrip.h5";
   gw::fields::write(fs, path);

@@ -129,7 +129,7 @@ TEST(Units, EngineParametersAreInParticleUnits) {
   const auto t = compare::particle_times(c);
   EXPECT_EQ(t.equilibration, 1000.0);
   EXPECT_EQ(t.end, 3000.0);
-  const auto o = compare::coarsegrain_options(c, 10.0, nullptr);
+  const auto o = compare::coarsegrain_options(c, 10.0);
   EXPECT_EQ(o.bin, 2.0);
   EXPECT_EQ(o.width, 1.0);
   EXPECT_EQ(o.z_max, 40.0);

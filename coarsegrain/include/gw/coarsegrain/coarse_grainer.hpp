@@ -7,8 +7,9 @@
 // primary fields per sampling time (number, mass and volume density, momentum density, kinetic
 // momentum and energy flux) and collisional rates between samples (stress along the branch
 // vector, energy flux, dissipation), keeps them per block, and at the end forms derived fields
-// (velocity, temperature, pressure, heat flux, sound speed, Mach number) from AVERAGED primary
-// fields, with jackknife standard errors over independent blocks (or independent runs).
+// (velocity, temperature, pressure, heat flux; sound speed and Mach number for a given equation
+// of state) from AVERAGED primary fields, with jackknife standard errors over independent blocks
+// (or independent runs).
 //
 // Conventions: axis D-1 is z (vertical). Stresses are positive in compression:
 // sigma_ab = K_ab - rho u_a u_b + (1/(V t)) sum_collisions r_ij,a J_i,b, with r_ij = r_i - r_j
@@ -42,6 +43,14 @@ Coordinates coordinates_from_string(const std::string& s);
 /// and temperature T (per degree of freedom).
 using SoundSpeedSquared = std::function<double(double n, double T)>;
 
+/// A closure's equation of state, for the fields that depend on one (sound speed, Mach number).
+/// It is not part of the accumulation: one coarse-grainer gives these fields for any number of
+/// equations of state, each from the same averaged primaries (result(provenance, &eos)).
+struct EquationOfState {
+  std::string name;  // recorded in the metadata (coarse_graining.eos)
+  SoundSpeedSquared sound_speed_squared;
+};
+
 /// Thesis eq. (6.7) for disks, from the equation of state (6.2) p = n T (n_c + n)/(n_c - n),
 /// n_c = 2/(sqrt(3) d^2): c^2 = (T/m) (n_c^2 + 2 n n_c - n^2)/(n - n_c)^2.
 SoundSpeedSquared thesis_sound_speed_squared(double d = 1.0, double m = 1.0);
@@ -73,8 +82,6 @@ struct Options {
   std::int64_t block_length = 0;  // samples per block; 0 = from the autocorrelation time
   double block_factor = 10.0;     // automatic block length = block_factor x (1 + 2 tau_int)
   std::int64_t min_blocks = 16;   // fewer automatic blocks than this: shorten blocks, flag it
-  SoundSpeedSquared sound_speed_squared;  // optional: sound_speed, mach_number fields
-  std::string eos_name;                   // recorded in the metadata
 };
 
 /// How the error bars of one result were formed.
@@ -124,19 +131,22 @@ class CoarseGrainer final : public particles::Observer<D> {
   /// bars come from the spread between runs (one block per run), count = number of runs.
   void merge(const CoarseGrainer& other);
 
-  /// Fields averaged over all samples. Throws gw::Error if there are no samples.
-  fields::FieldSet result(const Provenance& provenance = {}) const;
+  /// Fields averaged over all samples; with `eos` also sound_speed and mach_number from it,
+  /// formed like every derived field from the averaged primaries, with jackknife errors.
+  /// Throws gw::Error if there are no samples.
+  fields::FieldSet result(const Provenance& provenance = {}, const EquationOfState* eos = nullptr) const;
   /// Phase-resolved fields, one set per drive-phase bin (empty if phase_bins == 0).
-  std::vector<fields::FieldSet> phase_results(const Provenance& provenance = {}) const;
+  std::vector<fields::FieldSet> phase_results(const Provenance& provenance = {},
+                                              const EquationOfState* eos = nullptr) const;
 
   /// Writes everything accumulated so far (micro-blocks, the block being filled, the global
   /// series, merged runs, collision sums pending since the last sample, times, the box the grid
   /// was built from, and the options) to an HDF5 file, atomically. Same binary/platform only.
   void save_state(const std::filesystem::path& path) const;
   /// Continues from save_state: accumulating the remaining samples and collisions gives a
-  /// result() identical bit for bit to an uninterrupted accumulation. `options` supplies the
-  /// sound-speed function (not storable); every stored option must equal it, else gw::InputError
-  /// names the first difference. The next sample must come from the same box (else InputError).
+  /// result() identical bit for bit to an uninterrupted accumulation. Every stored option must
+  /// equal `options`, else gw::InputError names the first difference. The next sample must come
+  /// from the same box (else InputError).
   static CoarseGrainer load_state(const std::filesystem::path& path, Options options);
 
   std::int64_t samples() const;
@@ -149,7 +159,7 @@ class CoarseGrainer final : public particles::Observer<D> {
   void initialise(const particles::Snapshot<D>& s);
   void deposit_collision(const particles::CollisionRecord<D>& c, std::vector<double>& col,
                          std::vector<double>& wall);
-  fields::FieldSet finish(const detail::Stream& st, const Provenance& p) const;
+  fields::FieldSet finish(const detail::Stream& st, const Provenance& p, const EquationOfState* eos) const;
 
   Options opt_;
   std::unique_ptr<Geometry> geo_;

@@ -48,14 +48,16 @@ struct ParticleResult {
   bool resumed = false;
 };
 
-/// Height (case units) of the coarse-graining grid: the case's z_max, else where the continuum
-/// bed `sol` holds all but 1e-5 of its mass (rounded up to whole bins, plus two bins of margin).
+/// Height (case units) of compare's coarse-graining grid: the case's z_max (with a warning if the
+/// continuum bed `sol` reaches higher), else where `sol` holds all but 1e-5 of its mass (rounded up
+/// to whole bins, plus two bins of margin).
 double grid_height(const config::Case& c, const continuum::SteadySolution& sol);
-/// Same, solving the first closure's steady state only when the case leaves z_max open.
-double grid_height(const config::Case& c);
+/// Height of the grid of a particle run alone (simulate): the case's z_max; gw::InputError naming
+/// coarsegrain.z_max when the case leaves it 0.
+double case_grid_height(const config::Case& c);
 
-/// Equilibration, then averaging with one coarse-grainer per equation of state (eos in case
-/// units), with checkpoints and resume as described in PipelineOptions. Writes only
+/// Equilibration, then averaging with one coarse-grainer whose fields are formed once per equation
+/// of state (eos in case units), with checkpoints and resume as described in PipelineOptions. Writes only
 /// timeseries.csv / trajectory.h5 if asked; the fields are returned. Ctrl-C (or stop_at): saves
 /// a checkpoint and throws gw::Error saying "interrupted" and how to resume.
 ParticleResult simulate_particles(const config::Case& c,

@@ -37,8 +37,12 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
 /// Closure parameters (for equations of state used on the particle side too).
 continuum::ClosureParams closure_params(const config::Case& c);
 
-/// Coarse-graining onto a z profile [0, z_max] (z_max in case units) with the case's kernel, sound
-/// speed from `eos` (a case-unit closure), all converted to particle units.
-coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max, const continuum::Closure* eos);
+/// Coarse-graining onto a z profile [0, z_max] (z_max in case units) with the case's kernel,
+/// converted to particle units.
+coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max);
+
+/// The equation of state of `closure` (case units) for the coarse-grainer's sound speed and Mach
+/// number, which it evaluates in particle units. `closure` must outlive the result.
+coarsegrain::EquationOfState equation_of_state(const config::Case& c, const continuum::Closure& closure);
 
 }  // namespace gw::compare
