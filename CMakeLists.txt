@@ -34,6 +34,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/Install.cmake)
 
 # Module libraries, in dependency order: compare -> (analysis, particles, coarsegrain, continuum) -> fields -> common.
 # GW_MODULES restricts the build to some modules (development aid; the default builds everything).
@@ -44,6 +45,7 @@ foreach(module IN LISTS GW_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
+gw_install()
 
 if(GW_BUILD_TESTS)
   enable_testing()

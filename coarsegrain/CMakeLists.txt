@@ -2,6 +2,8 @@
 # Depends on the engine only through the header-only observer interface (no gw_particles link).
 add_library(gw_coarsegrain src/kernel.cpp src/quadrature.cpp src/stream.cpp
   src/coarse_grainer.cpp src/h5md.cpp src/state.cpp)
-target_include_directories(gw_coarsegrain PUBLIC include ${PROJECT_SOURCE_DIR}/particles/include)
+gw_module(gw_coarsegrain)
+# The observer interface is header-only: its headers, not the engine library.
+target_include_directories(gw_coarsegrain PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/particles/include>)
 target_link_libraries(gw_coarsegrain PUBLIC gw_fields gw_common
   PRIVATE gw_hdf5 PkgConfig::FFTW3 gw_warnings)

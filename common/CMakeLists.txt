@@ -10,5 +10,5 @@ add_library(gw_common
   src/log.cpp src/atomic_file.cpp src/memory.cpp src/output_lock.cpp src/progress.cpp src/provenance.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp ${GW_GIT_COMMIT_CPP})
 add_dependencies(gw_common gw_git_commit)
-target_include_directories(gw_common PUBLIC include)
+gw_module(gw_common)
 target_link_libraries(gw_common PUBLIC spdlog::spdlog fmt::fmt PRIVATE gw_warnings)

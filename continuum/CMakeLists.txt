@@ -5,5 +5,5 @@ add_library(gw_continuum
   src/steady.cpp
   src/dynamic.cpp
   src/column_fields.cpp)
-target_include_directories(gw_continuum PUBLIC include)
+gw_module(gw_continuum)
 target_link_libraries(gw_continuum PUBLIC gw_common gw_fields PRIVATE gw_sundials gw_warnings)

@@ -14,7 +14,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
     COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mpopcnt;-ffp-contract=off")
   target_compile_definitions(gw_particles PRIVATE GW_WIDE_SCAN=1)
 endif()
-target_include_directories(gw_particles PUBLIC include)
+gw_module(gw_particles)
 target_link_libraries(gw_particles PUBLIC gw_common gw_random123 PRIVATE gw_fields gw_hdf5 gw_warnings)
 if(GW_VALIDATE)
   target_compile_definitions(gw_particles PRIVATE GW_VALIDATE=1)

@@ -7,14 +7,22 @@
 #include "gw/common/error.hpp"
 #include "gw/config/case.hpp"
 
-#ifndef GW_DEFAULT_DATA_DIR
-#error "GW_DEFAULT_DATA_DIR must be defined by the build (the source tree's data/ directory)"
+#if !defined(GW_DEFAULT_DATA_DIR) || !defined(GW_DATA_INSTALL_SUBDIR)
+#error "GW_DEFAULT_DATA_DIR (the source tree's data/) and GW_DATA_INSTALL_SUBDIR must be defined by the build"
 #endif
 
 namespace gw::config {
 
 std::filesystem::path data_dir() {
   if (const char* env = std::getenv("GW_DATA_DIR"); env && *env) return env;
+  // An installed program finds the data relative to itself (<prefix>/bin/x ->
+  // <prefix>/share/granular-workbench), so an installed tree can be moved.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / GW_DATA_INSTALL_SUBDIR;
+    if (std::filesystem::is_directory(installed / "cases", ec)) return installed;
+  }
   return GW_DEFAULT_DATA_DIR;
 }
 

@@ -153,3 +153,7 @@ gw_cli_test(cli.scaling.auto_container_wide unit 0 "3D wide, D_e = 2" --
   $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --dry-run --output ${OUT}/scaling-auto-wide)
 gw_cli_test(cli.scaling.container_override unit 0 "3D column, D_e = 1" --
   $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --container column --dry-run --output ${OUT}/scaling-override)
+
+# cmake --install: layout, a moved tree finds its data, find_package(GranularWorkbench) from another project.
+add_test(NAME cli.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR} ${OUT}/install)
+set_tests_properties(cli.install PROPERTIES LABELS validation TIMEOUT 600)

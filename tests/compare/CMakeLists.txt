@@ -13,3 +13,9 @@ target_compile_definitions(test_study_long PRIVATE GW_STUDY_LONG=1)
 add_dependencies(test_study_long scaling)
 gw_add_gtest(test_compare_setup LABEL unit SOURCES test_setup.cpp LIBS gw_compare)
 gw_add_gtest(test_compare_plot LABEL unit SOURCES test_plot.cpp LIBS gw_compare)
+# The shipped cases through compare's mapping onto the engine.
+gw_add_gtest(test_case_engine LABEL validation FILTER "-VibratedCaseLong.*" SOURCES test_case_engine.cpp
+  LIBS gw_compare)
+gw_add_gtest(test_case_engine_long LABEL long TIMEOUT 3600 FILTER "VibratedCaseLong.*" SOURCES test_case_engine.cpp
+  LIBS gw_compare)
+target_compile_definitions(test_case_engine_long PRIVATE GW_VIBRATION_LONG=1)

@@ -1,18 +1,15 @@
-// Closed vibrated box: the lid moves with the box (docs/particles.md, "Vibrated containers"), and
-// stroboscopic sampling at a fixed drive phase from a case file (run.sample_phase).
+// Closed vibrated box: the lid moves with the box (docs/particles.md, "Vibrated containers").
+// The lid and stroboscopic sampling from a case file: tests/compare/test_case_engine.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "gw/common/error.hpp"
-#include "gw/compare/setup.hpp"
-#include "gw/config/case.hpp"
 #include "gw/particles/initial_state.hpp"
 #include "gw/particles/simulation.hpp"
 #include "gw/particles/vibration.hpp"
@@ -201,81 +198,6 @@ TEST(VibratedLid, LidMustBeAReflectingWall) {
   init.position = {{1.5, 1.0}};
   init.velocity = {{0.0, 0.0}};
   EXPECT_THROW(Simulation<2>(p, init), gw::InputError);
-}
-
-// ------------------------------------------------------------------ case files
-
-std::string precise(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
-
-config::Case column_case(const std::vector<std::string>& sets) {
-  return config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml", sets);
-}
-
-// The column-lfo case closed by a lid with its own restitution: compare's mapping gives a moving
-// lid, the run keeps every particle in the box and needs no repair.
-TEST(VibratedLidCase, ClosedColumnFromTheCaseFile) {
-  for (const char* shape : {"biparabolic", "sine"}) {
-    const auto c = column_case({std::string("drive.shape=") + shape, "system.top=wall", "system.height=30",
-                                "collision.wall_restitution_lid=0.8"});
-    const auto p = compare::particle_params<3>(c);
-    ASSERT_EQ(p.walls[2][1].kind, WallKind::Dissipative);
-    ASSERT_DOUBLE_EQ(p.walls[2][1].restitution, 0.8);
-    ASSERT_DOUBLE_EQ(p.hi[2], 30.0);
-    Simulation<3> sim(p, compare::initial_state<3>(c, p));
-    ASSERT_TRUE(sim.moving_lid());
-    struct Lid : Observer<3> {
-      std::uint64_t n = 0;
-      bool wants_collisions() const override { return true; }
-      void on_collision(const CollisionRecord<3>& r) override { n += r.j == kWall && r.branch[2] < 0; }
-    } lid;
-    sim.add_observer(&lid);
-    sim.run_until(10.0);
-    EXPECT_GT(lid.n, 0u) << shape;  // S = 144 throws particles up to the lid
-    EXPECT_EQ(sim.stats().floor_repairs, 0u) << shape;
-    sim.check_state();
-    const auto s = sim.snapshot();
-    for (const auto& x : s.position) {
-      EXPECT_GE(x[2] - 0.5, s.box.floor_z - 1e-9);
-      EXPECT_LE(x[2] + 0.5, sim.lid_height() + 1e-9);
-    }
-  }
-}
-
-// run.sample_phase = 0.25 (a quarter period) with sample_interval = 2 T: every sample is at
-// w t mod 2 pi = pi / 2 to round-off, the floor at +A.
-TEST(VibratedLidCase, SamplesAtTheCasePhase) {
-  for (const char* shape : {"biparabolic", "sine"}) {
-    const double T = 2 * kPi / 12.0;
-    const auto c = column_case({std::string("drive.shape=") + shape, "run.sample_phase=0.25",
-                                "run.sample_interval=" + precise(2 * T)});
-    const auto p = compare::particle_params<3>(c);
-    EXPECT_DOUBLE_EQ(p.sample_phase, kPi / 2);
-    EXPECT_NEAR(p.sample_interval, 2 * T, 1e-15);  // snapped to exactly 2 T
-    struct Phases : Observer<3> {
-      std::vector<double> phase, floor, t;
-      void on_sample(const Snapshot<3>& s) override {
-        phase.push_back(s.drive_phase);
-        floor.push_back(s.box.floor_z);
-        t.push_back(s.time);
-      }
-    } obs;
-    Simulation<3> sim(p, compare::initial_state<3>(c, p));
-    sim.add_observer(&obs);
-    sim.run_until(100 * T);
-    ASSERT_GE(obs.t.size(), 49u);
-    EXPECT_NEAR(obs.t[0], T / 4, 1e-15);
-    for (std::size_t k = 0; k < obs.t.size(); ++k) {
-      const double ph = std::fmod(p.drive.frequency * obs.t[k], 2 * kPi);
-      EXPECT_NEAR(ph, kPi / 2, 1e-12) << k;
-      EXPECT_NEAR(obs.phase[k], kPi / 2, 1e-12) << k;
-      EXPECT_NEAR(obs.floor[k], 1.0, 1e-10) << k;  // z_w = A at a quarter period, both shapes
-    }
-  }
 }
 
 }  // namespace

@@ -15,8 +15,6 @@
 #include <vector>
 
 #include "gw/common/error.hpp"
-#include "gw/compare/setup.hpp"
-#include "gw/config/case.hpp"
 #include "gw/particles/collision_law.hpp"
 #include "gw/particles/h5md.hpp"
 #include "helpers.hpp"
@@ -820,25 +818,4 @@ TEST(RoughValidation, HomogeneousCoolingRatioHuthmannZippelius) {
   }
   std::printf("homogeneous cooling: T_rot / T_tr = %.4f, Huthmann-Zippelius %.4f\n", sum / n, R);
   EXPECT_NEAR(sum / n / R, 1.0, 0.07) << "measured " << sum / n << ", Huthmann-Zippelius " << R;
-}
-
-// ---------------------------------------------------------------- case files
-
-TEST(RoughCase, ColumnRoughMapsToTheEngine) {
-  const auto c = gw::config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-rough.toml",
-                                            {"run.duration=1", "run.equilibration=0"});
-  const auto p = gw::compare::particle_params<3>(c);
-  EXPECT_TRUE(p.rough);
-  EXPECT_EQ(p.tangential_restitution, c.collision.tangential_restitution);
-  EXPECT_EQ(p.friction, c.collision.friction);
-  EXPECT_NEAR(p.inertia_factor, 0.4, 0);
-  // Walls of the same material: the floor and side walls get the pair's beta0 and mu.
-  EXPECT_EQ(p.walls[0][0].tangential_restitution, c.collision.tangential_restitution);
-  EXPECT_EQ(p.walls[2][0].friction, c.collision.friction);
-  Simulation<3> sim(p, gw::compare::initial_state<3>(c, p));
-  sim.run_until(1.0);
-  EXPECT_GT(sim.stats().pair_collisions, 1000u);
-  double erot = 0;
-  for (const double w : sim.snapshot().angular_velocity) erot += w * w;
-  EXPECT_GT(erot, 0.0);  // rotation excited by the rough walls and pairs
 }

@@ -1,8 +1,6 @@
 // Vibrated containers and velocity-dependent restitution (docs/particles.md, "Vibrated containers").
 #include <gtest/gtest.h>
 
-#include <fmt/format.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,9 +11,6 @@
 #include <vector>
 
 #include "gw/common/error.hpp"
-#include "gw/compare/setup.hpp"
-#include "gw/config/case.hpp"
-#include "gw/analysis/lfo.hpp"
 #include "gw/particles/initial_state.hpp"
 #include "gw/particles/simulation.hpp"
 #include "gw/particles/vibration.hpp"
@@ -25,7 +20,6 @@
 namespace gw::particles {
 namespace {
 
-namespace lfo = gw::analysis::lfo;
 using vibration::FloorMotion;
 constexpr double kPi = std::numbers::pi;
 
@@ -427,125 +421,5 @@ TEST(VelocityDependentRestitution, EnergyLossOfOneCollision) {
   }
 }
 
-// ------------------------------------------------------------------ case file
-
-// ------------------------------------------------------------------ LFO of the shipped columns
-
-// One run of a shipped vibrated column (data/cases/<name>.toml with `shape`) by the LFO protocol
-// of these tests: 100 T of transient, 1000 T analysed, z_cm every 0.05 T, Welch segments of 8192
-// samples (410 T): the LFO frequency, the mean centre-of-mass height and A0 = std(z_cm).
-struct ColumnLfo {
-  double omega0, zcm, A0;
-  std::uint64_t floor_repairs;
-};
-ColumnLfo measure_column(const std::string& name, const std::string& shape, std::uint64_t seed) {
-  const double T = 2 * kPi / 12.0;  // both columns: S = 144, A = 1, w = 12
-  const auto c = config::load_case_file(
-      std::string(GW_SOURCE_DIR) + "/data/cases/" + name + ".toml",
-      {"drive.shape=" + shape, "run.seed=" + std::to_string(seed), fmt::format("run.equilibration={:.17g}", 100 * T),
-       fmt::format("run.duration={:.17g}", 1000 * T), fmt::format("run.sample_interval={:.17g}", T / 20)});
-  const auto p = compare::particle_params<3>(c);
-  Simulation<3> sim(p, compare::initial_state<3>(c, p));
-  sim.run_until(1100 * T);
-  lfo::Series z;
-  z.t0 = sim.time_series().front().time;
-  z.dt = p.sample_interval;
-  for (const auto& row : sim.time_series()) z.value.push_back(row.centre_of_mass[2]);
-  lfo::AnalysisOptions opt;
-  opt.t_transient = 100 * T;
-  opt.peak.omega_drive = p.drive.frequency;
-  opt.spectrum.segment_length = 8192;
-  const auto a = lfo::analyse({z}, opt);
-  double zcm = 0;
-  for (const double v : a.series.front().value) zcm += v / static_cast<double>(a.series.front().value.size());
-  return {a.omega0, zcm, a.A0, sim.stats().floor_repairs};
-}
-
-// Seed-to-seed mean and standard deviation of each quantity, measured by
-// VibratedCaseLong.ColumnLfoEnsemble over seeds 1-16 at commit 0782110 (ctest -L long prints
-// them in this form).
-struct LfoReference {
-  const char* name;
-  const char* shape;
-  double omega0, omega0_sd, zcm, zcm_sd, A0, A0_sd;
-};
-constexpr LfoReference kColumnLfo[] = {
-    {"column-lfo", "biparabolic", 0.4674, 0.0162, 14.036, 0.0967, 1.1509, 0.122},
-    {"column-lfo", "sine", 0.48662, 0.0253, 13.421, 0.0597, 0.91882, 0.05},
-    // omega0 / w_f = 0.0444 +- 0.0027, as the thesis' 0.045 for this column (ch. 2)
-    {"column-rough", "biparabolic", 0.53296, 0.0319, 11.455, 0.147, 0.6916, 0.0615},
-};
-
-// The LFO frequency, centre-of-mass height and A0 of four new seeds of each shipped column
-// agree with the 16-seed ensemble above within 3.5 standard errors of their mean (1.75 seed-to-
-// seed standard deviations): a change of the physics that moves z_cm by 2 %, omega0 by 10 % or
-// A0 by 25 % fails.
-TEST(VibratedCase, ColumnLfoMatchesItsEnsemble) {
-  for (const auto& ref : kColumnLfo) {
-    SCOPED_TRACE(std::string(ref.name) + " " + ref.shape);
-    constexpr int kSeeds = 4;
-    double w = 0, z = 0, a = 0;
-    for (int s = 0; s < kSeeds; ++s) {
-      const auto m = measure_column(ref.name, ref.shape, 1001 + static_cast<std::uint64_t>(s));
-      EXPECT_EQ(m.floor_repairs, 0u);
-      w += m.omega0 / kSeeds;
-      z += m.zcm / kSeeds;
-      a += m.A0 / kSeeds;
-    }
-    const double k = 3.5 / std::sqrt(double(kSeeds));
-    EXPECT_NEAR(w, ref.omega0, k * ref.omega0_sd);
-    EXPECT_NEAR(z, ref.zcm, k * ref.zcm_sd);
-    EXPECT_NEAR(a, ref.A0, k * ref.A0_sd);
-  }
-}
-
-TEST(VibratedCase, RoughAndVelocityDependentMap) {
-  auto c = config::load_case_file(std::string(GW_SOURCE_DIR) + "/data/cases/column-lfo.toml");
-  c.collision.model = config::CollisionModel::rough;  // rough particles: tests/particles/test_rough.cpp
-  c.collision.tangential_restitution = 0.5;
-  c.collision.friction = 0.2;
-  EXPECT_TRUE(compare::particle_params<3>(c).rough);
-  c.collision.model = config::CollisionModel::velocity_dependent;
-  c.collision.r0 = 0.85;
-  c.collision.v0 = 0.5;
-  const auto p = compare::particle_params<3>(c);
-  EXPECT_EQ(p.restitution_model, RestitutionModel::VelocityDependent);
-  EXPECT_DOUBLE_EQ(p.r0, 0.85);
-  EXPECT_DOUBLE_EQ(p.v0, 0.5);
-}
-
 }  // namespace
 }  // namespace gw::particles
-
-#ifdef GW_VIBRATION_LONG
-namespace gw::particles {
-namespace {
-
-// The ensemble behind kColumnLfo: seeds 1-16 of each column, their mean and standard deviation
-// printed (to remeasure the table) and checked against the table within 3.5 standard errors.
-TEST(VibratedCaseLong, ColumnLfoEnsemble) {
-  for (const auto& ref : kColumnLfo) {
-    constexpr int kSeeds = 16;
-    std::vector<ColumnLfo> m;
-    for (int s = 1; s <= kSeeds; ++s) m.push_back(measure_column(ref.name, ref.shape, static_cast<std::uint64_t>(s)));
-    auto stats = [&](double ColumnLfo::*f) {
-      double mean = 0, sq = 0;
-      for (const auto& x : m) mean += x.*f / kSeeds;
-      for (const auto& x : m) sq += (x.*f - mean) * (x.*f - mean);
-      return std::pair{mean, std::sqrt(sq / (kSeeds - 1))};
-    };
-    const auto [w, w_sd] = stats(&ColumnLfo::omega0);
-    const auto [z, z_sd] = stats(&ColumnLfo::zcm);
-    const auto [a, a_sd] = stats(&ColumnLfo::A0);
-    std::printf("{\"%s\", \"%s\", %.5g, %.3g, %.5g, %.3g, %.5g, %.3g},\n", ref.name, ref.shape, w, w_sd, z, z_sd, a, a_sd);
-    const double k = 3.5 / std::sqrt(double(kSeeds));
-    EXPECT_NEAR(w, ref.omega0, k * ref.omega0_sd) << ref.name << " " << ref.shape;
-    EXPECT_NEAR(z, ref.zcm, k * ref.zcm_sd) << ref.name << " " << ref.shape;
-    EXPECT_NEAR(a, ref.A0, k * ref.A0_sd) << ref.name << " " << ref.shape;
-    for (const auto& x : m) EXPECT_EQ(x.floor_repairs, 0u);
-  }
-}
-
-}  // namespace
-}  // namespace gw::particles
-#endif

@@ -198,7 +198,8 @@ Case load_case(const std::string& name_or_path, const std::vector<std::string>& 
 /// Where a case name is looked up; the path need not exist.
 std::filesystem::path resolve_case_path(const std::string& name_or_path);
 
-/// $GW_DATA_DIR if set, else the source tree's data/ (compile-time).
+/// $GW_DATA_DIR if set; else, for an installed program, <prefix>/share/granular-workbench (found
+/// from the executable's path); else the source tree's data/ (compile-time).
 std::filesystem::path data_dir();
 
 /// Names of the shipped cases (stems of <data_dir>/cases/*.toml), sorted.
