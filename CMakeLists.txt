@@ -35,7 +35,7 @@ endif()
 
 include(cmake/Dependencies.cmake)
 
-# Module libraries, in dependency order: compare -> (analysis, particles, coarsegrain, continuum) -> fields -> common.
+# Module libraries, in dependency order: compare -> (particles, coarsegrain -> analysis, continuum) -> fields -> common.
 # GW_MODULES restricts the build to some modules (development aid; the default builds everything).
 set(GW_MODULES common fields config analysis particles continuum coarsegrain compare apps CACHE STRING
     "Modules to build, in dependency order")

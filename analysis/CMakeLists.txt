@@ -1,5 +1,7 @@
-# gw_analysis: statistics and spectra of time series, independent of how they were produced
-# (low-frequency oscillations: Welch spectra, peak, intensity, the two-phase model frequencies).
-add_library(gw_analysis src/lfo.cpp)
+# gw_analysis: statistics, fits and spectra of time series, independent of how they were produced
+# (block averages, tau_int, jackknife; power-law fits; low-frequency oscillations: Welch spectra,
+# peak, intensity, the two-phase model frequencies; convection intensity and onset of field maps).
+# Fields are public: the convection estimators take a FieldSet.
+add_library(gw_analysis src/statistics.cpp src/fit.cpp src/lfo.cpp src/convection.cpp)
 target_include_directories(gw_analysis PUBLIC include)
-target_link_libraries(gw_analysis PUBLIC gw_common PRIVATE gw_fields PkgConfig::FFTW3 gw_warnings)
+target_link_libraries(gw_analysis PUBLIC gw_common gw_fields PRIVATE PkgConfig::FFTW3 GSL::gsl gw_warnings)

@@ -1,7 +1,6 @@
 # All dependencies come from Debian 12 packages (see scripts/install-deps.sh).
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(GSL REQUIRED)
+find_package(GSL REQUIRED)  # gw_analysis: least-squares fits
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(toml11 REQUIRED)

@@ -1,7 +1,8 @@
 # gw_coarsegrain: particle samples and collisions -> continuum fields with error bars.
-# Depends on the engine only through the header-only observer interface (no gw_particles link).
+# Depends on the engine only through the header-only observer interface (no gw_particles link);
+# block lengths and jackknife errors come from gw_analysis.
 add_library(gw_coarsegrain src/kernel.cpp src/quadrature.cpp src/stream.cpp
   src/coarse_grainer.cpp src/h5md.cpp src/state.cpp)
 target_include_directories(gw_coarsegrain PUBLIC include ${PROJECT_SOURCE_DIR}/particles/include)
 target_link_libraries(gw_coarsegrain PUBLIC gw_fields gw_common
-  PRIVATE gw_hdf5 PkgConfig::FFTW3 gw_warnings)
+  PRIVATE gw_analysis gw_hdf5 gw_warnings)

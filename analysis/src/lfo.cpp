@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string>
 
+#include "gw/analysis/statistics.hpp"
 #include "gw/common/error.hpp"
 #include "gw/fields/hdf5.hpp"
 
@@ -20,12 +21,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 std::string num(double x) { return std::to_string(x); }
-
-double mean_of(const std::vector<double>& x) {
-  double s = 0.0;
-  for (double v : x) s += v;
-  return x.empty() ? 0.0 : s / static_cast<double>(x.size());
-}
 
 // FFTW buffers and a plan for one segment length, reused for every segment of every run.
 class R2C {
@@ -104,7 +99,7 @@ Series stroboscopic(const Series& s, std::size_t stride, std::size_t offset) {
 
 double standard_deviation(const std::vector<double>& x) {
   if (x.empty()) throw InputError("lfo: standard deviation of an empty series");
-  const double m = mean_of(x);
+  const double m = mean(x);
   double s = 0.0;
   for (double v : x) s += (v - m) * (v - m);
   return std::sqrt(s / static_cast<double>(x.size()));
@@ -401,16 +396,49 @@ Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt, co
   a.I0 = a.intensity.I0;
   std::vector<double> sd;
   for (const auto& r : a.series) sd.push_back(standard_deviation(r.value));
-  a.A0 = mean_of(sd);
-  if (sd.size() > 1) {
-    double v = 0.0;
-    for (double x : sd) v += (x - a.A0) * (x - a.A0);
-    a.A0_error = std::sqrt(v / static_cast<double>(sd.size() - 1) / static_cast<double>(sd.size()));
-  }
+  a.A0 = mean(sd);
+  if (sd.size() > 1) a.A0_error = standard_error(sd);
   a.runs = a.spectrum.runs;
   a.segments = a.spectrum.segments_per_run;
   if (profile != nullptr) a.model = two_phase_model(*profile, opt.model);
   return a;
+}
+
+LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive, std::size_t blocks) {
+  const Series a = discard_transient(z, t_transient);
+  if (blocks < 2) throw InputError("estimate_lfo: at least 2 blocks are needed for an error");
+  const std::size_t len = a.value.size() / blocks;
+  if (len < 16)
+    throw InputError("estimate_lfo: " + std::to_string(a.value.size()) + " samples after the transient give blocks of " +
+                     std::to_string(len) + " samples (need >= 16): run longer");
+  LfoEstimate e;
+  e.blocks = blocks;
+  e.samples = a.value.size();
+  e.a0 = standard_deviation(a.value);
+  PeakOptions po;
+  po.omega_drive = omega_drive;
+  {
+    SpectrumOptions so;
+    so.segment_length = len;  // Welch, one block per segment
+    const auto spec = power_spectrum({a}, so);
+    const auto peak = find_lfo_peak(spec, po);
+    e.w0 = peak.omega;
+    e.w0_resolved = peak.local_maximum;
+    e.I0 = relative_intensity(spec, peak, po).I0;
+  }
+  std::vector<double> a0s, w0s;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    Series s;
+    s.dt = a.dt;
+    s.t0 = a.time(b * len);
+    s.value.assign(a.value.begin() + static_cast<std::ptrdiff_t>(b * len),
+                   a.value.begin() + static_cast<std::ptrdiff_t>((b + 1) * len));
+    a0s.push_back(standard_deviation(s.value));
+    w0s.push_back(find_lfo_peak(power_spectrum({s}), po).omega);  // the block is one segment
+  }
+  e.a0_error = standard_error(a0s);
+  e.w0_error = standard_error(w0s);
+  return e;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -39,50 +39,6 @@ SoundSpeedSquared thesis_sound_speed_squared(double d, double m) {
   };
 }
 
-double integrated_autocorrelation_time(const std::vector<double>& x) { return detail::tau_int(x); }
-
-MeanEstimate block_average(const std::vector<double>& x, double block_factor,
-                           std::int64_t min_blocks) {
-  MeanEstimate r;
-  const auto N = static_cast<std::int64_t>(x.size());
-  r.info.samples = N;
-  if (N == 0) return r;
-  Options opt;
-  opt.block_factor = block_factor;
-  opt.min_blocks = min_blocks;
-  r.info.tau_int = detail::tau_int(x);
-  const std::int64_t B = detail::choose_block_length(N, 1, r.info.tau_int, opt, r.info.adequate);
-  r.info.block_length = B;
-  std::int64_t nb = std::max<std::int64_t>(1, N / B);
-  // block sums and sizes; left-over samples join the last block
-  std::vector<double> sum(static_cast<std::size_t>(nb), 0.0);
-  std::vector<double> cnt(static_cast<std::size_t>(nb), 0.0);
-  double total = 0.0;
-  for (std::int64_t i = 0; i < N; ++i) {
-    const auto b = static_cast<std::size_t>(std::min(i / B, nb - 1));
-    sum[b] += x[static_cast<std::size_t>(i)];
-    cnt[b] += 1.0;
-    total += x[static_cast<std::size_t>(i)];
-  }
-  r.mean = total / static_cast<double>(N);
-  r.info.blocks = nb;
-  if (nb < 2) {
-    r.error = std::numeric_limits<double>::quiet_NaN();
-    return r;
-  }
-  // Jackknife over blocks (equals the usual block standard error for equal blocks).
-  double var = 0.0, mloo = 0.0;
-  std::vector<double> loo(static_cast<std::size_t>(nb));
-  for (std::size_t b = 0; b < loo.size(); ++b) {
-    loo[b] = (total - sum[b]) / (static_cast<double>(N) - cnt[b]);
-    mloo += loo[b];
-  }
-  mloo /= static_cast<double>(nb);
-  for (double v : loo) var += (v - mloo) * (v - mloo);
-  r.error = std::sqrt(var * static_cast<double>(nb - 1) / static_cast<double>(nb));
-  return r;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Layout of the per-cell quantities.
 //
@@ -633,7 +589,7 @@ void cell_fields(const double* k, const double* c, double V, const SoundSpeedSqu
 template <int D>
 fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Provenance& prov) const {
   using L = Layout<D>;
-  BlockInfo info;
+  analysis::BlockInfo info;
   const std::vector<detail::Block> blocks = st.blocks(opt_, info);
   if (blocks.empty()) throw Error("coarsegrain: no samples to average");
   const Geometry& g = *geo_;
@@ -664,26 +620,18 @@ fields::FieldSet CoarseGrainer<D>::finish(const detail::Stream& st, const Proven
   std::vector<double> value;
   evaluate(total, value);
   const std::size_t nb = blocks.size();
-  std::vector<double> err(ncell * nf, std::numeric_limits<double>::quiet_NaN());
+  // Jackknife over blocks: theta_(b) from all blocks but b (NaN errors with a single block).
+  analysis::Jackknife jackknife(ncell * nf);
   if (nb >= 2) {
-    // Jackknife over blocks: theta_(b) from all blocks but b; var = (nb-1)/nb sum (theta_(b) - mean)^2.
-    std::vector<double> s1(ncell * nf, 0.0), s2(ncell * nf, 0.0), loo;
+    std::vector<double> loo;
     for (std::size_t b = 0; b < nb; ++b) {
       detail::Block part = total;
       part.subtract(blocks[b]);
       evaluate(part, loo);
-      for (std::size_t i = 0; i < loo.size(); ++i) {
-        s1[i] += loo[i];
-        s2[i] += loo[i] * loo[i];
-      }
-    }
-    const double nbd = static_cast<double>(nb);
-    for (std::size_t i = 0; i < err.size(); ++i) {
-      const double mean = s1[i] / nbd;
-      const double var = std::max(0.0, s2[i] / nbd - mean * mean);
-      err[i] = std::sqrt((nbd - 1.0) * var);
+      jackknife.add(loo);
     }
   }
+  const std::vector<double> err = jackknife.errors();
   // Blocks in which a cell held mass (the independent samples behind its derived fields).
   std::vector<std::int64_t> occupied(ncell, 0);
   for (const auto& b : blocks)

@@ -1,10 +1,7 @@
 #include "stream.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
-#include <complex>
 
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
@@ -35,64 +32,6 @@ void Block::subtract(const Block& o) {
   for (std::size_t i = 0; i < wall.size(); ++i) wall[i] -= o.wall[i];
   samples -= o.samples;
   duration -= o.duration;
-}
-
-double tau_int(const std::vector<double>& x) {
-  const std::size_t N = x.size();
-  if (N < 2) return 0.0;
-  double mean = 0.0;
-  for (double v : x) mean += v;
-  mean /= static_cast<double>(N);
-  // Autocovariance by FFT of the zero-padded series (padding to 2N avoids circular wrap).
-  std::size_t L = 1;
-  while (L < 2 * N) L <<= 1;
-  const std::size_t nc = L / 2 + 1;
-  double* in = fftw_alloc_real(L);
-  fftw_complex* out = fftw_alloc_complex(nc);
-  fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(L), in, out, FFTW_ESTIMATE);
-  fftw_plan bwd = fftw_plan_dft_c2r_1d(static_cast<int>(L), out, in, FFTW_ESTIMATE);
-  for (std::size_t i = 0; i < L; ++i) in[i] = i < N ? x[i] - mean : 0.0;
-  fftw_execute(fwd);
-  for (std::size_t k = 0; k < nc; ++k) {
-    out[k][0] = out[k][0] * out[k][0] + out[k][1] * out[k][1];
-    out[k][1] = 0.0;
-  }
-  fftw_execute(bwd);
-  const double c0 = in[0];
-  double tau = 0.0;
-  if (c0 > 1e-300 * static_cast<double>(L)) {
-    // Sokal: tau(M) = 1/2 + sum_{t=1}^{M} rho(t); smallest M with M >= 5 tau(M).
-    tau = 0.5;
-    const std::size_t maxM = N / 2;
-    for (std::size_t t = 1; t <= maxM; ++t) {
-      tau += in[t] / c0;
-      if (static_cast<double>(t) >= 5.0 * tau) break;
-    }
-    tau = std::max(tau, 0.5);
-  }
-  fftw_destroy_plan(fwd);
-  fftw_destroy_plan(bwd);
-  fftw_free(in);
-  fftw_free(out);
-  return tau;
-}
-
-std::int64_t choose_block_length(std::int64_t N, std::int64_t granule, double tau,
-                                 const Options& opt, bool& adequate) {
-  adequate = true;
-  const double g = std::max(1.0, 2.0 * tau);  // statistical inefficiency
-  std::int64_t target = opt.block_length > 0
-                            ? opt.block_length
-                            : static_cast<std::int64_t>(std::ceil(opt.block_factor * g));
-  target = std::max<std::int64_t>(target, 1);
-  std::int64_t B = granule * ((target + granule - 1) / granule);
-  if (opt.block_length <= 0 && N / B < opt.min_blocks) {
-    // Too few samples for blocks that long: keep min_blocks blocks and say the error bars may
-    // be too small (correlated blocks).
-    adequate = false;
-    B = std::max(granule, (N / std::max<std::int64_t>(opt.min_blocks, 1)) / granule * granule);
-  }
-  return B;
 }
 
 Stream::Stream(std::size_t nkin, std::size_t ncol, std::size_t nwall, std::size_t nglobal)
@@ -155,9 +94,9 @@ void Stream::merge_runs(const Stream& other) {
   if (t.samples > 0) runs_.push_back(std::move(t));
 }
 
-std::vector<Block> Stream::blocks(const Options& opt, BlockInfo& info) const {
+std::vector<Block> Stream::blocks(const Options& opt, analysis::BlockInfo& info) const {
   std::vector<Block> out;
-  info = BlockInfo{};
+  info = analysis::BlockInfo{};
   if (!runs_.empty()) {
     out = runs_;
     Block own = total();
@@ -171,13 +110,13 @@ std::vector<Block> Stream::blocks(const Options& opt, BlockInfo& info) const {
   info.samples = N;
   if (N == 0) return out;
   double tau = 0.0;
-  for (const auto& s : series_) tau = std::max(tau, tau_int(s));
+  for (const auto& s : series_) tau = std::max(tau, analysis::integrated_autocorrelation_time(s));
   info.tau_int = tau;
-  bool adequate = true;
-  const std::int64_t B = choose_block_length(N, micro_len_, tau, opt, adequate);
-  info.adequate = adequate;
-  info.block_length = B;
-  const auto per_block = static_cast<std::size_t>(B / micro_len_);
+  const analysis::BlockLength B =
+      analysis::choose_block_length(N, micro_len_, tau, {opt.block_length, opt.block_factor, opt.min_blocks});
+  info.adequate = B.adequate;
+  info.block_length = B.samples;
+  const auto per_block = static_cast<std::size_t>(B.samples / micro_len_);
   Block acc = empty_block();
   std::size_t in_acc = 0;
   for (const auto& m : micro_) {
@@ -195,7 +134,7 @@ std::vector<Block> Stream::blocks(const Options& opt, BlockInfo& info) const {
   }
   info.blocks = static_cast<std::int64_t>(out.size());
   // Short runs (tests, quick looks) are obviously not for error bars: only warn for real runs.
-  if (!adequate && N >= 4 * opt.min_blocks)
+  if (!B.adequate && N >= 4 * opt.min_blocks)
     log::warn("coarsegrain: {} samples, tau_int = {:.3g}: fewer than {} blocks of {} x 2 tau_int; "
               "error bars may be too small", N, tau, opt.min_blocks, opt.block_factor);
   return out;

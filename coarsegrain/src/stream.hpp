@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "gw/analysis/statistics.hpp"
 #include "gw/coarsegrain/coarse_grainer.hpp"
 
 namespace gw::coarsegrain::detail {
@@ -23,14 +24,6 @@ struct Block {
   void subtract(const Block& o);  // this - o (leave-one-out)
 };
 
-/// Integrated autocorrelation time with Sokal's window; FFT-based, O(N log N).
-double tau_int(const std::vector<double>& x);
-
-/// Block length (samples) for N samples: target = user length, or block_factor x 2 tau_int;
-/// rounded up to a multiple of `granule`; shortened (flag cleared) to keep min_blocks blocks.
-std::int64_t choose_block_length(std::int64_t N, std::int64_t granule, double tau,
-                                 const Options& opt, bool& adequate);
-
 class Stream {
  public:
   Stream(std::size_t nkin, std::size_t ncol, std::size_t nwall, std::size_t nglobal);
@@ -44,7 +37,7 @@ class Stream {
   Block total() const;
   /// Blocks for error estimation: the merged runs (each run one block), or contiguous blocks
   /// of the chosen length (left-over samples join the last block).
-  std::vector<Block> blocks(const Options& opt, BlockInfo& info) const;
+  std::vector<Block> blocks(const Options& opt, analysis::BlockInfo& info) const;
 
  private:
   friend struct StreamIO;  // state save/load (state.cpp)

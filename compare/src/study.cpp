@@ -420,45 +420,6 @@ std::size_t run_members(const Plan& plan, const RunOptions& options) {
 
 // ---- Analysis -------------------------------------------------------------------------------
 
-PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() != y.size() || x.size() < 2) throw Error("fit_power_law: need at least two (x, y) pairs");
-  const std::size_t n = x.size();
-  std::vector<double> lx(n), ly(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(x[i] > 0) || !(y[i] > 0)) throw Error("fit_power_law: values must be positive");
-    lx[i] = std::log(x[i]);
-    ly[i] = std::log(y[i]);
-  }
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mx += lx[i];
-    my += ly[i];
-  }
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sxx += (lx[i] - mx) * (lx[i] - mx);
-    sxy += (lx[i] - mx) * (ly[i] - my);
-  }
-  if (!(sxx > 0)) throw Error("fit_power_law: all x are equal");
-  PowerLawFit f;
-  f.points = n;
-  f.exponent = sxy / sxx;
-  f.prefactor = std::exp(my - f.exponent * mx);
-  if (n > 2) {
-    double ssr = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = ly[i] - (my + f.exponent * (lx[i] - mx));
-      ssr += r * r;
-    }
-    f.exponent_error = std::sqrt(ssr / static_cast<double>(n - 2) / sxx);
-  } else {
-    f.exponent_error = std::numeric_limits<double>::quiet_NaN();
-  }
-  return f;
-}
-
 double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask) {
   double num = 0, den = 0;
   for (std::size_t i = 0; i < a.size() && i < b.size() && i < mask.size(); ++i) {
@@ -542,11 +503,13 @@ std::string json_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}",
 
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-nlohmann::json fit_json(const std::optional<PowerLawFit>& f) {
+nlohmann::json fit_json(const std::optional<analysis::PowerLawFit>& f) {
   if (!f) return nullptr;
   return {{"prefactor", jnum(f->prefactor)},
           {"exponent", jnum(f->exponent)},
           {"exponent_error", jnum(f->exponent_error)},
+          {"prefactor_error", jnum(f->prefactor_error)},
+          {"covariance", jnum(f->covariance)},  // cov(ln prefactor, exponent)
           {"points", f->points}};
 }
 
@@ -696,8 +659,8 @@ StudyReport analyse(const Plan& plan) {
       dT.push_back(r.T_vs_continuum);
     }
     try {
-      rep.phi_convergence = fit_power_law(d, dphi);
-      rep.T_convergence = fit_power_law(d, dT);
+      rep.phi_convergence = analysis::fit_power_law(d, dphi);
+      rep.T_convergence = analysis::fit_power_law(d, dT);
     } catch (const Error& e) {
       log::warn("scaling: no convergence fit: {}", e.what());
     }
@@ -760,7 +723,7 @@ std::string to_markdown(const StudyReport& r) {
                      json_num(m.total_temperature), m.events, m.wall_seconds);
   }
   o << fmt::format("\nContinuum k_B T_t / m = {}.\n", json_num(r.continuum_total_temperature));
-  auto fit_line = [&](const char* what, const std::optional<PowerLawFit>& f) {
+  auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
     if (!f) return;
     o << fmt::format("\nConvergence of {} to the continuum: deviation = {} d^({} ± {}) ({} points).\n", what,
                      json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points);
@@ -784,11 +747,12 @@ nlohmann::json read_member_json(const Member& m) {
   return j;
 }
 
-nlohmann::json wfit_json(const std::optional<WeightedPowerLaw>& f) {
+nlohmann::json wfit_json(const std::optional<analysis::PowerLawFit>& f) {
   if (!f) return nullptr;
-  return {{"prefactor", jnum(f->prefactor)},       {"exponent", jnum(f->exponent)},
-          {"exponent_error", jnum(f->exponent_error)}, {"chi2_per_dof", jnum(f->chi2_per_dof)},
-          {"scaled_error", jnum(f->scaled_error)}, {"points", f->points}};
+  auto j = fit_json(f);
+  j["chi2_per_dof"] = jnum(f->chi2_per_dof);
+  j["scaled_error"] = jnum(f->scaled_error);
+  return j;
 }
 
 /// Thesis Fig. 5.4: a0 and w0 against d with their errors and the power-law fits.
@@ -893,7 +857,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     r.periods_per_cpu_second = r.cpu_seconds > 0 ? periods / r.cpu_seconds : 0.0;
     const auto f = fields::read((m.output_dir / "fields.h5").string());
     if (f.grid.dimension() == 2) {
-      const auto ci = convection_intensity(f, rep.min_packing);
+      const auto ci = analysis::convection_intensity(f, rep.min_packing);
       r.has_C = true;
       r.C = ci.C;
       r.C_error = ci.error;
@@ -925,8 +889,8 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     }
     if (d.size() >= 2) {
       try {
-        rep.a0_fit = fit_power_law_weighted(d, a, ae);
-        rep.w0_fit = fit_power_law_weighted(d, w, we);
+        rep.a0_fit = analysis::fit_power_law(d, a, ae);
+        rep.w0_fit = analysis::fit_power_law(d, w, we);
       } catch (const Error& e) {
         log::warn("scaling: no a0/w0 fit: {}", e.what());
       }
@@ -948,7 +912,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       C.push_back(r->C);
       Ce.push_back(r->C_error);
     }
-    rep.onsets.push_back({d, critical_strength(S, C, Ce)});
+    rep.onsets.push_back({d, analysis::critical_strength(S, C, Ce)});
   }
   write_report(plan.dir, rep, [&] {
     auto plots = write_lfo_scaling_plot(plan.dir, rep);
@@ -1034,7 +998,7 @@ std::string to_markdown(const VibratedReport& r) {
                      m.has_C ? std::string("-") : json_num(m.total_temperature), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);
   }
-  auto fit_line = [&](const char* what, const std::optional<WeightedPowerLaw>& f) {
+  auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
     if (!f) return;
     o << fmt::format("\n{} = {} d^({} ± {}) (weighted fit of {} sizes, chi2/dof = {}; error scaled by "
                      "sqrt(max(1, chi2/dof)): ± {}).\n",

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "chunked_run.hpp"
+#include "gw/analysis/lfo.hpp"
 #include "gw/coarsegrain/coarse_grainer.hpp"
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
@@ -26,6 +27,8 @@
 namespace gw::compare::study {
 namespace fs = std::filesystem;
 namespace lfo = analysis::lfo;
+using lfo::estimate_lfo;
+using lfo::LfoEstimate;
 
 std::string to_string(MemberFields f) { return f == MemberFields::z ? "z" : "xz"; }
 
@@ -33,182 +36,6 @@ MemberFields member_fields_from_string(const std::string& s, const std::string& 
   if (s == "z") return MemberFields::z;
   if (s == "xz") return MemberFields::xz;
   throw InputError(fmt::format("{} = \"{}\": expected \"z\" (column profiles) or \"xz\" (wide-box maps)", what, s));
-}
-
-// ---- LFO amplitude and frequency -----------------------------------------------------------------
-
-namespace {
-
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-
-/// Standard error of the mean of independent values (sample standard deviation / sqrt(n)).
-double standard_error(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  const double n = static_cast<double>(v.size());
-  return std::sqrt(s / (n - 1.0) / n);
-}
-
-double peak_of(const lfo::Series& s, std::size_t segment, double omega_drive) {
-  lfo::SpectrumOptions so;
-  so.segment_length = segment >= s.value.size() ? 0 : segment;
-  const auto spec = lfo::power_spectrum({s}, so);
-  lfo::PeakOptions po;
-  po.omega_drive = omega_drive;
-  return lfo::find_lfo_peak(spec, po).omega;
-}
-
-}  // namespace
-
-LfoEstimate estimate_lfo(const lfo::Series& z, double t_transient, double omega_drive, std::size_t blocks) {
-  const lfo::Series a = lfo::discard_transient(z, t_transient);
-  if (blocks < 2) throw InputError("estimate_lfo: at least 2 blocks are needed for an error");
-  const std::size_t len = a.value.size() / blocks;
-  if (len < 16)
-    throw InputError(fmt::format("estimate_lfo: {} samples after the transient give blocks of {} samples "
-                                 "(need >= 16): run longer",
-                                 a.value.size(), len));
-  LfoEstimate e;
-  e.blocks = blocks;
-  e.samples = a.value.size();
-  e.a0 = lfo::standard_deviation(a.value);
-  {
-    lfo::SpectrumOptions so;
-    so.segment_length = len;  // Welch, one block per segment
-    const auto spec = lfo::power_spectrum({a}, so);
-    lfo::PeakOptions po;
-    po.omega_drive = omega_drive;
-    const auto peak = lfo::find_lfo_peak(spec, po);
-    e.w0 = peak.omega;
-    e.w0_resolved = peak.local_maximum;
-    e.I0 = lfo::relative_intensity(spec, peak, po).I0;
-  }
-  std::vector<double> a0s, w0s;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    lfo::Series s;
-    s.dt = a.dt;
-    s.t0 = a.time(b * len);
-    s.value.assign(a.value.begin() + static_cast<std::ptrdiff_t>(b * len),
-                   a.value.begin() + static_cast<std::ptrdiff_t>((b + 1) * len));
-    a0s.push_back(lfo::standard_deviation(s.value));
-    w0s.push_back(peak_of(s, 0, omega_drive));
-  }
-  e.a0_error = standard_error(a0s);
-  e.w0_error = standard_error(w0s);
-  return e;
-}
-
-// ---- Weighted power-law fit -----------------------------------------------------------------------
-
-WeightedPowerLaw fit_power_law_weighted(const std::vector<double>& x, const std::vector<double>& y,
-                                        const std::vector<double>& ye) {
-  const std::size_t n = x.size();
-  if (n < 2 || y.size() != n || ye.size() != n)
-    throw Error("fit_power_law_weighted: need at least two (x, y, y_error) triples");
-  double sw = 0, swx = 0, swy = 0;
-  std::vector<double> lx(n), ly(n), w(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(x[i] > 0) || !(y[i] > 0) || !(ye[i] > 0))
-      throw Error("fit_power_law_weighted: x, y and y_error must be positive");
-    lx[i] = std::log(x[i]);
-    ly[i] = std::log(y[i]);
-    const double sl = ye[i] / y[i];  // error of log y
-    w[i] = 1.0 / (sl * sl);
-    sw += w[i];
-    swx += w[i] * lx[i];
-    swy += w[i] * ly[i];
-  }
-  const double mx = swx / sw, my = swy / sw;
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sxx += w[i] * (lx[i] - mx) * (lx[i] - mx);
-    sxy += w[i] * (lx[i] - mx) * (ly[i] - my);
-  }
-  if (!(sxx > 0)) throw Error("fit_power_law_weighted: all x are equal");
-  WeightedPowerLaw f;
-  f.points = n;
-  f.exponent = sxy / sxx;
-  f.prefactor = std::exp(my - f.exponent * mx);
-  f.exponent_error = std::sqrt(1.0 / sxx);
-  if (n > 2) {
-    double chi2 = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = ly[i] - (my + f.exponent * (lx[i] - mx));
-      chi2 += w[i] * r * r;
-    }
-    f.chi2_per_dof = chi2 / static_cast<double>(n - 2);
-  }
-  f.scaled_error = f.exponent_error * (std::isfinite(f.chi2_per_dof) ? std::sqrt(std::max(1.0, f.chi2_per_dof)) : 1.0);
-  return f;
-}
-
-// ---- Convection intensity -----------------------------------------------------------------------
-
-ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing) {
-  if (xz.grid.dimension() != 2) throw Error("convection_intensity: needs an x-z map (2D grid)");
-  const auto& vz = xz.at(fields::names::velocity_z);
-  const auto& phi = xz.at(fields::names::packing_fraction);
-  const std::size_t nx = xz.grid.nx(), nz = xz.grid.nz();
-  const auto zc = xz.grid.z_centres();
-  const auto xc = xz.grid.x_centres();
-  ConvectionIntensity best;
-  bool any = false;
-  for (std::size_t iz = 0; iz < nz; ++iz) {
-    bool ok = true;
-    std::size_t hi = 0, lo = 0;
-    for (std::size_t ix = 0; ix < nx && ok; ++ix) {
-      const std::size_t k = iz * nx + ix;
-      ok = std::isfinite(phi.value[k]) && phi.value[k] >= min_packing && std::isfinite(vz.value[k]);
-      if (!ok) break;
-      if (vz.value[k] > vz.value[iz * nx + hi]) hi = ix;
-      if (vz.value[k] < vz.value[iz * nx + lo]) lo = ix;
-    }
-    if (!ok) continue;
-    ++best.rows_used;
-    const double c = 0.5 * (vz.value[iz * nx + hi] - vz.value[iz * nx + lo]);
-    if (!any || c > best.C) {
-      any = true;
-      best.C = c;
-      best.z = zc[iz];
-      best.x_up = xc[hi];
-      best.x_down = xc[lo];
-      const double eh = vz.error.empty() ? 0.0 : vz.error[iz * nx + hi];
-      const double el = vz.error.empty() ? 0.0 : vz.error[iz * nx + lo];
-      best.error = 0.5 * std::sqrt(eh * eh + el * el);
-    }
-  }
-  if (!any)
-    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
-  return best;
-}
-
-Onset critical_strength(const std::vector<double>& S, const std::vector<double>& C, const std::vector<double>& Ce,
-                        double threshold) {
-  const std::size_t n = S.size();
-  if (n < 2 || C.size() != n || Ce.size() != n) throw Error("critical_strength: need at least two (S, C, error) triples");
-  for (std::size_t i = 1; i < n; ++i)
-    if (!(S[i] > S[i - 1])) throw Error("critical_strength: S must be strictly increasing");
-  Onset o;
-  o.threshold = std::isfinite(threshold)
-                    ? threshold
-                    : 0.5 * (*std::min_element(C.begin(), C.end()) + *std::max_element(C.begin(), C.end()));
-  for (std::size_t i = 1; i < n; ++i) {
-    const double ca = C[i - 1], cb = C[i];
-    if (!(ca < o.threshold && cb >= o.threshold)) continue;
-    const double dS = S[i] - S[i - 1], dC = cb - ca;
-    o.S_star = S[i - 1] + (o.threshold - ca) * dS / dC;
-    // dS*/dC_a = dS (C_th - C_b) / dC^2, dS*/dC_b = -dS (C_th - C_a) / dC^2.
-    const double ga = dS * (o.threshold - cb) / (dC * dC), gb = -dS * (o.threshold - ca) / (dC * dC);
-    o.error = std::sqrt(ga * ga * Ce[i - 1] * Ce[i - 1] + gb * gb * Ce[i] * Ce[i]);
-    o.found = true;
-    break;
-  }
-  return o;
 }
 
 // ---- Member runs ------------------------------------------------------------------------------

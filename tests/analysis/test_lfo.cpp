@@ -1,4 +1,5 @@
-// Unit tests of the LFO analysis (gw::analysis::lfo) on synthetic signals with known spectra.
+// Unit tests of the LFO analysis (gw::analysis::lfo) on synthetic signals with known spectra,
+// and of the block errors of a0 and w0 (estimate_lfo).
 // Drive as in the thesis column runs: omega_f = 12 (S = 144 at A = 1), sampling dt = 0.05 T.
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -557,4 +558,23 @@ TEST(LfoSpectrum, StroboscopicSamplingRemovesTheDriveLine) {
   EXPECT_NEAR(p.omega, w_lfo, 1e-9);
   EXPECT_NEAR(total_power(s), normalised_mean_square(strobe.value.data(), periods, true), 1e-12);
   EXPECT_NEAR(lfo::band_power(s, w_lfo - 3 * s.domega, w_lfo + 3 * s.domega), 0.72, 1e-9);
+}
+
+TEST(LfoEstimate, SineSeriesGivesItsAmplitudeAndFrequency) {
+  // z = z0 + a sin(w t): std = a / sqrt(2) (exact for whole periods per block), peak at w.
+  // 8 blocks of 4096 samples, dt = 0.05, w placed on a bin of the block spectrum (32 periods each).
+  lfo::Series z;
+  z.dt = 0.05;
+  const std::size_t n = 8 * 4096 + 100;
+  const double T_block = 4096 * z.dt, w = 2 * kPi * 32 / T_block, a = 0.3;
+  for (std::size_t i = 0; i < n; ++i) z.value.push_back(10 + a * std::sin(w * (z.time(i) - 100 * z.dt)));
+  const auto e = lfo::estimate_lfo(z, 100 * z.dt - 1e-9, 30.0, 8);
+  EXPECT_EQ(e.samples, 8u * 4096);
+  EXPECT_NEAR(e.a0, a / std::sqrt(2.0), 1e-12);
+  EXPECT_LT(e.a0_error, 1e-12);
+  EXPECT_NEAR(e.w0, w, 1e-9 * w);
+  EXPECT_LT(e.w0_error, 1e-9 * w);
+  EXPECT_TRUE(e.w0_resolved);
+  EXPECT_THROW(lfo::estimate_lfo(z, 0, 30.0, 1), gw::InputError);
+  EXPECT_THROW(lfo::estimate_lfo(z, z.time(n - 20), 30.0, 2), gw::InputError);
 }

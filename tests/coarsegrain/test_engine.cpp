@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "gw/analysis/statistics.hpp"
 #include "gw/coarsegrain/coarse_grainer.hpp"
 #include "gw/coarsegrain/h5md.hpp"
 #include "gw/particles/h5md.hpp"
@@ -120,7 +121,7 @@ TEST(CoarseGrainEngine, ElasticBedOnThermalWallIsHydrostatic) {
   const auto& T = fs.at("temperature");
   int compared = 0;
   for (std::size_t k = 0; k < nbins; ++k) {
-    const auto w = block_average(wa.series(k));
+    const auto w = gw::analysis::block_average(wa.series(k));
     if (w.mean < 0.2 * g * static_cast<double>(N) / lx) break;  // dilute top: little weight left
     // The two sides fluctuate together (the bed breathes), so combining their errors in
     // quadrature is conservative; 4 of those.

@@ -1,5 +1,5 @@
-// Scaling studies: the case <-> scaling::System mapping, the power-law fit, the plan, and (validation
-// / long builds of this file) a real three-size study of the quasi-elastic column.
+// Scaling studies: the case <-> scaling::System mapping, the plan, and (validation / long builds
+// of this file) a real three-size study of the quasi-elastic column.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -226,139 +226,6 @@ TEST(StudyVibratedPlan, FamiliesOverStrengthAndResolvedCases) {
   EXPECT_THROW(st::parse_strength_list("x"), InputError);
 }
 
-TEST(StudyVibratedFit, WeightedPowerLawIsExactForExactData) {
-  const std::vector<double> d{1, 0.5, 0.25, 0.125};
-  std::vector<double> y, e;
-  for (double x : d) {
-    y.push_back(0.2 * std::sqrt(x));
-    e.push_back(0.01 * y.back() * (1 + x));  // unequal weights: an exact line is still exact
-  }
-  const auto f = st::fit_power_law_weighted(d, y, e);
-  EXPECT_NEAR(f.exponent, 0.5, 1e-13);
-  EXPECT_NEAR(f.prefactor, 0.2, 1e-13);
-  EXPECT_NEAR(f.chi2_per_dof, 0.0, 1e-20);
-  // Formal error: 1 / sqrt(sum w (log x - mean_w)^2) with w = 1 / (relative error)^2.
-  double sw = 0, swx = 0;
-  for (std::size_t i = 0; i < 4; ++i) {
-    const double w = 1 / std::pow(0.01 * (1 + d[i]), 2);
-    sw += w;
-    swx += w * std::log(d[i]);
-  }
-  double sxx = 0;
-  for (std::size_t i = 0; i < 4; ++i) sxx += std::pow(std::log(d[i]) - swx / sw, 2) / std::pow(0.01 * (1 + d[i]), 2);
-  EXPECT_NEAR(f.exponent_error, 1 / std::sqrt(sxx), 1e-14);
-  EXPECT_EQ(f.scaled_error, f.exponent_error);  // chi2/dof < 1: not scaled
-  // Two points: exact, no chi^2.
-  const auto two = st::fit_power_law_weighted({1, 4}, {3, 6}, {0.1, 0.2});
-  EXPECT_NEAR(two.exponent, 0.5, 1e-14);
-  EXPECT_TRUE(std::isnan(two.chi2_per_dof));
-  EXPECT_THROW(st::fit_power_law_weighted({1, 2}, {1, 2}, {0.1, 0}), Error);
-  EXPECT_THROW(st::fit_power_law_weighted({1}, {1}, {1}), Error);
-}
-
-TEST(StudyVibratedFit, ScatterBeyondTheErrorBarsScalesTheError) {
-  // Residuals +-e in log y orthogonal to log x: b exact, chi^2 = 4 e^2 / s^2 with s the relative error.
-  const double e = 0.02, s = 0.01, l2 = std::log(2.0);
-  const std::vector<double> lx{-1.5 * l2, -0.5 * l2, 0.5 * l2, 1.5 * l2}, res{e, -e, -e, e};
-  std::vector<double> x, y, ye;
-  for (std::size_t i = 0; i < 4; ++i) {
-    x.push_back(std::exp(lx[i]));
-    y.push_back(std::exp(0.5 * lx[i] + res[i]));
-    ye.push_back(s * y.back());
-  }
-  const auto f = st::fit_power_law_weighted(x, y, ye);
-  EXPECT_NEAR(f.exponent, 0.5, 1e-12);
-  EXPECT_NEAR(f.chi2_per_dof, 4 * e * e / (s * s) / 2, 1e-9);
-  EXPECT_NEAR(f.scaled_error, f.exponent_error * std::sqrt(f.chi2_per_dof), 1e-14);
-}
-
-namespace {
-
-/// An x-z map with a single convection roll: v_z = U sin(2 pi (x - x0) / L) sin(pi z / H) on cell centres,
-/// packing 0.3 except the rows listed as dilute.
-fields::FieldSet roll(std::size_t nx, std::size_t nz, double L, double H, double U, double x0,
-                      std::vector<std::size_t> dilute) {
-  fields::FieldSet f;
-  f.grid = fields::Grid::uniform_2d(0, L, nx, 0, H, nz);
-  const auto xc = f.grid.x_centres();
-  const auto zc = f.grid.z_centres();
-  std::vector<double> vz(nx * nz), phi(nx * nz, 0.3), err(nx * nz, 0.0);
-  for (std::size_t iz = 0; iz < nz; ++iz)
-    for (std::size_t ix = 0; ix < nx; ++ix) {
-      vz[iz * nx + ix] = U * std::sin(2 * M_PI * (xc[ix] - x0) / L) * std::sin(M_PI * zc[iz] / H);
-      err[iz * nx + ix] = 0.01 * static_cast<double>(ix + 1);
-      if (std::find(dilute.begin(), dilute.end(), iz) != dilute.end()) phi[iz * nx + ix] = 0.001;
-    }
-  f.add({"velocity_z", "", "", true, vz, err, {}});
-  f.add({"packing_fraction", "", "", false, phi, {}, {}});
-  return f;
-}
-
-}  // namespace
-
-TEST(StudyVibratedConvection, KnownRollGivesItsAmplitude) {
-  // nx = 8 cells on [0, 8]: centres 0.5 .. 7.5; with x0 = 0.5, sin(2 pi (x - x0) / 8) is +1 at
-  // x = 2.5 and -1 at x = 6.5; nz = 5 on [0, 5]: row 2 (z = 2.5) has sin(pi z / H) = 1. So C = U
-  // (the roll's velocity amplitude) at z = 2.5.
-  const double U = 2.0;
-  const auto f = roll(8, 5, 8, 5, U, 0.5, {});
-  const auto c = st::convection_intensity(f, 0.05);
-  EXPECT_NEAR(c.C, U, 1e-15);
-  EXPECT_EQ(c.z, 2.5);
-  EXPECT_EQ(c.x_up, 2.5);
-  EXPECT_EQ(c.x_down, 6.5);
-  EXPECT_EQ(c.rows_used, 5u);
-  // Error: half the quadrature sum of the two cells' errors (0.03 and 0.07).
-  EXPECT_NEAR(c.error, 0.5 * std::sqrt(0.03 * 0.03 + 0.07 * 0.07), 1e-15);
-  // A dilute row is skipped: without row 2 the best rows are 1 and 3 (sin(pi 1.5 / 5) = sin(pi 3.5 / 5)).
-  const auto d = st::convection_intensity(roll(8, 5, 8, 5, U, 0.5, {2}), 0.05);
-  EXPECT_NEAR(d.C, U * std::sin(M_PI * 1.5 / 5), 1e-14);
-  EXPECT_EQ(d.rows_used, 4u);
-  // A uniform field (no roll) gives C = 0.
-  EXPECT_EQ(st::convection_intensity(roll(8, 5, 8, 5, 0.0, 0.5, {}), 0.05).C, 0.0);
-  EXPECT_THROW(st::convection_intensity(roll(8, 2, 8, 5, U, 0.5, {0, 1}), 0.05), Error);
-  fields::FieldSet profile;
-  profile.grid = fields::Grid::uniform_1d(0, 1, 2);
-  EXPECT_THROW(st::convection_intensity(profile, 0.05), Error);
-}
-
-TEST(StudyVibratedConvection, OnsetOfASyntheticCurve) {
-  // C = 0.1 below S = 20, then rising linearly 0.1 + 0.05 (S - 20): midpoint threshold between
-  // 0.1 and C(40) = 1.1 is 0.6, crossed at S = 30 exactly (between the points 25 and 35).
-  const std::vector<double> S{10, 15, 20, 25, 35, 40};
-  std::vector<double> C, Ce(S.size(), 0.02);
-  for (double s : S) C.push_back(s <= 20 ? 0.1 : 0.1 + 0.05 * (s - 20));
-  const auto o = st::critical_strength(S, C, Ce);
-  ASSERT_TRUE(o.found);
-  EXPECT_NEAR(o.threshold, 0.6, 1e-15);
-  EXPECT_NEAR(o.S_star, 30.0, 1e-12);
-  // dS*/dC_a = dS (C_th - C_b) / dC^2 = 10 (0.6 - 0.85) / 0.25 = -10, dS*/dC_b = -10 (0.6 - 0.35) / 0.25 = -10.
-  EXPECT_NEAR(o.error, std::sqrt(2.0) * 10 * 0.02, 1e-12);
-  // A fixed threshold; and one never crossed.
-  EXPECT_NEAR(st::critical_strength(S, C, Ce, 0.35).S_star, 25.0, 1e-12);
-  EXPECT_FALSE(st::critical_strength(S, C, Ce, 2.0).found);
-  EXPECT_THROW(st::critical_strength({1, 1}, {0, 1}, {0, 0}), Error);
-}
-
-TEST(StudyVibratedLfo, SineSeriesGivesItsAmplitudeAndFrequency) {
-  // z = z0 + a sin(w t): std = a / sqrt(2) (exact for whole periods per block), peak at w.
-  // 8 blocks of 4096 samples, dt = 0.05, w placed on a bin of the block spectrum (32 periods each).
-  analysis::lfo::Series z;
-  z.dt = 0.05;
-  const std::size_t n = 8 * 4096 + 100;
-  const double T_block = 4096 * z.dt, w = 2 * M_PI * 32 / T_block, a = 0.3;
-  for (std::size_t i = 0; i < n; ++i) z.value.push_back(10 + a * std::sin(w * (z.time(i) - 100 * z.dt)));
-  const auto e = st::estimate_lfo(z, 100 * z.dt - 1e-9, 30.0, 8);
-  EXPECT_EQ(e.samples, 8u * 4096);
-  EXPECT_NEAR(e.a0, a / std::sqrt(2.0), 1e-12);
-  EXPECT_LT(e.a0_error, 1e-12);
-  EXPECT_NEAR(e.w0, w, 1e-9 * w);
-  EXPECT_LT(e.w0_error, 1e-9 * w);
-  EXPECT_TRUE(e.w0_resolved);
-  EXPECT_THROW(st::estimate_lfo(z, 0, 30.0, 1), InputError);
-  EXPECT_THROW(st::estimate_lfo(z, z.time(n - 20), 30.0, 2), InputError);
-}
-
 TEST(StudyPlan, RejectsInvalidDiameterWithTheGeneratorsMessage) {
   const auto ref = config::load_case("column-quasielastic", {"coarsegrain.z_max=60"});
   try {
@@ -386,37 +253,6 @@ TEST(StudyPlan, WritesResolvedMemberCasesOnACommonGrid) {
   EXPECT_EQ(plan.members[2].label, "d-0.25");
   EXPECT_EQ(plan.members[2].resolved.system.n_particles, 240);
   EXPECT_NE(st::table(plan).find("0.25"), std::string::npos);
-}
-
-TEST(StudyFit, ExactPowerLawGivesTheExactExponent) {
-  const std::vector<double> d{1, 0.5, 0.25, 0.125};
-  std::vector<double> y;
-  for (double x : d) y.push_back(0.3 * std::pow(x, 0.75));
-  const auto f = st::fit_power_law(d, y);
-  EXPECT_NEAR(f.exponent, 0.75, 1e-13);
-  EXPECT_NEAR(f.prefactor, 0.3, 1e-13);
-  EXPECT_NEAR(f.exponent_error, 0.0, 1e-13);
-  EXPECT_EQ(f.points, 4u);
-}
-
-TEST(StudyFit, StandardErrorOfTheExponent) {
-  // log y = b log x + a with residuals +e, -e, -e, +e at log x = -1.5, -0.5, 0.5, 1.5 (in units of
-  // log 2): the residuals are orthogonal to log x, so b is exact and se(b) = sqrt(4 e^2 / 2 / Sxx).
-  const double e = 0.01, l2 = std::log(2.0);
-  const std::vector<double> lx{-1.5 * l2, -0.5 * l2, 0.5 * l2, 1.5 * l2};
-  const std::vector<double> res{e, -e, -e, e};
-  std::vector<double> x, y;
-  for (std::size_t i = 0; i < 4; ++i) {
-    x.push_back(std::exp(lx[i]));
-    y.push_back(std::exp(-0.5 * lx[i] + res[i]));
-  }
-  const auto f = st::fit_power_law(x, y);
-  EXPECT_NEAR(f.exponent, -0.5, 1e-12);
-  const double sxx = 5.0 * l2 * l2;  // sum of (1.5^2 + 0.5^2) x 2 x l2^2
-  EXPECT_NEAR(f.exponent_error, std::sqrt(4 * e * e / 2.0 / sxx), 1e-12);
-  EXPECT_TRUE(std::isnan(st::fit_power_law({1, 2}, {1, 4}).exponent_error));
-  EXPECT_THROW(st::fit_power_law({1}, {1}), Error);
-  EXPECT_THROW(st::fit_power_law({1, 2}, {1, 0}), Error);
 }
 
 TEST(StudyAnalysis, RelativeL2MaskAndTotals) {

@@ -192,6 +192,28 @@ struct TwoPhase {
 TwoPhase two_phase_model(const Profile& p, const ModelOptions& opt = {});
 
 // ---------------------------------------------------------------------------------------------
+// Amplitude and frequency of one series with block errors
+// ---------------------------------------------------------------------------------------------
+
+/// a0 and w0 of one z_cm series (thesis Fig. 5.4), in the series' units.
+struct LfoEstimate {
+  double a0 = 0.0, a0_error = 0.0;  // std(z_cm) over the analysed series; error from blocks
+  double w0 = 0.0, w0_error = 0.0;  // spectral peak (angular); error from blocks
+  double I0 = 0.0;                  // relative peak intensity of the whole series
+  bool w0_resolved = false;         // the peak is a local maximum, not the edge of the search range
+                                    // (false: the run is too short to resolve the LFO; w0 is a bound)
+  std::size_t blocks = 0, samples = 0;
+};
+
+/// Discards t < t_transient, then: a0 = population std of the whole analysed series; w0 = peak of
+/// its Welch spectrum (Hann, segments of one block, 50 % overlap; find_lfo_peak below
+/// omega_drive). Errors: the series is cut into `blocks` consecutive blocks, a0 and w0 are
+/// estimated on each alone, and the error is the standard error of the block values (their
+/// standard deviation over sqrt(blocks); blocks much longer than the LFO period are nearly
+/// independent). Throws gw::InputError for fewer than 2 blocks or blocks of fewer than 16 samples.
+LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive, std::size_t blocks);
+
+// ---------------------------------------------------------------------------------------------
 // Whole analysis and output
 // ---------------------------------------------------------------------------------------------
 

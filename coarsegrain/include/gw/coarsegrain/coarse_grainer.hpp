@@ -71,36 +71,11 @@ struct Options {
   // the wall. They are always also reported as global metadata.
   bool wall_collisions_in_fields = true;
   std::int64_t block_length = 0;  // samples per block; 0 = from the autocorrelation time
-  double block_factor = 10.0;     // automatic block length = block_factor x (1 + 2 tau_int)
+  double block_factor = 10.0;     // automatic block length = block_factor x max(1, 2 tau_int)
   std::int64_t min_blocks = 16;   // fewer automatic blocks than this: shorten blocks, flag it
   SoundSpeedSquared sound_speed_squared;  // optional: sound_speed, mach_number fields
   std::string eos_name;                   // recorded in the metadata
 };
-
-/// How the error bars of one result were formed.
-struct BlockInfo {
-  std::int64_t samples = 0;       // sampling times used
-  std::int64_t blocks = 0;        // independent blocks (or runs)
-  std::int64_t block_length = 0;  // samples per block (0 for independent runs)
-  double tau_int = 0.0;           // integrated autocorrelation time (samples) of the global observables
-  bool independent_runs = false;  // blocks are merged independent runs
-  bool adequate = true;           // false when blocks had to be shorter than requested
-};
-
-/// Integrated autocorrelation time (in samples) of a series, tau = 1/2 + sum_t rho(t), with
-/// Sokal's automatic window (smallest M with M >= 5 tau(M)). Returns 0.5 for white noise,
-/// 0 for a constant series.
-double integrated_autocorrelation_time(const std::vector<double>& x);
-
-/// Standard error of the mean of a single series by block averaging with the rule used by
-/// CoarseGrainer (block = block_factor x (1 + 2 tau_int), at least min_blocks blocks).
-struct MeanEstimate {
-  double mean = 0.0;
-  double error = 0.0;
-  BlockInfo info;
-};
-MeanEstimate block_average(const std::vector<double>& x, double block_factor = 10.0,
-                           std::int64_t min_blocks = 16);
 
 namespace detail {
 class Stream;

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "gw/analysis/convection.hpp"
+#include "gw/analysis/fit.hpp"
 #include "gw/compare/scaling.hpp"
 #include "gw/compare/vibrated.hpp"
 #include "gw/config/case.hpp"
@@ -115,17 +117,6 @@ std::size_t run_members(const Plan& plan, const RunOptions& options);
 
 // ---- Analysis -------------------------------------------------------------------------------
 
-/// y = a x^b fitted by least squares in log-log; exponent_error is the standard error of b from
-/// the residuals (NaN with two points, 0 for exact data).
-struct PowerLawFit {
-  double prefactor = 0.0;
-  double exponent = 0.0;
-  double exponent_error = 0.0;
-  std::size_t points = 0;
-};
-/// Throws gw::Error for fewer than two points or non-positive values.
-PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
-
 /// ||a - b||_2 / ||b||_2 over the cells where mask is true (NaN cells excluded).
 double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask);
 
@@ -158,7 +149,7 @@ struct MemberResult {
 struct StudyReport {
   std::string name, reference_case, closure;
   std::vector<MemberResult> members;
-  std::optional<PowerLawFit> phi_convergence, T_convergence;  // deviation from continuum vs d
+  std::optional<analysis::PowerLawFit> phi_convergence, T_convergence;  // deviation from continuum vs d (unweighted)
   double continuum_total_temperature = 0.0;
   std::vector<std::filesystem::path> plots;
 };
@@ -192,15 +183,15 @@ struct VibratedMemberResult {
 
 struct OnsetResult {
   double d = 0.0;
-  Onset onset;
+  analysis::Onset onset;
 };
 
 struct VibratedReport {
   std::string name, reference_case, container;
   std::vector<VibratedMemberResult> members;  // plan order
-  std::optional<WeightedPowerLaw> a0_fit, w0_fit;  // over d, at each d the first S (column studies)
-  std::vector<OnsetResult> onsets;                 // S* per d (studies over several S)
-  double min_packing = 0.0;                        // rows used for C
+  std::optional<analysis::PowerLawFit> a0_fit, w0_fit;  // weighted, over d, at each d the first S (column studies)
+  std::vector<OnsetResult> onsets;                      // S* per d (studies over several S)
+  double min_packing = 0.0;                             // rows used for C
   std::vector<std::filesystem::path> plots;
 };
 

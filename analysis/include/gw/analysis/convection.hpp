@@ -1,0 +1,43 @@
+#pragma once
+// Convection of a vibrated bed (thesis sec. 5.4, Fig. 5.5): the convection intensity C (eq. 5.39)
+// of a time-averaged x-z velocity map and the critical shaking strength S* of a C(S) curve
+// (docs/analysis.md).
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "gw/fields/field_set.hpp"
+
+namespace gw::analysis {
+
+/// C = (1/2) max_z (max_x v_z(x, z) - min_x v_z(x, z)) of a time-averaged x-z map (v_z from the
+/// averaged momentum and mass densities), over the rows z whose every cell has packing fraction
+/// >= min_packing (the dilute top and empty cells have no meaningful velocity). The error is
+/// (1/2) sqrt(e_max^2 + e_min^2) from the standard errors of the two cells that give C.
+struct ConvectionIntensity {
+  double C = 0.0, error = 0.0;
+  double z = 0.0;                   // centre of the row that gives C
+  double x_up = 0.0, x_down = 0.0;  // centres of the cells with max and min v_z in that row
+  std::size_t rows_used = 0;
+};
+/// Throws gw::Error if the set is not an x-z map, lacks velocity_z or packing_fraction, or no row
+/// qualifies.
+ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing);
+
+/// The critical shaking strength of one C(S) curve (thesis Fig. 5.5b): the first S at which the
+/// piecewise-linear interpolation of C(S) (S increasing) crosses `threshold` upwards; threshold NaN
+/// means halfway between the smallest and the largest C of the curve. The error propagates the
+/// errors of the two bracketing C values (the threshold held fixed); found = false if C never
+/// crosses it (S_star NaN).
+struct Onset {
+  double S_star = std::numeric_limits<double>::quiet_NaN();
+  double error = std::numeric_limits<double>::quiet_NaN();
+  double threshold = 0.0;
+  bool found = false;
+};
+/// Throws gw::Error for fewer than two points, sizes that differ, or S not strictly increasing.
+Onset critical_strength(const std::vector<double>& S, const std::vector<double>& C,
+                        const std::vector<double>& C_error,
+                        double threshold = std::numeric_limits<double>::quiet_NaN());
+
+}  // namespace gw::analysis

@@ -1,0 +1,82 @@
+// Convection intensity C of x-z maps and the critical strength S* of C(S) curves
+// (gw/analysis/convection.hpp) on synthetic data with known answers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "gw/analysis/convection.hpp"
+#include "gw/common/error.hpp"
+
+using gw::Error;
+namespace ga = gw::analysis;
+namespace fields = gw::fields;
+
+namespace {
+
+/// An x-z map with a single convection roll: v_z = U sin(2 pi (x - x0) / L) sin(pi z / H) on cell centres,
+/// packing 0.3 except the rows listed as dilute.
+fields::FieldSet roll(std::size_t nx, std::size_t nz, double L, double H, double U, double x0,
+                      std::vector<std::size_t> dilute) {
+  fields::FieldSet f;
+  f.grid = fields::Grid::uniform_2d(0, L, nx, 0, H, nz);
+  const auto xc = f.grid.x_centres();
+  const auto zc = f.grid.z_centres();
+  std::vector<double> vz(nx * nz), phi(nx * nz, 0.3), err(nx * nz, 0.0);
+  for (std::size_t iz = 0; iz < nz; ++iz)
+    for (std::size_t ix = 0; ix < nx; ++ix) {
+      vz[iz * nx + ix] = U * std::sin(2 * M_PI * (xc[ix] - x0) / L) * std::sin(M_PI * zc[iz] / H);
+      err[iz * nx + ix] = 0.01 * static_cast<double>(ix + 1);
+      if (std::find(dilute.begin(), dilute.end(), iz) != dilute.end()) phi[iz * nx + ix] = 0.001;
+    }
+  f.add({"velocity_z", "", "", true, vz, err, {}});
+  f.add({"packing_fraction", "", "", false, phi, {}, {}});
+  return f;
+}
+
+}  // namespace
+
+TEST(ConvectionIntensity, KnownRollGivesItsAmplitude) {
+  // nx = 8 cells on [0, 8]: centres 0.5 .. 7.5; with x0 = 0.5, sin(2 pi (x - x0) / 8) is +1 at
+  // x = 2.5 and -1 at x = 6.5; nz = 5 on [0, 5]: row 2 (z = 2.5) has sin(pi z / H) = 1. So C = U
+  // (the roll's velocity amplitude) at z = 2.5.
+  const double U = 2.0;
+  const auto f = roll(8, 5, 8, 5, U, 0.5, {});
+  const auto c = ga::convection_intensity(f, 0.05);
+  EXPECT_NEAR(c.C, U, 1e-15);
+  EXPECT_EQ(c.z, 2.5);
+  EXPECT_EQ(c.x_up, 2.5);
+  EXPECT_EQ(c.x_down, 6.5);
+  EXPECT_EQ(c.rows_used, 5u);
+  // Error: half the quadrature sum of the two cells' errors (0.03 and 0.07).
+  EXPECT_NEAR(c.error, 0.5 * std::sqrt(0.03 * 0.03 + 0.07 * 0.07), 1e-15);
+  // A dilute row is skipped: without row 2 the best rows are 1 and 3 (sin(pi 1.5 / 5) = sin(pi 3.5 / 5)).
+  const auto d = ga::convection_intensity(roll(8, 5, 8, 5, U, 0.5, {2}), 0.05);
+  EXPECT_NEAR(d.C, U * std::sin(M_PI * 1.5 / 5), 1e-14);
+  EXPECT_EQ(d.rows_used, 4u);
+  // A uniform field (no roll) gives C = 0.
+  EXPECT_EQ(ga::convection_intensity(roll(8, 5, 8, 5, 0.0, 0.5, {}), 0.05).C, 0.0);
+  EXPECT_THROW(ga::convection_intensity(roll(8, 2, 8, 5, U, 0.5, {0, 1}), 0.05), Error);
+  fields::FieldSet profile;
+  profile.grid = fields::Grid::uniform_1d(0, 1, 2);
+  EXPECT_THROW(ga::convection_intensity(profile, 0.05), Error);
+}
+
+TEST(CriticalStrength, OnsetOfASyntheticCurve) {
+  // C = 0.1 below S = 20, then rising linearly 0.1 + 0.05 (S - 20): midpoint threshold between
+  // 0.1 and C(40) = 1.1 is 0.6, crossed at S = 30 exactly (between the points 25 and 35).
+  const std::vector<double> S{10, 15, 20, 25, 35, 40};
+  std::vector<double> C, Ce(S.size(), 0.02);
+  for (double s : S) C.push_back(s <= 20 ? 0.1 : 0.1 + 0.05 * (s - 20));
+  const auto o = ga::critical_strength(S, C, Ce);
+  ASSERT_TRUE(o.found);
+  EXPECT_NEAR(o.threshold, 0.6, 1e-15);
+  EXPECT_NEAR(o.S_star, 30.0, 1e-12);
+  // dS*/dC_a = dS (C_th - C_b) / dC^2 = 10 (0.6 - 0.85) / 0.25 = -10, dS*/dC_b = -10 (0.6 - 0.35) / 0.25 = -10.
+  EXPECT_NEAR(o.error, std::sqrt(2.0) * 10 * 0.02, 1e-12);
+  // A fixed threshold; and one never crossed.
+  EXPECT_NEAR(ga::critical_strength(S, C, Ce, 0.35).S_star, 25.0, 1e-12);
+  EXPECT_FALSE(ga::critical_strength(S, C, Ce, 2.0).found);
+  EXPECT_THROW(ga::critical_strength({1, 1}, {0, 1}, {0, 0}), Error);
+}
