@@ -51,7 +51,8 @@ ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_
 Onset critical_strength(const std::vector<double>& S, const std::vector<double>& C, const std::vector<double>& Ce,
                         double threshold) {
   const std::size_t n = S.size();
-  if (n < 2 || C.size() != n || Ce.size() != n) throw Error("critical_strength: need at least two (S, C, error) triples");
+  if (n < 2 || C.size() != n || Ce.size() != n)
+    throw Error("critical_strength: need at least two (S, C, error) triples");
   for (std::size_t i = 1; i < n; ++i)
     if (!(S[i] > S[i - 1])) throw Error("critical_strength: S must be strictly increasing");
   Onset o;

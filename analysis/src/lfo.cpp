@@ -409,8 +409,9 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
   if (blocks < 2) throw InputError("estimate_lfo: at least 2 blocks are needed for an error");
   const std::size_t len = a.value.size() / blocks;
   if (len < 16)
-    throw InputError("estimate_lfo: " + std::to_string(a.value.size()) + " samples after the transient give blocks of " +
-                     std::to_string(len) + " samples (need >= 16): run longer");
+    throw InputError("estimate_lfo: " + std::to_string(a.value.size()) +
+                     " samples after the transient give blocks of " + std::to_string(len) +
+                     " samples (need >= 16): run longer");
   LfoEstimate e;
   e.blocks = blocks;
   e.samples = a.value.size();
