@@ -454,114 +454,84 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
 }
 
 // ---------------------------------------------------------------------------------------------
-// HDF5 output (C API)
+// HDF5 output (the fields module's HDF5 layer)
 // ---------------------------------------------------------------------------------------------
 
 namespace {
 
-struct H5 {  // closes an HDF5 handle of any kind
-  hid_t id;
-  herr_t (*close)(hid_t);
-  H5(hid_t i, herr_t (*c)(hid_t), const std::string& what) : id(i), close(c) {
-    if (id < 0) throw Error("lfo: HDF5: cannot create " + what);
-  }
-  ~H5() { close(id); }
-  H5(const H5&) = delete;
-  H5& operator=(const H5&) = delete;
-};
+namespace h5 = fields::h5;
 
-void attr(hid_t obj, const char* name, double x) {
-  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
-  H5 a(H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
-  H5Awrite(a.id, H5T_NATIVE_DOUBLE, &x);
-}
-void attr(hid_t obj, const char* name, std::size_t x) {
-  const auto v = static_cast<unsigned long long>(x);
-  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
-  H5 a(H5Acreate2(obj, name, H5T_NATIVE_ULLONG, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
-  H5Awrite(a.id, H5T_NATIVE_ULLONG, &v);
-}
-void attr(hid_t obj, const char* name, const std::string& s) {
-  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
-  H5Tset_size(type.id, std::max<std::size_t>(1, s.size()));
-  H5Tset_cset(type.id, H5T_CSET_UTF8);
-  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "dataspace");
-  H5 a(H5Acreate2(obj, name, type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
-  const std::string padded = s.empty() ? std::string(1, '\0') : s;
-  H5Awrite(a.id, type.id, padded.data());
-}
+void attr(hid_t obj, const char* name, double x) { h5::write_attribute(obj, name, x); }
+void attr(hid_t obj, const char* name, std::size_t x) { h5::write_attribute(obj, name, std::uint64_t{x}); }
+void attr(hid_t obj, const char* name, const std::string& s) { h5::write_attribute(obj, name, s); }
 
 void dataset(hid_t parent, const std::string& name, const std::vector<double>& v, const std::string& units) {
-  const hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
-  H5 space(H5Screate_simple(1, dims, nullptr), H5Sclose, "dataspace");
-  H5 ds(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT,
-                   H5P_DEFAULT),
-        H5Dclose, "dataset " + name);
-  if (!v.empty() && H5Dwrite(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-    throw Error("lfo: HDF5: cannot write dataset " + name);
-  attr(ds.id, "units", units);
+  h5::write_dataset(parent, name, v, {v.size()});
+  const h5::Handle ds(h5::check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset " + name), H5Dclose);
+  attr(ds.get(), "units", units);
 }
 
 void write_layout(hid_t file, const Analysis& a, const Provenance* prov) {
   {
-    H5 g(H5Gcreate2(file, "spectrum", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/spectrum");
-    dataset(g.id, "omega", a.spectrum.omega, "angular frequency, rad / time unit");
-    dataset(g.id, "psd", a.spectrum.psd, "length^2 time / rad (one-sided, per unit angular frequency)");
-    dataset(g.id, "psd_error", a.spectrum.psd_error, "same as psd (standard error)");
-    attr(g.id, "window", to_string(a.spectrum.window));
-    attr(g.id, "domega", a.spectrum.domega);
-    attr(g.id, "dt", a.spectrum.dt);
-    attr(g.id, "segment_length", a.spectrum.segment_length);
-    attr(g.id, "runs", a.spectrum.runs);
-    attr(g.id, "segments_per_run", a.spectrum.segments_per_run);
-    attr(g.id, "normalisation", std::string("sum(psd) * domega = mean square of the mean-removed, "
+    const h5::Handle g = h5::create_group(file, "spectrum");
+    dataset(g.get(), "omega", a.spectrum.omega, "angular frequency, rad / time unit");
+    dataset(g.get(), "psd", a.spectrum.psd, "length^2 time / rad (one-sided, per unit angular frequency)");
+    dataset(g.get(), "psd_error", a.spectrum.psd_error, "same as psd (standard error)");
+    attr(g.get(), "window", to_string(a.spectrum.window));
+    attr(g.get(), "domega", a.spectrum.domega);
+    attr(g.get(), "dt", a.spectrum.dt);
+    attr(g.get(), "segment_length", a.spectrum.segment_length);
+    attr(g.get(), "runs", a.spectrum.runs);
+    attr(g.get(), "segments_per_run", a.spectrum.segments_per_run);
+    attr(g.get(), "normalisation", std::string("sum(psd) * domega = mean square of the mean-removed, "
                                             "windowed, power-normalised segment"));
   }
   {
-    H5 g(H5Gcreate2(file, "zcm", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/zcm");
+    const h5::Handle g = h5::create_group(file, "zcm");
     for (std::size_t r = 0; r < a.series.size(); ++r) {
       const std::string name = "run_" + std::to_string(r);
-      dataset(g.id, name, a.series[r].value, "length");
-      H5 ds(H5Dopen2(g.id, name.c_str(), H5P_DEFAULT), H5Dclose, name);
-      attr(ds.id, "t0", a.series[r].t0);
-      attr(ds.id, "dt", a.series[r].dt);
+      dataset(g.get(), name, a.series[r].value, "length");
+      const h5::Handle ds(h5::check(H5Dopen2(g.get(), name.c_str(), H5P_DEFAULT), "cannot open dataset " + name),
+                          H5Dclose);
+      attr(ds.get(), "t0", a.series[r].t0);
+      attr(ds.get(), "dt", a.series[r].dt);
     }
   }
   {
-    H5 g(H5Gcreate2(file, "lfo", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/lfo");
-    attr(g.id, "omega0", a.omega0);
-    attr(g.id, "peak_power", a.peak_power);
-    attr(g.id, "peak_is_local_maximum", std::size_t{a.peak.local_maximum ? 1u : 0u});
-    attr(g.id, "low_frequency_power", a.intensity.low_frequency_power);
-    attr(g.id, "I0", a.I0);
-    attr(g.id, "A0", a.A0);
-    attr(g.id, "A0_error", a.A0_error);
-    attr(g.id, "runs", a.runs);
-    attr(g.id, "segments_per_run", a.segments);
+    const h5::Handle g = h5::create_group(file, "lfo");
+    attr(g.get(), "omega0", a.omega0);
+    attr(g.get(), "peak_power", a.peak_power);
+    attr(g.get(), "peak_is_local_maximum", std::size_t{a.peak.local_maximum ? 1u : 0u});
+    attr(g.get(), "low_frequency_power", a.intensity.low_frequency_power);
+    attr(g.get(), "I0", a.I0);
+    attr(g.get(), "A0", a.A0);
+    attr(g.get(), "A0_error", a.A0_error);
+    attr(g.get(), "runs", a.runs);
+    attr(g.get(), "segments_per_run", a.segments);
     if (a.model) {
       const TwoPhase& m = *a.model;
-      attr(g.id, "omega_continuum_2_23", m.omega_continuum);
-      attr(g.id, "omega_thermo_2_25", m.omega_thermo);
-      attr(g.id, "rho_g", m.rho_g);
-      attr(g.id, "m_s", m.m_s);
-      attr(g.id, "m_g", m.m_g);
-      attr(g.id, "h_g", m.h_g);
-      attr(g.id, "z_bottom", m.z_bottom);
-      attr(g.id, "z_interface", m.z_interface);
-      attr(g.id, "z_top", m.z_top);
+      attr(g.get(), "omega_continuum_2_23", m.omega_continuum);
+      attr(g.get(), "omega_thermo_2_25", m.omega_thermo);
+      attr(g.get(), "rho_g", m.rho_g);
+      attr(g.get(), "m_s", m.m_s);
+      attr(g.get(), "m_g", m.m_g);
+      attr(g.get(), "h_g", m.h_g);
+      attr(g.get(), "z_bottom", m.z_bottom);
+      attr(g.get(), "z_interface", m.z_interface);
+      attr(g.get(), "z_top", m.z_top);
     }
   }
   if (prov != nullptr) {
-    H5 g(H5Gcreate2(file, "provenance", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "/provenance");
-    attr(g.id, "source", prov->source);
-    attr(g.id, "case_name", prov->case_name);
-    attr(g.id, "case_toml", prov->case_toml);
-    attr(g.id, "seed", static_cast<std::size_t>(prov->seed));
-    attr(g.id, "program", prov->program);
-    attr(g.id, "version", prov->version);
-    attr(g.id, "git_commit", prov->git_commit);
-    attr(g.id, "created", prov->created);
-    attr(g.id, "command_line", prov->command_line);
+    const h5::Handle g = h5::create_group(file, "provenance");
+    attr(g.get(), "source", prov->source);
+    attr(g.get(), "case_name", prov->case_name);
+    attr(g.get(), "case_toml", prov->case_toml);
+    attr(g.get(), "seed", static_cast<std::size_t>(prov->seed));
+    attr(g.get(), "program", prov->program);
+    attr(g.get(), "version", prov->version);
+    attr(g.get(), "git_commit", prov->git_commit);
+    attr(g.get(), "created", prov->created);
+    attr(g.get(), "command_line", prov->command_line);
   }
 }
 

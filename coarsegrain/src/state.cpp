@@ -26,66 +26,52 @@ namespace {
 
 constexpr int kStateFormat = 2;  // 2: no equation of state among the options
 
-struct Handle {
-  hid_t id;
-  herr_t (*close)(hid_t);
-  ~Handle() {
-    if (id >= 0) close(id);
-  }
-};
+namespace h5 = fields::h5;
 
-void write_array(hid_t loc, const std::string& name, hid_t type, const void* data, hsize_t rows,
-                 hsize_t cols) {
-  const hsize_t dims[2] = {rows, cols};
-  Handle space{H5Screate_simple(2, dims, nullptr), H5Sclose};
-  Handle ds{H5Dcreate2(loc, name.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-            H5Dclose};
-  if (ds.id < 0) throw Error("coarsegrain: state: cannot create dataset " + name);
-  if (rows * cols > 0 && H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    throw Error("coarsegrain: state: cannot write dataset " + name);
-}
-
+// Every array is a 2D dataset [rows][cols] of native doubles or 64-bit integers.
 void put(hid_t loc, const std::string& name, const std::vector<double>& v, hsize_t cols = 0) {
   if (cols == 0) cols = v.empty() ? 1 : v.size();
-  write_array(loc, name, H5T_NATIVE_DOUBLE, v.data(), v.size() / cols, cols);
+  h5::write_dataset(loc, name, v, {v.size() / cols, cols});
 }
 void put(hid_t loc, const std::string& name, const std::vector<std::int64_t>& v) {
-  write_array(loc, name, H5T_NATIVE_INT64, v.data(), 1, v.size());
+  h5::write_dataset(loc, name, v, {1, v.size()});
 }
 
 struct Reader {
   hid_t file;
   std::string path;
 
-  std::size_t size(const std::string& name) const {
-    Handle ds{H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose};
-    if (ds.id < 0) throw InputError("coarsegrain: state " + path + " lacks dataset " + name);
-    Handle space{H5Dget_space(ds.id), H5Sclose};
-    hsize_t dims[2] = {0, 0};
-    H5Sget_simple_extent_dims(space.id, dims, nullptr);
-    return static_cast<std::size_t>(dims[0] * dims[1]);
+  // The HDF5 layer's errors name the object; a state that cannot be read is bad input.
+  template <class F>
+  auto guarded(F&& f) const {
+    try {
+      return f();
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {
+      throw InputError("coarsegrain: state " + path + ": " + e.what());
+    }
   }
-  void read(const std::string& name, hid_t type, void* data, std::size_t n) const {
-    if (size(name) != n)
-      throw InputError("coarsegrain: state " + path + ": dataset " + name + " has " +
-                       std::to_string(size(name)) + " values, expected " + std::to_string(n));
-    Handle ds{H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose};
-    if (n > 0 && H5Dread(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      throw InputError("coarsegrain: state " + path + ": cannot read dataset " + name);
+  std::vector<hsize_t> shape(const std::string& name) const {
+    return guarded([&] { return h5::dataset_shape(file, name, path + ":/" + name); });
+  }
+  std::size_t size(const std::string& name) const {
+    std::size_t n = 1;
+    for (hsize_t d : shape(name)) n *= static_cast<std::size_t>(d);
+    return n;
   }
   std::vector<double> doubles(const std::string& name) const {
-    std::vector<double> v(size(name));
-    read(name, H5T_NATIVE_DOUBLE, v.data(), v.size());
-    return v;
+    return guarded([&] { return h5::read_double_dataset(file, name, shape(name), path + ":/" + name); });
   }
   /// Reads into v, which must already have the expected size.
   void doubles_into(const std::string& name, std::vector<double>& v) const {
-    read(name, H5T_NATIVE_DOUBLE, v.data(), v.size());
+    if (size(name) != v.size())
+      throw InputError("coarsegrain: state " + path + ": dataset " + name + " has " + std::to_string(size(name)) +
+                       " values, expected " + std::to_string(v.size()));
+    v = doubles(name);
   }
   std::vector<std::int64_t> ints(const std::string& name) const {
-    std::vector<std::int64_t> v(size(name));
-    read(name, H5T_NATIVE_INT64, v.data(), v.size());
-    return v;
+    return guarded([&] { return h5::read_int_dataset(file, name, shape(name), path + ":/" + name); });
   }
 };
 
@@ -232,34 +218,34 @@ void CoarseGrainer<D>::save_state(const std::filesystem::path& path) const {
   fields::h5::write_file_atomically(path.string(), [&](hid_t file) {
     put(file, "format", std::vector<std::int64_t>{kStateFormat, D});
     {
-      Handle g{H5Gcreate2(file, "options", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      const h5::Handle g = h5::create_group(file, "options");
       const OptionValues ov = option_values(opt_);
-      for (const auto& [name, value] : ov.numbers) put(g.id, name, std::vector<double>{value});
+      for (const auto& [name, value] : ov.numbers) put(g.get(), name, std::vector<double>{value});
     }
     put(file, "scalars",
         std::vector<double>{have_sample_ ? 1.0 : 0.0, t_prev_, t_first_, z_shift_,
                             static_cast<double>(phase_of_pending_)});
     if (!have_sample_) return;
     {
-      Handle g{H5Gcreate2(file, "box", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      const h5::Handle g = h5::create_group(file, "box");
       std::vector<double> lo(first_box_.lo.begin(), first_box_.lo.end()),
           hi(first_box_.hi.begin(), first_box_.hi.end()), per;
       for (bool p : first_box_.periodic) per.push_back(p ? 1.0 : 0.0);
-      put(g.id, "lo", lo);
-      put(g.id, "hi", hi);
-      put(g.id, "periodic", per);
-      put(g.id, "floor_gravity", std::vector<double>{first_box_.floor_z, first_box_.gravity});
+      put(g.get(), "lo", lo);
+      put(g.get(), "hi", hi);
+      put(g.get(), "periodic", per);
+      put(g.get(), "floor_gravity", std::vector<double>{first_box_.floor_z, first_box_.gravity});
     }
     {
-      Handle g{H5Gcreate2(file, "pending", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-      put(g.id, "col", col_);
-      put(g.id, "wall", wall_);
-      put(g.id, "diameter", diameter_);
+      const h5::Handle g = h5::create_group(file, "pending");
+      put(g.get(), "col", col_);
+      put(g.get(), "wall", wall_);
+      put(g.get(), "diameter", diameter_);
     }
     for (std::size_t k = 0; k <= phase_.size(); ++k) {
       const std::string name = "stream_" + std::to_string(k);
-      Handle g{H5Gcreate2(file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-      detail::StreamIO::write(g.id, k == 0 ? *all_ : *phase_[k - 1]);
+      const h5::Handle g = h5::create_group(file, name);
+      detail::StreamIO::write(g.get(), k == 0 ? *all_ : *phase_[k - 1]);
     }
   });
 }
@@ -268,9 +254,11 @@ template <int D>
 CoarseGrainer<D> CoarseGrainer<D>::load_state(const std::filesystem::path& path, Options options) {
   if (!std::filesystem::is_regular_file(path))
     throw InputError("coarsegrain: state file " + path.string() + " does not exist");
-  Handle f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-  if (f.id < 0) throw InputError("coarsegrain: cannot open state file " + path.string());
-  const Reader r{f.id, path.string()};
+  const h5::SilenceErrors quiet;  // our messages name the file and object
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) throw InputError("coarsegrain: cannot open state file " + path.string());
+  const h5::Handle f(id, H5Fclose);
+  const Reader r{f.get(), path.string()};
   const std::vector<std::int64_t> format = r.ints("format");
   if (format.size() != 2 || format[0] != kStateFormat || format[1] != D)
     throw InputError("coarsegrain: state " + path.string() + " has another format or dimension (expected format " +

@@ -1,5 +1,6 @@
 #include "gw/fields/hdf5.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -369,6 +370,39 @@ std::uint64_t read_uint64_attribute(hid_t obj, const std::string& name, const st
   return u;
 }
 
+std::vector<std::string> read_string_array_attribute(hid_t obj, const std::string& name,
+                                                     const std::string& where) {
+  Handle attr = open_attribute(obj, name, where);
+  const std::string what = "attribute '" + name + "' on " + where;
+  const AttributeInfo info = describe(attr.get(), what);
+  if (info.type_class != H5T_STRING) throw Error(what + " is not a string");
+  size_t n = 1;
+  for (hsize_t d : info.dims) n *= static_cast<size_t>(d);
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(info.type.get()) > 0) {
+    Handle mem = string_memory_type(info.type.get(), H5T_VARIABLE);
+    std::vector<char*> text(n, nullptr);
+    check(H5Aread(attr.get(), mem.get(), text.data()), "cannot read " + what);
+    for (char* t : text) {
+      out.emplace_back(t ? t : "");
+      H5free_memory(t);
+    }
+    return out;
+  }
+  const size_t size = H5Tget_size(info.type.get());
+  Handle mem = string_memory_type(info.type.get(), size);
+  std::string buffer(n * size, '\0');
+  check(H5Aread(attr.get(), mem.get(), buffer.data()), "cannot read " + what);
+  for (size_t i = 0; i < n; ++i) {
+    std::string s = buffer.substr(i * size, size);
+    s.resize(std::min(s.find('\0'), s.size()));
+    if (H5Tget_strpad(info.type.get()) == H5T_STR_SPACEPAD)
+      while (!s.empty() && s.back() == ' ') s.pop_back();
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 Attribute read_metadata_attribute(hid_t obj, const std::string& name, const std::string& where) {
   Handle attr = open_attribute(obj, name, where);
   const std::string what = "attribute '" + name + "' on " + where;
@@ -415,8 +449,10 @@ void write_dataset_raw(hid_t parent, const std::string& name, hid_t file_type, h
                                H5P_DEFAULT, H5P_DEFAULT),
                     "cannot create " + what),
               H5Dclose);
-  check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-        "cannot write " + what);
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (n > 0)  // an empty dataset has no buffer to write from
+    check(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write " + what);
 }
 
 Handle open_dataset(hid_t parent, const std::string& name, const std::string& where) {
@@ -484,6 +520,30 @@ std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name
                                            const std::string& where) {
   return read_dataset<std::int64_t>(parent, name, dims, where, H5T_INTEGER, H5T_NATIVE_INT64,
                                     "integer");
+}
+
+std::vector<double> read_double_row(hid_t parent, const std::string& name, hsize_t row,
+                                    const std::string& where) {
+  Handle dset = open_dataset(parent, name, where);
+  Handle type(check(H5Dget_type(dset.get()), "cannot inspect " + where), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_FLOAT) throw Error(where + " does not hold floating-point numbers");
+  std::vector<hsize_t> count = shape_of(dset.get(), where);
+  if (count.empty() || row >= count[0])
+    throw Error(where + " has shape " + shape_text(count) + ": no row " + std::to_string(row));
+  std::vector<hsize_t> start(count.size(), 0);
+  start[0] = row;
+  count[0] = 1;
+  Handle space(check(H5Dget_space(dset.get()), "cannot inspect " + where), H5Sclose);
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "cannot select row " + std::to_string(row) + " of " + where);
+  Handle memory = simple_space(count);
+  size_t n = 1;
+  for (hsize_t d : count) n *= static_cast<size_t>(d);
+  std::vector<double> out(n);
+  if (n > 0)
+    check(H5Dread(dset.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, out.data()),
+          "cannot read row " + std::to_string(row) + " of " + where + " (truncated or corrupt file?)");
+  return out;
 }
 
 std::vector<hsize_t> dataset_shape(hid_t parent, const std::string& name,

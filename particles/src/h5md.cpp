@@ -9,6 +9,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/version.hpp"
+#include "gw/fields/h5md.hpp"
 #include "gw/particles/initial_state.hpp"
 
 namespace gw::particles {
@@ -208,66 +209,24 @@ H5mdWriter<D>::~H5mdWriter() {
   }
 }
 
-namespace {
-std::vector<double> read_frame(hid_t f, const std::string& name, long frame, std::size_t& n_out,
-                               int D, const std::filesystem::path& path, bool required) {
-  // D: the expected number of components per particle (the dimension, or kSpin for omega).
-  if (H5Lexists(f, "/particles", H5P_DEFAULT) <= 0 || H5Lexists(f, "/particles/all", H5P_DEFAULT) <= 0 ||
-      H5Lexists(f, ("/particles/all/" + name.substr(0, name.find('/'))).c_str(), H5P_DEFAULT) <= 0) {
-    if (required) throw InputError("particles: " + path.string() + " has no /particles/all/" + name);
-    return {};
-  }
-  const hid_t ds = H5Dopen2(f, ("/particles/all/" + name).c_str(), H5P_DEFAULT);
-  if (ds < 0) throw InputError("particles: " + path.string() + " has no /particles/all/" + name);
-  const hid_t space = H5Dget_space(ds);
-  hsize_t dims[3] = {0, 0, 0};
-  if (H5Sget_simple_extent_ndims(space) != 3) throw InputError("particles: " + path.string() + ": " + name + " is not [frames][N][D]");
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  if (dims[2] != static_cast<hsize_t>(D))
-    throw InputError("particles: " + path.string() + ": dimension " + std::to_string(dims[2]) + ", expected " + std::to_string(D));
-  const long frames = static_cast<long>(dims[0]);
-  const long k = frame < 0 ? frames + frame : frame;
-  if (k < 0 || k >= frames)
-    throw InputError("particles: " + path.string() + " has " + std::to_string(frames) + " frames, no frame " + std::to_string(frame));
-  hsize_t start[3] = {static_cast<hsize_t>(k), 0, 0}, count[3] = {1, dims[1], dims[2]};
-  H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
-  const hid_t mspace = H5Screate_simple(3, count, nullptr);
-  std::vector<double> out(dims[1] * dims[2]);
-  H5Dread(ds, H5T_NATIVE_DOUBLE, mspace, space, H5P_DEFAULT, out.data());
-  H5Sclose(mspace);
-  H5Sclose(space);
-  H5Dclose(ds);
-  n_out = dims[1];
-  return out;
-}
-
-std::vector<double> read_vector(hid_t f, const char* name) {
-  if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return {};
-  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
-  const hid_t space = H5Dget_space(ds);
-  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(space);
-  H5Dclose(ds);
-  return v;
-}
-}  // namespace
-
 template <int D>
 InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame) {
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw InputError("particles: cannot open H5MD file " + path.string());
-  InitialState<D> s;
   try {
-    std::size_t n = 0, nv = 0;
-    const auto x = read_frame(f, "position/value", frame, n, D, path, true);
-    const auto v = read_frame(f, "velocity/value", frame, nv, D, path, false);
-    if (!v.empty() && nv != n) throw InputError("particles: " + path.string() + ": velocity count differs");
-    std::size_t nw = 0;
-    const auto w = read_frame(f, "angular_velocity/value", frame, nw, kSpin<D>, path, false);
-    if (!w.empty() && nw != n)
-      throw InputError("particles: " + path.string() + ": angular velocity count differs");
-    for (std::size_t i = 0; i < nw; ++i) {
+    const fields::h5md::Reader r(path.string());
+    InitialState<D> s;
+    const std::size_t n = static_cast<std::size_t>(r.shape("position", D)[1]);
+    const auto x = r.frame("position", frame, D);
+    std::vector<double> v, w;
+    if (r.has("velocity")) {
+      if (r.shape("velocity", D)[1] != n) throw InputError(path.string() + ": velocity count differs");
+      v = r.frame("velocity", frame, D);
+    }
+    if (r.has("angular_velocity")) {
+      if (r.shape("angular_velocity", kSpin<D>)[1] != n)
+        throw InputError(path.string() + ": angular velocity count differs");
+      w = r.frame("angular_velocity", frame, kSpin<D>);
+    }
+    for (std::size_t i = 0; i < w.size() / kSpin<D>; ++i) {
       Spin<D> o{};
       for (int a = 0; a < kSpin<D>; ++a) o[a] = w[i * kSpin<D> + a];
       s.angular_velocity.push_back(o);
@@ -279,15 +238,13 @@ InitialState<D> read_h5md_frame(const std::filesystem::path& path, long frame) {
         s.position[i][k] = x[i * D + k];
         if (!v.empty()) s.velocity[i][k] = v[i * D + k];
       }
-    s.diameter = read_vector(f, "/particles/all/diameter");
-    s.mass = read_vector(f, "/particles/all/mass");
+    s.diameter = r.per_particle("diameter", n).value_or(std::vector<double>{});
+    s.mass = r.per_particle("mass", n).value_or(std::vector<double>{});
     require_finite(s, path.string());
-  } catch (...) {
-    H5Fclose(f);
-    throw;
+    return s;
+  } catch (const InputError& e) {
+    throw InputError(std::string("particles: ") + e.what());
   }
-  H5Fclose(f);
-  return s;
 }
 
 template <int D>

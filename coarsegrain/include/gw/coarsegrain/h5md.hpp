@@ -1,16 +1,9 @@
 #pragma once
 // Offline mode: feed the frames of an H5MD 1.1 trajectory to any Observer (usually a
-// CoarseGrainer), exactly as the engine would call on_sample during a run.
-//
-// Layout read (group name `particles_group`, default "all"):
-//   /particles/<g>/position/{step,time,value}   value [frames][N][D], time [frames]
-//   /particles/<g>/velocity/{step,time,value}   same shape and times
-//   /particles/<g>/box                           attributes: dimension (int), boundary (strings
-//                                                "periodic"/"none"); edges [D] as attribute or
-//                                                dataset; optional offset or lo [D] (lower corner,
-//                                                default 0), as written by particles::H5mdWriter
-//   /particles/<g>/mass, /particles/<g>/diameter optional, dataset [N] or scalar (default below)
-//   /observables/drive_phase/value, /observables/floor_z/value  optional [frames]
+// CoarseGrainer), exactly as the engine would call on_sample during a run. Read through the
+// workbench's H5MD reader (gw/fields/h5md.hpp, which gives the layout): position and velocity
+// [frames][N][D] with their times, the box, optional mass and diameter (defaults below), and the
+// optional observables drive_phase and floor_z.
 // Collisions are not read: offline fields have zero collisional parts (metadata says so).
 #include <cstdint>
 #include <string>
@@ -29,7 +22,7 @@ struct H5mdOptions {
 };
 
 /// Calls obs.on_sample for frames first_frame, first_frame + stride, ...; returns the number of
-/// frames fed. Throws gw::Error naming the file and object on missing or inconsistent data.
+/// frames fed. Throws gw::InputError naming the file and object on missing or inconsistent data.
 template <int D>
 std::int64_t feed_h5md(const std::string& path, particles::Observer<D>& obs,
                        const H5mdOptions& opt = {});

@@ -87,6 +87,8 @@ bool has_attribute(hid_t obj, const std::string& name);
 std::string read_string_attribute(hid_t obj, const std::string& name, const std::string& where);
 std::int64_t read_int_attribute(hid_t obj, const std::string& name, const std::string& where);
 std::uint64_t read_uint64_attribute(hid_t obj, const std::string& name, const std::string& where);
+/// A string attribute of any shape (fixed or variable length), flattened.
+std::vector<std::string> read_string_array_attribute(hid_t obj, const std::string& name, const std::string& where);
 /// Any attribute representable as a metadata Attribute (int64, double, string, double array).
 Attribute read_metadata_attribute(hid_t obj, const std::string& name, const std::string& where);
 /// Names of all attributes on obj, alphabetical.
@@ -103,6 +105,8 @@ std::vector<double> read_double_dataset(hid_t parent, const std::string& name,
 std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name,
                                            const std::vector<hsize_t>& dims,
                                            const std::string& where);
+/// Row `row` of a float dataset of shape [rows][...] (e.g. one frame of a trajectory), flattened.
+std::vector<double> read_double_row(hid_t parent, const std::string& name, hsize_t row, const std::string& where);
 /// Shape of a dataset (throws if `name` is not a dataset).
 std::vector<hsize_t> dataset_shape(hid_t parent, const std::string& name, const std::string& where);
 std::string shape_text(const std::vector<hsize_t>& dims);
