@@ -30,6 +30,24 @@ function(gw_add_gtest target)
     DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+# gw_add_script_test(<name> LABEL <unit|validation|long> [TIMEOUT <s>] [ENVIRONMENT <VAR=value>...]
+#   COMMAND <command> <args>...): a test that runs a program or script (tests/apps), with the same
+# labels as gw_add_gtest.
+function(gw_add_script_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "ENVIRONMENT;COMMAND" ${ARGN})
+  if(NOT ARG_LABEL OR NOT ARG_COMMAND)
+    message(FATAL_ERROR "gw_add_script_test(${name}): LABEL and COMMAND are required")
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  add_test(NAME ${name} COMMAND ${ARG_COMMAND})
+  set_tests_properties(${name} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_ENVIRONMENT)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${ARG_ENVIRONMENT}")
+  endif()
+endfunction()
+
 foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -4,14 +4,12 @@ set(OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
 set(SHORT --set run.equilibration=1000 --set run.duration=20000)
 
 function(gw_cli_test name label code regex)
-  add_test(NAME ${name} COMMAND ${EXPECT} ${code} ${regex} ${ARGN})
-  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 600)
+  gw_add_script_test(${name} LABEL ${label} COMMAND ${EXPECT} ${code} ${regex} ${ARGN})
 endfunction()
 
 gw_cli_test(cli.compare.version unit 0 "^compare [0-9.]+ \\(" -- $<TARGET_FILE:compare> --version)
-add_test(NAME cli.compare.version_commit
+gw_add_script_test(cli.compare.version_commit LABEL unit
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_commit.sh $<TARGET_FILE:compare> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli.compare.version_commit PROPERTIES LABELS unit)
 gw_cli_test(cli.compare.help unit 0 "--case" -- $<TARGET_FILE:compare> --help)
 gw_cli_test(cli.compare.bad_option unit 2 "error" -- $<TARGET_FILE:compare> --no-such-option)
 gw_cli_test(cli.compare.unknown_case unit 2 "no-such-case.*leidenfrost" --absent ${OUT}/unknown
@@ -51,9 +49,8 @@ gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $
 set_tests_properties(cli.simulate.bad_memory_limit PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=lots)
 gw_cli_test(cli.simulate.endless_time_series unit 2 "samples.*needs about .* GB of memory" -- $<TARGET_FILE:simulate> --set run.duration=1e300 --output ${OUT}/endless)
 gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -- $<TARGET_FILE:solve> --bin 1e-9 --output ${OUT}/tinybin)
-add_test(NAME cli.compare.disk_full COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
+gw_add_script_test(cli.compare.disk_full LABEL validation TIMEOUT 600 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
   ${OUT}/diskfull)
-set_tests_properties(cli.compare.disk_full PROPERTIES LABELS validation TIMEOUT 600)
 gw_cli_test(cli.scaling.study_escapes_output unit 2 "--study '../escape' must be a plain file name"
   --absent ${OUT}/escape -- $<TARGET_FILE:scaling> --case leidenfrost --d 1,1/2 --dry-run --study ../escape
   --output ${OUT}/scaling-escape)
@@ -69,51 +66,41 @@ gw_cli_test(check.wrong_model_fails validation 3 "temperature (dense|dilute)" --
   $<TARGET_FILE:compare> --check ${SHORT} --set continuum.restitution=0.8 --output ${OUT}/wrong)
 gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --check --output ${OUT}/all-long)
 
-add_test(NAME cli.compare.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt --
+gw_add_script_test(cli.compare.interrupt LABEL unit TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt --
   $<TARGET_FILE:compare> --set run.duration=1e7 --output ${OUT}/interrupt)
-set_tests_properties(cli.compare.interrupt PROPERTIES LABELS unit TIMEOUT 120)
 
 # Checkpoints and resume (compare, simulate), the simulate executable, initial state from a trajectory.
 set(TINY --set run.equilibration=100 --set run.duration=900)
 foreach(prog compare simulate)
-  add_test(NAME cli.${prog}.resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${OUT}/resume-${prog} ${prog} --
+  gw_add_script_test(cli.${prog}.resume LABEL unit TIMEOUT 300 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${OUT}/resume-${prog} ${prog} --
     $<TARGET_FILE:${prog}> ${TINY})
-  set_tests_properties(cli.${prog}.resume PROPERTIES LABELS unit TIMEOUT 300)
 endforeach()
-add_test(NAME cli.simulate.files COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simulate_files.sh ${OUT}/simulate-files --
+gw_add_script_test(cli.simulate.files LABEL unit TIMEOUT 300 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simulate_files.sh ${OUT}/simulate-files --
   $<TARGET_FILE:simulate> ${TINY})
-set_tests_properties(cli.simulate.files PROPERTIES LABELS unit TIMEOUT 300)
-add_test(NAME cli.case_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case_file.sh ${OUT}/case-file ${PROJECT_SOURCE_DIR} --
+gw_add_script_test(cli.case_file LABEL unit TIMEOUT 300 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case_file.sh ${OUT}/case-file ${PROJECT_SOURCE_DIR} --
   $<TARGET_FILE:compare> $<TARGET_FILE:simulate> $<TARGET_FILE:solve> $<TARGET_FILE:scaling> ${TINY})
-set_tests_properties(cli.case_file PROPERTIES LABELS unit TIMEOUT 300)
-add_test(NAME cli.truncated_h5 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/truncated_h5.sh ${OUT}/truncated-h5 --
+gw_add_script_test(cli.truncated_h5 LABEL unit TIMEOUT 300 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/truncated_h5.sh ${OUT}/truncated-h5 --
   $<TARGET_FILE:simulate> $<TARGET_FILE:compare> ${TINY})
-set_tests_properties(cli.truncated_h5 PROPERTIES LABELS unit TIMEOUT 300)
 gw_cli_test(cli.simulate.help unit 0 "--resume" -- $<TARGET_FILE:simulate> --help)
-add_test(NAME cli.simulate.interrupt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
+gw_add_script_test(cli.simulate.interrupt LABEL unit TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/interrupt-simulate --
   $<TARGET_FILE:simulate> --set run.duration=1e7 --output ${OUT}/interrupt-simulate)
-set_tests_properties(cli.simulate.interrupt PROPERTIES LABELS unit TIMEOUT 120)
 # One run per output directory.
 foreach(prog compare simulate)
-  add_test(NAME cli.${prog}.lock COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lock.sh ${OUT}/lock-${prog} -- $<TARGET_FILE:${prog}>)
-  set_tests_properties(cli.${prog}.lock PROPERTIES LABELS unit TIMEOUT 120)
+  gw_add_script_test(cli.${prog}.lock LABEL unit TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lock.sh ${OUT}/lock-${prog} -- $<TARGET_FILE:${prog}>)
 endforeach()
 # A closed terminal (SIGHUP) stops a run like Ctrl-C: checkpoint, no output.
 foreach(prog compare simulate)
-  add_test(NAME cli.${prog}.hangup COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/hangup-${prog} HUP --
+  gw_add_script_test(cli.${prog}.hangup LABEL unit TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh ${OUT}/hangup-${prog} HUP --
     $<TARGET_FILE:${prog}> --set run.duration=1e7 --output ${OUT}/hangup-${prog})
-  set_tests_properties(cli.${prog}.hangup PROPERTIES LABELS unit TIMEOUT 120)
 endforeach()
 
 # lfo: a short vibrated run (10 T transient + 40 T, 2 seeds, ~1 s) prints the figures and writes lfo.h5 and
 # the plots; a thermal case is refused before anything is written.
 set(LFO_SHORT --set run.equilibration=5.235987755982988 --set run.duration=20.94395102393195)
-add_test(NAME cli.lfo.short_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
+gw_add_script_test(cli.lfo.short_run LABEL validation TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo.sh ${OUT}/lfo --
   $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
-set_tests_properties(cli.lfo.short_run PROPERTIES LABELS validation TIMEOUT 120)
-add_test(NAME cli.lfo.resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_resume.sh ${OUT}/lfo-resume --
+gw_add_script_test(cli.lfo.resume LABEL validation TIMEOUT 300 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_resume.sh ${OUT}/lfo-resume --
   $<TARGET_FILE:lfo> --case column-lfo --runs 2 ${LFO_SHORT})
-set_tests_properties(cli.lfo.resume PROPERTIES LABELS validation TIMEOUT 300)
 gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n/a \\(one run\\)" --
   $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --output ${OUT}/lfo-one)
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
@@ -155,5 +142,4 @@ gw_cli_test(cli.scaling.container_override unit 0 "3D column, D_e = 1" --
   $<TARGET_FILE:scaling> --case wide-box --d 1,1/2 --container column --dry-run --output ${OUT}/scaling-override)
 
 # cmake --install: layout, a moved tree finds its data, find_package(GranularWorkbench) from another project.
-add_test(NAME cli.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR} ${OUT}/install)
-set_tests_properties(cli.install PROPERTIES LABELS validation TIMEOUT 600)
+gw_add_script_test(cli.install LABEL validation TIMEOUT 600 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR} ${OUT}/install)
