@@ -228,7 +228,13 @@ std::string xdmf_path_for(const std::string& path) {
   return fsys::path(path).replace_extension(".xmf").string();
 }
 
-void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void quiet_hdf5_errors() {
+  // Before any other HDF5 call: no clean-up at exit. A file whose write failed (a full disk)
+  // stays open inside the library, and its clean-up at exit would crash the process after our
+  // error message; every file we open is closed by its owner.
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 void write(const FieldSet& fs, const std::string& path) {
   try {

@@ -165,6 +165,13 @@ std::int64_t read_int(hid_t attr, const AttributeInfo& info, const std::string& 
 std::string last_error() {
   std::string desc;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_innermost, &desc);
+  // A failed system call is described with its file, descriptor, buffer and offsets; the
+  // system's own message ("No space left on device") is what a user needs.
+  const std::string key = "error message = '";
+  if (const auto at = desc.find(key); at != std::string::npos) {
+    const auto begin = at + key.size();
+    return "file write failed: " + desc.substr(begin, desc.find('\'', begin) - begin);
+  }
   return desc;
 }
 

@@ -10,6 +10,7 @@
 #include "gw/common/error.hpp"
 #include "gw/common/version.hpp"
 #include "gw/fields/h5md.hpp"
+#include "gw/fields/hdf5.hpp"
 #include "gw/particles/initial_state.hpp"
 
 namespace gw::particles {
@@ -76,20 +77,26 @@ hid_t extensible(hid_t loc, const char* name, hid_t type, int rank, const hsize_
   return ds;
 }
 
+// Throws with HDF5's reason when an HDF5 call failed (writes fail late: in extents, closes, flushes).
+void checked(herr_t rc, const std::string& what) {
+  if (rc < 0) throw Error("particles: H5MD " + what + " failed (" + fields::h5::last_error() + ")");
+}
+
 void append_rows(hid_t loc, const char* name, hid_t type, int rank, const hsize_t* tail,
                  std::size_t frame, const void* data) {
   const hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+  checked(ds < 0 ? -1 : 0, std::string("open of ") + name);
   hsize_t dims[3] = {frame + 1, 0, 0}, start[3] = {frame, 0, 0}, count[3] = {1, 0, 0};
   for (int r = 1; r < rank; ++r) dims[r] = count[r] = tail[r - 1];
-  H5Dset_extent(ds, dims);
+  const herr_t extent = H5Dset_extent(ds, dims);
   const hid_t fspace = H5Dget_space(ds);
   H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
   const hid_t mspace = H5Screate_simple(rank, count, nullptr);
-  if (H5Dwrite(ds, type, mspace, fspace, H5P_DEFAULT, data) < 0)
-    throw Error(std::string("particles: H5MD write failed for ") + name);
+  const herr_t written = extent < 0 ? extent : H5Dwrite(ds, type, mspace, fspace, H5P_DEFAULT, data);
   H5Sclose(mspace);
   H5Sclose(fspace);
-  H5Dclose(ds);
+  const herr_t closed = H5Dclose(ds);
+  checked(written < 0 ? written : closed, std::string("write of ") + name);
 }
 
 }  // namespace
@@ -160,6 +167,24 @@ void H5mdWriter<D>::append(const char* group, const double* data, int width, con
 template <int D>
 void H5mdWriter<D>::on_sample(const Snapshot<D>& s) {
   if (file_ < 0) return;
+  try {
+    write_frame(s);
+  } catch (const Error& e) {
+    discard();
+    throw Error(std::string(e.what()) + " writing " + opt_.path.string() + "; the trajectory is not kept");
+  }
+}
+
+template <int D>
+void H5mdWriter<D>::discard() {
+  H5Fclose(static_cast<hid_t>(file_));  // may fail again after a failed write: the file stays unused
+  file_ = -1;
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+template <int D>
+void H5mdWriter<D>::write_frame(const Snapshot<D>& s) {
   if (samples_seen_++ % static_cast<std::uint64_t>(opt_.every) != 0) return;
   if (s.position.size() != n_) throw Error("particles: H5MD writer got a snapshot of the wrong size");
   if (!diameters_written_) {
@@ -193,7 +218,14 @@ void H5mdWriter<D>::on_sample(const Snapshot<D>& s) {
 template <int D>
 void H5mdWriter<D>::close() {
   if (file_ < 0) return;
-  H5Fclose(static_cast<hid_t>(file_));
+  if (H5Fclose(static_cast<hid_t>(file_)) < 0) {
+    const std::string why = fields::h5::last_error();
+    file_ = -1;
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+    throw Error("particles: cannot write H5MD file " + opt_.path.string() + " (" + why +
+                "); the trajectory is not kept");
+  }
   file_ = -1;
   std::error_code ec;
   std::filesystem::rename(tmp_, opt_.path, ec);

@@ -49,6 +49,8 @@ gw_cli_test(cli.simulate.bad_memory_limit unit 2 "GW_MEMORY_LIMIT = 'lots'" -- $
 set_tests_properties(cli.simulate.bad_memory_limit PROPERTIES ENVIRONMENT GW_MEMORY_LIMIT=lots)
 gw_cli_test(cli.simulate.endless_time_series unit 2 "samples.*needs about .* GB of memory" -- $<TARGET_FILE:simulate> --set run.duration=1e300 --output ${OUT}/endless)
 gw_cli_test(cli.solve.tiny_bin unit 2 "--bin 1e-09: .* bins .*at most 1e\\+06" -- $<TARGET_FILE:solve> --bin 1e-9 --output ${OUT}/tinybin)
+gw_add_script_test(cli.simulate.trajectory_disk_full LABEL unit TIMEOUT 120
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full_trajectory.sh $<TARGET_FILE:simulate> ${OUT}/diskfull-trajectory)
 gw_add_script_test(cli.compare.disk_full LABEL validation TIMEOUT 600 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:compare>
   ${OUT}/diskfull)
 gw_cli_test(cli.scaling.study_escapes_output unit 2 "--study '../escape' must be a plain file name"

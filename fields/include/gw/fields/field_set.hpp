@@ -110,7 +110,8 @@ std::string xdmf_text(const FieldSet& fs, const std::string& h5_reference);
 
 /// Stops the HDF5 library from printing its error stack to stderr, for the whole process. Every
 /// HDF5 failure in the workbench becomes an exception naming the file; a dozen lines of library
-/// diagnostics before that message only bury it. Programs call this first thing in main.
+/// diagnostics before that message only bury it. Also turns off the library's clean-up at exit,
+/// which crashes on a file whose write failed. Programs call this first thing in main.
 void quiet_hdf5_errors();
 
 namespace detail {

@@ -47,8 +47,8 @@ class SilenceErrors {
   void* data_ = nullptr;
 };
 
-/// Innermost description on the current HDF5 error stack ("" if empty). Call right after the
-/// failing HDF5 call: every API call clears the stack.
+/// Innermost description on the current HDF5 error stack ("" if empty; for a failed system call
+/// the system's message). Call right after the failing HDF5 call: every API call clears the stack.
 std::string last_error();
 
 /// Throws gw::Error("<what>: <last_error()>") when id/status is negative; returns id otherwise.

@@ -40,8 +40,11 @@ class H5mdWriter final : public Observer<D> {
   H5mdWriter(const H5mdWriter&) = delete;
   H5mdWriter& operator=(const H5mdWriter&) = delete;
 
+  /// Appends a frame every `every` samples. A failed write (a full disk) removes the file and
+  /// throws gw::Error naming it: a trajectory is kept whole or not at all.
   void on_sample(const Snapshot<D>& s) override;
-  /// Flushes, closes and renames the file into place. Idempotent.
+  /// Flushes, closes and renames the file into place (gw::Error, file removed, if that fails).
+  /// Idempotent.
   void close();
   std::size_t frames() const { return frames_; }
 
@@ -52,6 +55,8 @@ class H5mdWriter final : public Observer<D> {
   std::size_t frames_ = 0;
   std::uint64_t samples_seen_ = 0;
   long long file_ = -1;
+  void write_frame(const Snapshot<D>& s);
+  void discard();  // after a failed write: close what can be closed, remove the file
   bool diameters_written_ = false;
   bool angular_ = false;  // rough particles: angular_velocity group written
   void append(const char* group, const double* data, int width, const Snapshot<D>& s);
