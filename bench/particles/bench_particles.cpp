@@ -9,10 +9,14 @@
 //                                                    wide 400 x 5 (w = 45, S = 20.25),
 //                                                    closed: the column with a lid at 22 d moving with it
 //   bench_particles all [events]                     the N x packing series and both beds
+//   bench_particles hash                             final-state hashes of seven short reference runs
+//                                                    (engine changes must keep every hash)
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <span>
 #include <string>
 
 #include "gw/particles/initial_state.hpp"
@@ -160,6 +164,142 @@ void vibrated(const std::string& geometry, const std::string& shape, double peri
   std::fflush(stdout);
 }
 
+// ---------------------------------------------------------------- hash check
+// A refactoring of the engine must keep trajectories bit for bit: each reference run prints a
+// 64-bit FNV-1a hash of its final state (positions, velocities and angular velocities in the
+// original particle order, the time, the event and collision counts). Short runs from fixed
+// seeds, together a few seconds; every boundary kind and both scans (GW_PORTABLE_SCAN=1) are
+// covered by running it twice.
+struct Fnv1a {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ c[k]) * 0x100000001b3ull;
+  }
+  template <class T>
+  void span(std::span<const T> s) { bytes(s.data(), s.size_bytes()); }
+  template <class T>
+  void value(const T& v) { bytes(&v, sizeof v); }
+};
+
+template <int D>
+void print_hash(const char* name, Simulation<D>& sim) {
+  const Snapshot<D> s = sim.snapshot();
+  const Statistics& st = sim.stats();
+  Fnv1a f;
+  f.span(s.position);
+  f.span(s.velocity);
+  f.span(s.angular_velocity);
+  f.value(s.time);
+  f.value(st.events);
+  f.value(st.pair_collisions);
+  f.value(st.wall_collisions);
+  f.value(st.cell_crossings);
+  f.value(st.stale_events);
+  std::printf("{\"case\":\"%s\",\"N\":%zu,\"time\":%.17g,\"events\":%llu,\"collisions\":%llu,"
+              "\"hash\":\"%016llx\",\"scan\":\"%s\"}\n",
+              name, sim.size(), sim.time(), static_cast<unsigned long long>(st.events),
+              static_cast<unsigned long long>(st.pair_collisions + st.wall_collisions),
+              static_cast<unsigned long long>(f.h), sim.wide_scan() ? "avx512" : "portable");
+  std::fflush(stdout);
+}
+
+SystemParams<3> vibrated_params(bool closed, DriveShape shape) {
+  SystemParams<3> p;
+  p.hi = {5, 5, closed ? 22.0 : 0.0};
+  for (int k = 0; k < 2; ++k) p.walls[k] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Dissipative, 0.9}};
+  p.walls[2] = {WallSpec{WallKind::Dissipative, 0.9}, closed ? WallSpec{WallKind::Dissipative, 0.9} : WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.9;
+  p.tc = 1e-5;
+  p.v_min = 1e-4;
+  p.wall_v_min = 1e-4;
+  p.drive = {shape, 0.1, 30.0};
+  p.seed = 7;
+  return p;
+}
+
+void hash_check() {
+  {  // 3D periodic elastic gas, past a Morton reorder (16 N events)
+    SystemParams<3> p;
+    const double L = periodic_box_side<3>(2000, 0.3);
+    for (int k = 0; k < 3; ++k) {
+      p.hi[k] = L;
+      p.walls[k] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+    }
+    p.seed = 11;
+    Simulation<3> sim(p, perturbed_lattice(p, 2000, 0.3, 1.0));
+    sim.run_for_events(1000000);
+    print_hash("gas3d", sim);
+  }
+  {  // 2D Leidenfrost column: thermal floor, gravity, open top
+    SystemParams<2> p;
+    p.hi[0] = 5;
+    p.walls[0] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+    p.walls[1] = {WallSpec{WallKind::Thermal, 1.0, 30.0}, WallSpec{WallKind::Open}};
+    p.gravity = 1;
+    p.restitution = 0.95;
+    p.v_min = 1e-4;
+    p.seed = 12;
+    p.sample_interval = 0.5;  // sampling events interleaved with the others
+    Simulation<2> sim(p, perturbed_lattice(p, 60, 0.6, 30.0));
+    sim.run_until(100.0);  // past the first move of the time origin (64)
+    print_hash("leidenfrost2d", sim);
+  }
+  {  // 3D bed (bed3d on a quarter of its base): thermal floor, TC model
+    SystemParams<3> p;
+    for (int k = 0; k < 2; ++k) {
+      p.hi[k] = 16;
+      p.walls[k] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+    }
+    p.walls[2] = {WallSpec{WallKind::Thermal, 1.0, 50.0}, WallSpec{WallKind::Open}};
+    p.gravity = 1;
+    p.restitution = 0.9;
+    p.tc = 1e-4;
+    p.seed = 13;
+    Simulation<3> sim(p, perturbed_lattice(p, 2700, 0.45, 50.0));
+    sim.run_until(10.0);
+    print_hash("bed3d_small", sim);
+  }
+  {  // rough spheres: Walton pairs, rough dissipative side walls, rough thermal floor
+    SystemParams<3> p;
+    p.hi = {6, 6, 0};
+    p.walls[0] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+    const WallSpec side{WallKind::Dissipative, 0.8, 0.0, 0.3, 0.4};
+    p.walls[1] = {side, side};
+    p.walls[2] = {WallSpec{WallKind::Thermal, 1.0, 20.0}, WallSpec{WallKind::Open}};
+    p.gravity = 1;
+    p.restitution = 0.9;
+    p.wall_v_min = 1e-4;
+    p.tc = 1e-4;
+    p.rough = true;
+    p.tangential_restitution = 0.4;
+    p.friction = 0.3;
+    p.seed = 14;
+    Simulation<3> sim(p, perturbed_lattice(p, 300, 0.3, 20.0));
+    sim.run_until(10.0);
+    print_hash("rough3d", sim);
+  }
+  {  // vibrated column, bi-parabolic drive, open top
+    const SystemParams<3> p = vibrated_params(false, DriveShape::Biparabolic);
+    Simulation<3> sim(p, perturbed_lattice(p, 300, 0.3, 5.0));
+    sim.run_until(200 * 2 * 3.14159265358979323846 / 30.0);
+    print_hash("vibrated_biparabolic", sim);
+  }
+  {  // vibrated column, sine drive, open top
+    const SystemParams<3> p = vibrated_params(false, DriveShape::Sine);
+    Simulation<3> sim(p, perturbed_lattice(p, 300, 0.3, 5.0));
+    sim.run_until(200 * 2 * 3.14159265358979323846 / 30.0);
+    print_hash("vibrated_sine", sim);
+  }
+  {  // closed vibrated column: the lid at 22 d moves with the box (sine)
+    const SystemParams<3> p = vibrated_params(true, DriveShape::Sine);
+    Simulation<3> sim(p, perturbed_lattice(p, 300, 0.3, 5.0));
+    sim.run_until(200 * 2 * 3.14159265358979323846 / 30.0);
+    print_hash("closed_lid_sine", sim);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -172,6 +312,8 @@ int main(int argc, char** argv) {
     quasi2d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else if (what == "vibrated") {
     vibrated(argc > 2 ? argv[2] : "column", argc > 3 ? argv[3] : "biparabolic", argc > 4 ? std::atof(argv[4]) : 1000.0);
+  } else if (what == "hash") {
+    hash_check();
   } else if (what == "bed3d") {
     bed3d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else {
