@@ -1,5 +1,6 @@
 add_library(gw_particles
   src/simulation.cpp
+  src/engine.cpp
   src/event_queue.cpp
   src/initial_state.cpp
   src/checkpoint.cpp

@@ -11,7 +11,7 @@
 
 #include "gw/common/error.hpp"
 #include "gw/fields/hdf5.hpp"
-#include "gw/particles/simulation.hpp"
+#include "engine.hpp"
 
 namespace gw::particles {
 
@@ -109,7 +109,7 @@ void write_matrix(hid_t f, const std::string& name, const std::vector<double>& v
 }  // namespace
 
 template <int D>
-void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
+void Engine<D>::save_checkpoint(const std::filesystem::path& path) const {
   // Built in memory and written as one image: a full disk fails cleanly (gw/fields/hdf5.hpp).
   try {
   fields::h5::write_file_atomically(path.string(), [&](hid_t fid) {
@@ -167,7 +167,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
 }
 
 template <int D>
-Simulation<D>::Simulation(const std::filesystem::path& path) {
+Engine<D>::Engine(const std::filesystem::path& path) {
   File f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
   if (f.id < 0) throw InputError("particles: cannot open checkpoint " + path.string());
   int dim = 0, version = 0;
@@ -247,9 +247,9 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   }
 }
 
-template Simulation<2>::Simulation(const std::filesystem::path&);
-template Simulation<3>::Simulation(const std::filesystem::path&);
-template void Simulation<2>::save_checkpoint(const std::filesystem::path&) const;
-template void Simulation<3>::save_checkpoint(const std::filesystem::path&) const;
+template Engine<2>::Engine(const std::filesystem::path&);
+template Engine<3>::Engine(const std::filesystem::path&);
+template void Engine<2>::save_checkpoint(const std::filesystem::path&) const;
+template void Engine<3>::save_checkpoint(const std::filesystem::path&) const;
 
 }  // namespace gw::particles

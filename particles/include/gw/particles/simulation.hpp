@@ -9,7 +9,8 @@
 //
 // Particles carry their own time t_i (only the partners of an event are advanced); every particle
 // has one scheduled next event (pair collision, wall collision or cell crossing) in a calendar
-// queue (event_queue.hpp), invalidated lazily by per-particle collision counters.
+// queue (event_queue.hpp), invalidated lazily by per-particle collision counters. The engine
+// itself, its memory layout and its event loop, is private to the library (src/engine.hpp).
 //
 // All internal times (particles, events, queue, sampling) are relative to a moving origin, a
 // whole number of time quanta (drive periods for a vibrated box) after t = 0, which moves forward
@@ -21,7 +22,6 @@
 #include <vector>
 
 #include "gw/particles/collision_law.hpp"
-#include "gw/particles/event_queue.hpp"
 #include "gw/particles/observer.hpp"
 #include "gw/particles/params.hpp"
 #include "gw/particles/vibration.hpp"
@@ -31,6 +31,9 @@ class Progress;
 }
 
 namespace gw::particles {
+
+template <int D>
+class Engine;
 
 template <int D>
 class Simulation {
@@ -43,7 +46,7 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   void add_observer(Observer<D>* observer);
-  void set_progress(gw::Progress* progress) { progress_ = progress; }
+  void set_progress(gw::Progress* progress);
   /// Replace the pair collision law (default: SmoothPairLaw from the params).
   void set_pair_law(std::unique_ptr<PairLaw<D>> law);
 
@@ -52,25 +55,25 @@ class Simulation {
   void run_until(double t);
   /// Executes the next n events (collisions, crossings and stale events all count).
   void run_for_events(std::uint64_t n);
-  bool interrupted() const { return interrupted_; }
+  bool interrupted() const;
 
   /// Absolute simulated time.
-  double time() const { return absolute(now_); }
-  std::size_t size() const { return parts_.size(); }
-  const SystemParams<D>& params() const { return params_; }
-  const Statistics& stats() const { return stats_; }
+  double time() const;
+  std::size_t size() const;
+  const SystemParams<D>& params() const;
+  const Statistics& stats() const;
   BoxView<D> box() const;
   /// Vibrated box: the floor motion (inactive without a drive) and the floor height now.
-  const vibration::FloorMotion& floor_motion() const { return floor_; }
-  double floor_height() const { return params_.lo[D - 1] + floor_.position(now_); }
+  const vibration::FloorMotion& floor_motion() const;
+  double floor_height() const;
   /// Moving time origin: internal times are relative to origin_quanta() * time_quantum().
-  std::int64_t origin_quanta() const { return origin_quanta_; }
-  double time_quantum() const { return quantum_; }
+  std::int64_t origin_quanta() const;
+  double time_quantum() const;
   /// Closed vibrated box: the lid moves with the box, at hi_z + z_w(t) (hi_z for a fixed lid).
-  bool moving_lid() const { return moving_lid_; }
-  double lid_height() const { return params_.hi[D - 1] + floor_.position(now_); }
+  bool moving_lid() const;
+  double lid_height() const;
   /// Work of the sine floor root finder so far (not checkpointed).
-  const vibration::RootStats& floor_root_stats() const { return root_stats_; }
+  const vibration::RootStats& floor_root_stats() const;
 
   /// All particles predicted to time(), in the original particle order (ids 0..N-1). The spans
   /// stay valid until the next call of snapshot() or the next sampling event.
@@ -81,7 +84,7 @@ class Simulation {
   void reset_pressure();
 
   /// Built-in time series, one row per sampling event.
-  const std::vector<TimeSeriesRow<D>>& time_series() const { return series_; }
+  const std::vector<TimeSeriesRow<D>>& time_series() const;
   TimeSeriesRow<D> measure();
 
   /// Throws gw::Error if any pair overlaps by more than `tolerance` (relative to the contact
@@ -95,160 +98,12 @@ class Simulation {
   double bytes_per_particle() const;
   /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them
   /// and GW_PORTABLE_SCAN is not set); both scans give the same trajectories, bit for bit.
-  bool wide_scan() const { return wide_scan_; }
+  bool wide_scan() const;
 
  private:
-  // Hot per-particle data: exactly one cache line in 3D.
-  struct alignas(D == 3 ? 64 : 16) Particle {
-    Vec<D> x;
-    Vec<D> v;
-    double t;             // local time of (x, v)
-    std::uint32_t count;  // collisions of this particle (event invalidation, RNG counter)
-    std::uint32_t next;   // next particle in the same cell (list link kept in the same line)
-  };
-  enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2 };
-  // Each particle keeps its best pair-or-wall event and its next cell crossing; the queue holds
-  // the earlier of the two. After a crossing the best event is kept if its partner is unchanged
-  // and only the newly adjacent layer of cells is scanned.
-  struct Event {
-    double time;                  // time of the best pair or wall event
-    std::uint32_t partner;        // pair: partner index; wall: 2 * axis + side (1 = upper)
-    std::uint32_t partner_count;  // partner's counter when scheduled
-    std::uint8_t type;            // kNone, kPair, kWallEvent
-    std::uint8_t cross;           // next cell crossing: 2 * axis + (1 = upward)
-    std::uint8_t crossing_first;  // the queued event is the crossing
-  };
-
-  // A particle's event and its place in the cell lists, in one record (two per line): at
-  // N >= 1e5, where separate arrays cost a missing line each, 5-8 % less time per event; a
-  // 4-byte cell index array was faster only at N <= 1e4 (docs/history.md, commit 86ccc55).
-  // Beside the event rather than in it, so that copying the event never reads the fields a
-  // crossing has just written.
-  struct EventSlot {
-    Event event;
-    std::uint32_t cell;       // linear index of the particle's cell
-    std::uint32_t cell_prev;  // previous particle in that cell's list (kNil: the first)
-  };
-
-  SystemParams<D> params_;
-  detail::HotVector<Particle> parts_;
-  detail::HotVector<EventSlot> slots_;
-  detail::HotVector<double> t_last_;  // time of each particle's previous collision (TC model)
-  bool track_times_ = true;           // t_last_ is kept up to date (the pair law reads it)
-  std::vector<std::uint32_t> ids_;    // original index of each stored particle
-  std::vector<double> diam_, mass_;   // only for polydisperse systems
-  // Angular velocities of rough particles (same order as parts_), empty for smooth ones: kept
-  // out of the hot Particle line; they change only at collisions (no torque in free flight).
-  std::vector<Spin<D>> omega_;
-  double d0_ = 1, m0_ = 1, dmax_ = 1;
-  bool poly_d_ = false, poly_m_ = false;
-  EventQueue queue_;
-
-  // Cells: n_[k] cells per axis of side h_[k] from params_.lo; in z with an open top, the last
-  // row is unbounded above.
-  std::array<std::uint32_t, D> n_{};
-  std::array<double, D> h_{}, L_{};
-  std::array<bool, D> periodic_{};
-  bool open_top_ = false;
-  double g_ = 0;
-  detail::HotVector<std::uint32_t> head_;  // first particle of each cell's list (Particle::next links it)
-  std::array<double, D> inv_n_{};  // 1 / n_[k], for coords() without integer division
-
-  // The cells a particle's pair scan visits: list heads and, near a periodic boundary, the image
-  // shift of each. For an interior cell (no neighbour across the box edge) they come from fixed
-  // linear-index offsets (the stencils), without shifts.
-  static constexpr int kStencil = D == 2 ? 9 : 27;  // 3^D cells
-  static constexpr int kLayer = D == 2 ? 3 : 9;     // 3^(D-1) cells of a layer
-  struct Neighbours {
-    std::array<std::uint32_t, kStencil + 1> head;  // + 1: room for the scan's padding
-    std::array<Vec<D>, kStencil> shift;  // only with `shifted`
-    int count = 0;                       // non-empty cells
-    bool shifted = false;
-  };
-  std::array<std::int64_t, kStencil> stencil_{};
-  std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
-  bool wide_scan_ = false;  // scan_pairs_wide instead of the portable scan (setup_stencils)
-
-  std::unique_ptr<PairLaw<D>> pair_law_;
-  vibration::FloorMotion floor_;
-  std::uint32_t floor_rows_ = 1;  // z rows whose particles can reach the vibrated floor (or lid)
-  bool moving_lid_ = false;       // closed top of a vibrated box: the lid moves with it
-  vibration::RootStats root_stats_;
-  std::array<std::array<std::unique_ptr<WallLaw<D>>, 2>, D> wall_law_;
-
-  double now_ = 0;           // relative to the time origin, as every internal time
-  std::int64_t origin_quanta_ = 0;  // the time origin, in quanta
-  double quantum_ = 1;       // drive period for a vibrated box, else 1
-  double next_sample_ = 0;
-  double pressure_t0_ = 0;
-  std::array<double, D * D> kin_{}, vir_{};
-  std::uint64_t next_reorder_ = 0;
-  std::vector<std::uint32_t> curve_;  // all cells in Morton order (reorder)
-  Statistics stats_;
-  std::vector<TimeSeriesRow<D>> series_;
-  std::vector<Observer<D>*> observers_;
-  bool collision_observers_ = false;
-  gw::Progress* progress_ = nullptr;
-  bool interrupted_ = false;
-  double progress_target_ = 0;
-
-  // Snapshot buffers (original order), allocated at the first snapshot.
-  std::vector<Vec<D>> snap_x_, snap_v_;
-  std::vector<double> snap_d_, snap_m_;
-  std::vector<double> snap_w_;  // rough: kSpin<D> components per particle
-
-  double diam(std::uint32_t i) const { return poly_d_ ? diam_[i] : d0_; }
-  double mass(std::uint32_t i) const { return poly_m_ ? mass_[i] : m0_; }
-  bool rough() const { return !omega_.empty(); }
-  /// Moment of inertia I = q m (d/2)^2 (rough particles).
-  double inertia(std::uint32_t i) const {
-    const double r = diam(i) / 2;
-    return params_.inertia_factor * mass(i) * r * r;
-  }
-  /// Rotational kinetic energy I |w|^2 / 2 of stored particle i (0 for smooth particles).
-  double rotational_energy(std::uint32_t i) const;
-
-  void setup_laws();
-  void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
-  void setup_cells(const InitialState<D>& init);
-  void setup_stencils();  // after n_ is known (both constructors)
-  std::uint32_t cell_of(const Vec<D>& x) const;
-  std::array<std::uint32_t, D> coords(std::uint32_t cell) const;
-  void cell_insert(std::uint32_t i, std::uint32_t cell);
-  void cell_remove(std::uint32_t i);
-  void predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const;
-  void advance(std::uint32_t i);
-  void add_flight_flux(const Particle& p, double dt, double weight, std::array<double, D * D>& acc) const;
-  // Full scan of the 3^D neighbour cells, or (layer_axis >= 0, after a crossing) only the new layer.
-  void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
-  void gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis, int layer_up,
-                         Neighbours& nb) const;
-  void prefetch_heads(std::uint32_t cell) const;  // the list heads a full scan from cell reads
-  // Best pair event of i (state xi, vi now) among the particles of the cells in nb, improving ev.
-  void scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb, Event& ev) const;
-  void scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb, Event& ev) const;
-  void execute(std::uint32_t i);
-  void execute_pair(std::uint32_t i, std::uint32_t j);
-  void execute_wall(std::uint32_t i, int axis, int side);
-  void execute_moving_wall(std::uint32_t i, int side);  // vibrated floor (side 0) or lid (1)
-  void finish_wall_collision(std::uint32_t i, int axis, int sign, const Vec<D>& v0, double erot0);
-  void execute_cell(std::uint32_t i, int axis, int up);
-  void sample(double t);
-  long double origin() const { return static_cast<long double>(origin_quanta_) * quantum_; }
-  double absolute(double t) const { return static_cast<double>(origin() + t); }
-  double relative(double t) const { return static_cast<double>(static_cast<long double>(t) - origin()); }
-  double next_sample_time() const;  // relative time of sample number stats_.samples
-  // Moves the origin forward by whole quanta to just below now_; returns the shift.
-  long double move_origin();
-  void setup_curve();  // curve_, at the first reorder
-  void reorder();
-  std::uint64_t reorder_period() const;  // events between reorderings (params_.reorder_interval)
-  void check_particle(std::uint32_t i, double tolerance) const;
-  void validate_after_event(std::uint32_t i, std::uint32_t j);
-  // Executes events up to t_end (relative; moved with the origin) or until stop().
-  template <class Stop>
-  void run_loop(double& t_end, Stop stop);
-  void fill_snapshot(double t);
+  // The engine (particles/src/engine.hpp): every call forwards to it once, the event loop runs
+  // entirely inside it.
+  std::unique_ptr<Engine<D>> engine_;
 };
 
 extern template class Simulation<2>;
