@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -133,11 +134,12 @@ void Engine<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(fid, "mass", mass_);
     put(fid, "angular_velocity", omega_);  // empty for smooth particles
     put(fid, "queue_times", queue_.times());
-    put(fid, "cell_head", head_);
+    put(fid, "cell_head", grid_.head());
     put(fid, "cell_index", cell);
     put(fid, "cell_prev", cell_prev);
     put(fid, "time_series", series_);
-    CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
+    CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, grid_.counts(), grid_.sides(),
+        grid_.lengths(), grid_.periodic(), g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
     put_value(fid, "scalars", s);
     put_value(fid, "time_origin", origin_quanta_);
@@ -205,7 +207,7 @@ Engine<D>::Engine(const std::filesystem::path& path) {
   if (queue_times.size() != parts_.size())
     throw InputError("particles: checkpoint " + path.string() + ": event queue does not match the particles");
   queue_.rebuild(queue_times);
-  get(f.id, "cell_head", head_);
+  get(f.id, "cell_head", grid_.head());
   std::vector<std::uint32_t> cell, cell_prev;
   get(f.id, "cell_index", cell);
   get(f.id, "cell_prev", cell_prev);
@@ -222,7 +224,7 @@ Engine<D>::Engine(const std::filesystem::path& path) {
   get_value(f.id, "scalars", s);
   d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
   poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
-  n_ = s.n, h_ = s.h, L_ = s.L, periodic_ = s.periodic;
+  grid_.restore(params_.lo, s.n, s.h, s.L, s.periodic);
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
   if (version >= 4) get_value(f.id, "time_origin", origin_quanta_);
@@ -236,7 +238,7 @@ Engine<D>::Engine(const std::filesystem::path& path) {
                        " has a non-finite position, velocity, angular velocity or time");
   }
   setup_laws();
-  setup_stencils();
+  pair_scan_.choose(std::getenv("GW_PORTABLE_SCAN") != nullptr);
   setup_drive();
   try {
     check_state(1e-9);

@@ -9,19 +9,22 @@
 #include <cstddef>
 #include <cstdlib>
 #include <string>
-#include <type_traits>
 
 #include "gw/common/error.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/particles/free_flight.hpp"
 #include "gw/particles/initial_state.hpp"
-#include "wide_scan.hpp"
 
 namespace gw::particles {
 
 namespace {
 
-constexpr std::uint32_t kNil = 0xffffffffu;
+using detail::axis_name;
+using detail::kNil;
+using detail::kNone;
+using detail::kPair;
+using detail::kWallEvent;
+
 // Tag in the philox counter that separates the thermal-wall stream from other streams.
 constexpr std::uint64_t kWallStream = 0x57414c4cull;
 // Relative overlap below which a contact counts as exact (round-off of the contact time).
@@ -33,19 +36,6 @@ constexpr double kFloorRepairTol = 1e-9;
 // The time origin moves forward once the relative time reaches this: round-off stays that of
 // times below it (ulp 1.4e-14), and the O(N) move is rare next to the events in between.
 constexpr double kOriginSpan = 64.0;
-
-// The vertical (gravity) axis is z in 2D as in 3D, as everywhere else in the workbench.
-template <int D>
-std::string axis_name(int k) { return k == D - 1 ? "z" : std::string(1, "xy"[k]); }
-
-// The cell of each entry of a pair scan's first level: entry k (nb.head[k]) is in cell k of nb;
-// the entries past `cells` are padding.
-template <class T, std::size_t N>
-constexpr std::array<T, N> first_level_cells(int cells) {
-  std::array<T, N> a{};
-  for (int k = 0; k < cells; ++k) a[static_cast<std::size_t>(k)] = static_cast<T>(k);
-  return a;
-}
 
 }  // namespace
 
@@ -84,7 +74,6 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
   g_ = params_.gravity;
   for (int k = 0; k < D; ++k) {
     const auto& w = params_.walls[k];
-    periodic_[k] = w[0].kind == WallKind::Periodic;
     if ((w[0].kind == WallKind::Periodic) != (w[1].kind == WallKind::Periodic))
       throw InputError("particles: axis " + axis_name<D>(k) + " must be periodic at both ends or neither");
     if (w[0].kind == WallKind::Open || (w[1].kind == WallKind::Open && k != D - 1))
@@ -101,7 +90,7 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
       params_.walls[D - 1][0].restitution < 1 && !(params_.wall_v_min > 0))
     throw InputError("particles: a dissipative floor under gravity needs wall_v_min > 0 (e.g. 1e-3): "
                      "otherwise a particle coming to rest on it bounces infinitely often (inelastic collapse)");
-  if (g_ != 0 && periodic_[D - 1]) throw InputError("particles: gravity needs walls in z, not periodic");
+  if (g_ != 0 && params_.walls[D - 1][0].kind == WallKind::Periodic) throw InputError("particles: gravity needs walls in z, not periodic");
   if (g_ < 0) throw InputError("particles: gravity must be >= 0 (it acts along -z)");
   if (!(params_.restitution > 0 && params_.restitution <= 1))
     throw InputError("particles: restitution must lie in (0, 1]");
@@ -158,7 +147,7 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
   }
   setup_laws();
   setup_cells(init);
-  setup_stencils();
+  pair_scan_.choose(std::getenv("GW_PORTABLE_SCAN") != nullptr);
   setup_drive();
   if (!(params_.start_time >= 0 && std::isfinite(params_.start_time)))
     throw InputError("particles: start_time = " + std::to_string(params_.start_time) + " must be finite and >= 0");
@@ -200,8 +189,8 @@ void Engine<D>::setup_drive() {
     // whose lower face lies below A + d_max / 2; the lid (at least A below its rest level) only
     // from as many rows at the top. The grid stays fixed in the lab frame: the bottom row is
     // unbounded below, the top row (of a closed box) unbounded above.
-    const double rows = std::ceil((floor_.amplitude() + dmax_ / 2) / h_[D - 1]);
-    floor_rows_ = static_cast<std::uint32_t>(std::clamp(rows, 1.0, static_cast<double>(n_[D - 1])));
+    const double rows = std::ceil((floor_.amplitude() + dmax_ / 2) / grid_.side(D - 1));
+    floor_rows_ = static_cast<std::uint32_t>(std::clamp(rows, 1.0, static_cast<double>(grid_.n(D - 1))));
   }
 }
 
@@ -266,40 +255,18 @@ void Engine<D>::add_observer(Observer<D>* observer) {
 
 template <int D>
 void Engine<D>::setup_cells(const InitialState<D>& init) {
-  const double side = dmax_ * (1.0 + 1e-9);  // strictly larger than any contact distance
   double ztop = 0;
   for (const auto& x : init.position) ztop = std::max(ztop, x[D - 1] - params_.lo[D - 1]);
-  for (int k = 0; k < D; ++k) {
-    if (k == D - 1 && open_top_) {
-      const double top = params_.grid_top > 0 ? params_.grid_top - params_.lo[k]
-                                              : 2 * ztop + 4 * dmax_;
-      const auto bounded = static_cast<std::uint32_t>(std::max(1.0, std::ceil(top / side)));
-      n_[k] = bounded + 1;  // + the unbounded top row
-      h_[k] = side;
-      L_[k] = flight::kNever;
-      continue;
-    }
-    L_[k] = params_.hi[k] - params_.lo[k];
-    if (!(L_[k] >= dmax_))
-      throw InputError("particles: box length along " + axis_name<D>(k) + " = " + std::to_string(L_[k]) +
-                       " is smaller than the largest diameter");
-    n_[k] = static_cast<std::uint32_t>(std::max(1.0, std::floor(L_[k] / side)));
-    if (periodic_[k] && n_[k] < 3)
-      throw InputError("particles: periodic axis " + axis_name<D>(k) + " needs at least 3 cells (length >= " +
-                       std::to_string(3 * side) + ")");
-    h_[k] = L_[k] / n_[k];
-  }
-  std::uint64_t ncell = 1;
-  for (int k = 0; k < D; ++k) ncell *= n_[k];
-  if (ncell >= kNil) throw InputError("particles: too many cells");
-  head_.assign(ncell, kNil);
+  std::array<bool, D> periodic{};
+  for (int k = 0; k < D; ++k) periodic[k] = params_.walls[k][0].kind == WallKind::Periodic;
+  grid_.build(params_, dmax_, ztop, open_top_, periodic);
   for (std::uint32_t i = 0; i < parts_.size(); ++i) {
     auto& x = parts_[i].x;
     const double r = diam(i) / 2;
     for (int k = 0; k < D; ++k) {
-      if (periodic_[k]) {
-        x[k] = params_.lo[k] + std::fmod(x[k] - params_.lo[k], L_[k]);
-        if (x[k] < params_.lo[k]) x[k] += L_[k];
+      if (grid_.periodic(k)) {
+        x[k] = params_.lo[k] + std::fmod(x[k] - params_.lo[k], grid_.length(k));
+        if (x[k] < params_.lo[k]) x[k] += grid_.length(k);
         if (x[k] >= params_.hi[k]) x[k] = params_.lo[k];
       } else {
         const bool above = !(k == D - 1 && open_top_) && x[k] + r > params_.hi[k];
@@ -312,88 +279,8 @@ void Engine<D>::setup_cells(const InitialState<D>& init) {
         }
       }
     }
-    slots_[i].cell = cell_of(x);
-    cell_insert(i, slots_[i].cell);
+    grid_.insert(parts_, slots_, i, grid_.cell_of(x));
   }
-}
-
-template <int D>
-std::uint32_t Engine<D>::cell_of(const Vec<D>& x) const {
-  std::uint32_t c = 0, stride = 1;
-  for (int k = 0; k < D; ++k) {
-    double f = std::floor((x[k] - params_.lo[k]) / h_[k]);
-    f = std::clamp(f, 0.0, static_cast<double>(n_[k] - 1));
-    c += static_cast<std::uint32_t>(f) * stride;
-    stride *= n_[k];
-  }
-  return c;
-}
-
-template <int D>
-std::array<std::uint32_t, D> Engine<D>::coords(std::uint32_t cell) const {
-  // Quotients by reciprocal multiplication (an integer division is ~15 cycles of latency on the
-  // scheduling path); the product can be off by one near exact multiples, which the two
-  // comparisons correct.
-  std::array<std::uint32_t, D> c{};
-  std::uint64_t rest = cell;
-  for (int k = 0; k < D - 1; ++k) {
-    auto q = static_cast<std::uint64_t>(static_cast<double>(rest) * inv_n_[k]);
-    if (q * n_[k] > rest) --q;
-    else if ((q + 1) * n_[k] <= rest) ++q;
-    c[k] = static_cast<std::uint32_t>(rest - q * n_[k]);
-    rest = q;
-  }
-  c[D - 1] = static_cast<std::uint32_t>(rest);
-  return c;
-}
-
-template <int D>
-void Engine<D>::setup_stencils() {
-  for (int k = 0; k < D; ++k) inv_n_[k] = 1.0 / n_[k];
-  // Offset of the cell at o (each component in -1..1) from the centre cell.
-  auto offset = [&](const std::array<int, D>& o) {
-    std::int64_t off = 0, stride = 1;
-    for (int k = 0; k < D; ++k) {
-      off += o[k] * stride;
-      stride *= n_[k];
-    }
-    return off;
-  };
-  std::array<int, 2 * D> filled{};
-  for (int m = 0; m < kStencil; ++m) {
-    std::array<int, D> o{};
-    for (int k = 0, r = m; k < D; ++k, r /= 3) o[k] = r % 3 - 1;
-    stencil_[static_cast<std::size_t>(m)] = offset(o);
-    for (int k = 0; k < D; ++k)
-      if (o[k] != 0) {
-        const int layer = 2 * k + (o[k] > 0);
-        layer_stencil_[static_cast<std::size_t>(layer)][static_cast<std::size_t>(filled[layer]++)] = offset(o);
-      }
-  }
-  // The scan that walks them (3D: a particle record is one 8-double line, see scan_pairs_wide).
-#if GW_WIDE_SCAN
-  wide_scan_ = D == 3 && detail::wide_scan_supported() && !std::getenv("GW_PORTABLE_SCAN");
-#endif
-}
-
-template <int D>
-void Engine<D>::cell_insert(std::uint32_t i, std::uint32_t cell) {
-  const std::uint32_t h = head_[cell];
-  parts_[i].next = h;
-  slots_[i].cell_prev = kNil;
-  if (h != kNil) slots_[h].cell_prev = i;
-  head_[cell] = i;
-  slots_[i].cell = cell;
-}
-
-template <int D>
-void Engine<D>::cell_remove(std::uint32_t i) {
-  const std::uint32_t p = slots_[i].cell_prev, n = parts_[i].next;
-  if (p != kNil)
-    parts_[p].next = n;
-  else
-    head_[slots_[i].cell] = n;
-  if (n != kNil) slots_[n].cell_prev = p;
 }
 
 // ---------------------------------------------------------------- free flight
@@ -451,7 +338,7 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   Vec<D> xi, vi;
   predict(p, now_, xi, vi);
   const std::uint32_t cell = slots_[i].cell;
-  const auto c = coords(cell);
+  const auto c = grid_.coords(cell);
   const double ri = diam(i) / 2;
 
   Event ev = slots_[i].event;
@@ -470,14 +357,14 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   // Cell crossings and walls.
   for (int k = 0; k < D; ++k) {
     const double a = (k == D - 1) ? g_ : 0.0;
-    const double lo = params_.lo[k] + c[k] * h_[k];
-    const bool top_row = c[k] == n_[k] - 1;
-    if (a == 0 && (c[k] > 0 || periodic_[k]) && (!top_row || periodic_[k])) {
+    const double lo = params_.lo[k] + c[k] * grid_.side(k);
+    const bool top_row = c[k] == grid_.n(k) - 1;
+    if (a == 0 && (c[k] > 0 || grid_.periodic(k)) && (!top_row || grid_.periodic(k))) {
       // Free flight between two crossing faces: the face ahead is the one the velocity points
       // to. Branch-free, since the sign of v is unpredictable; the same values as time_down /
       // time_up (v = 0 gives inf or NaN, neither of which is taken).
       const bool up = vi[k] >= 0;
-      const double ahead[2] = {xi[k] - lo, lo + h_[k] - xi[k]};  // indexed: no jump
+      const double ahead[2] = {xi[k] - lo, lo + grid_.side(k) - xi[k]};  // indexed: no jump
       const double t = now_ + std::max(ahead[up], 0.0) / std::fabs(vi[k]);
       // Arithmetic selects: GCC turns `earlier ? a : b` here into a jump, which the random
       // order of the three crossing times mispredicts.
@@ -486,15 +373,15 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
       cross_t = std::min(cross_t, t);  // = earlier ? t : cross_t (minsd)
       continue;
     }
-    if (c[k] > 0 || periodic_[k]) {
+    if (c[k] > 0 || grid_.periodic(k)) {
       const double t = now_ + flight::time_down(xi[k] - lo, vi[k], a);
       if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k);
     } else if (!(k == D - 1 && floor_.active())) {  // a vibrated floor is scheduled below
       const double t = now_ + flight::time_down(xi[k] - ri - params_.lo[k], vi[k], a);
       if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * k);
     }
-    if (!top_row || periodic_[k]) {
-      const double t = now_ + flight::time_up(lo + h_[k] - xi[k], vi[k], a);
+    if (!top_row || grid_.periodic(k)) {
+      const double t = now_ + flight::time_up(lo + grid_.side(k) - xi[k], vi[k], a);
       if (t < cross_t) cross_t = t, cross = static_cast<std::uint8_t>(2 * k + 1);
     } else if (!(k == D - 1 && (open_top_ || moving_lid_))) {  // a moving lid is scheduled below
       const double t = now_ + flight::time_up(params_.hi[k] - ri - xi[k], vi[k], a);
@@ -503,9 +390,8 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   }
 
   Neighbours nb;
-  gather_neighbours(cell, c, layer_axis, layer_up, nb);
-  if (wide_scan_) scan_pairs_wide(i, xi, vi, nb, ev);
-  else scan_pairs(i, xi, vi, nb, ev);
+  grid_.gather(cell, c, layer_axis, layer_up, nb);
+  pair_scan_.scan({parts_.data(), now_, g_, d0_, poly_d_ ? diam_.data() : nullptr}, i, xi, vi, nb, ev);
 
   if (floor_.active() && c[D - 1] < floor_rows_) {
     // Vibrated floor, searched only up to the earliest other event: any later contact is found
@@ -515,7 +401,7 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
                                           &root_stats_);
     if (t < ev.time) ev.time = t, ev.type = kWallEvent, ev.partner = static_cast<std::uint32_t>(2 * (D - 1));
   }
-  if (moving_lid_ && c[D - 1] + floor_rows_ >= n_[D - 1]) {
+  if (moving_lid_ && c[D - 1] + floor_rows_ >= grid_.n(D - 1)) {
     // The lid of a closed vibrated box (same rows from the top, same horizon rule).
     const double horizon = std::min(ev.time, cross_t);
     const double t = floor_.first_contact(now_, xi[D - 1] + ri - params_.hi[D - 1], vi[D - 1], g_, horizon,
@@ -528,236 +414,48 @@ void Engine<D>::schedule(std::uint32_t i, int layer_axis, int layer_up) {
   queue_.update(i, ev.crossing_first ? cross_t : ev.time);
 }
 
-// The cell lists are walked level by level: first the head of every non-empty cell, then every
-// second member, and so on. The loads of one level do not depend on each other, so their (often
-// missing) particle lines are in flight together, and no branch depends on a list's length.
-// Candidates go two at a time through the lanes of one vector register (the same operations in
-// the same order as one at a time, so the same bits), each reduced without a branch to what its
-// contact time needs. Kept for the root are the approaching ones that do not miss (disc > 0,
-// the test of pair_time) and whose lower bound on the contact time, gap / (2 |b|)
-// (sqrt(disc) <= |b|), is below the best pair or wall event so far (never pruned against the
-// crossing, so the kept best stays exact across crossings): about 3 of the 26 candidates per event
-// in the gas at packing 0.3. The choice is the least time, the first found on a tie, which
-// pruning cannot change.
+// ---------------------------------------------------------------- prefetch policy
+// What the event loop requests before it needs it, all in this section (the pair scan's own
+// level-by-level prefetches are in pair_scan.hpp, the list heads' in CellGrid::prefetch_heads).
+// Each was measured (docs/particles.md, "Speed"); none changes a result.
+
+// Before an event executes: the next event's particle, event slot and queue node (mostly
+// missing lines), for each of the queue's guesses: one of them is right unless this event
+// schedules an earlier one.
 template <int D>
-void Engine<D>::scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb,
-                               Event& ev) const {
-  const double ri = diam(i) / 2;
-  struct Root {
-    double b, r2, w2;
-    std::uint32_t j;
-  };
-  using v2 = double __attribute__((vector_size(16)));  // GCC/Clang vector: SSE2 on any x86-64
-  std::array<Root, kStencil + 1> roots;                // + 1 everywhere: room for the padding
-  // The levels in turn: particle indices (the first level is nb.head) and the cell in nb (image
-  // shift) of each one's list.
-  static constexpr auto kFirstLevelCells = first_level_cells<std::uint8_t, kStencil + 1>(kStencil);
-  std::array<std::uint32_t, kStencil + 1> ids_a, ids_b;
-  std::array<std::array<std::uint8_t, kStencil + 1>, 2> cells;
-  cells[0] = kFirstLevelCells;
-  std::uint32_t* level = nb.head.data();
-  std::uint32_t* next = ids_a.data();
-  int n_level = nb.count;
-  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
-  // `gravity` and `shifted` are compile-time flags: the gravity-free gas pays nothing for the
-  // quadratic terms of the partner's prediction and an interior cell nothing for image shifts.
-  auto walk = [&](auto gravity, auto shifted) {
-    for (int cur = 0; n_level > 0; cur ^= 1) {
-      auto& level_cell = cells[static_cast<std::size_t>(cur)];
-      auto& next_cell = cells[static_cast<std::size_t>(cur ^ 1)];
-      // An odd level is padded with i itself, which is never kept (j != i) and has no successor.
-      level[n_level] = i;
-      level_cell[static_cast<std::size_t>(n_level)] = 0;
-      const double horizon = ev.time - now_;
-      int n_next = 0, n_roots = 0;
-      for (int m = 0; m < n_level; m += 2) {
-        const std::uint32_t j0 = level[m], j1 = level[m + 1];
-        const Particle& q0 = parts_[j0];
-        const Particle& q1 = parts_[j1];
-        const std::uint32_t n0 = q0.next, n1 = q1.next;
-        // The next level's lines start loading now (an end of list prefetches a line at hand).
-        __builtin_prefetch(&parts_[n0 != kNil ? n0 : j0]);
-        __builtin_prefetch(&parts_[n1 != kNil ? n1 : j1]);
-        next[n_next] = n0;
-        next_cell[static_cast<std::size_t>(n_next)] = level_cell[static_cast<std::size_t>(m)];
-        n_next += n0 != kNil;
-        next[n_next] = n1;
-        next_cell[static_cast<std::size_t>(n_next)] = level_cell[static_cast<std::size_t>(m + 1)];
-        n_next += (n1 != kNil) & (m + 1 < n_level);
-        const v2 dt = now_ - v2{q0.t, q1.t};
-        v2 b = {0, 0}, r2 = {0, 0}, w2 = {0, 0};
-        for (int k = 0; k < D; ++k) {
-          const v2 v = {q0.v[k], q1.v[k]};
-          v2 xj = v2{q0.x[k], q1.x[k]} + v * dt;
-          if constexpr (decltype(shifted)::value)
-            xj += v2{nb.shift[level_cell[static_cast<std::size_t>(m)]][k],
-                     nb.shift[level_cell[static_cast<std::size_t>(m + 1)]][k]};
-          v2 vj = v;
-          if constexpr (decltype(gravity)::value) {
-            if (k == D - 1) {
-              xj -= 0.5 * g_ * dt * dt;
-              vj -= g_ * dt;
-            }
-          }
-          const v2 r = xi[k] - xj, w = vi[k] - vj;
-          b += r * w;
-          r2 += r * r;
-          w2 += w * w;
-        }
-        const v2 sigma = poly_d_ ? v2{ri + diam(j0) / 2, ri + diam(j1) / 2} : v2{d0_, d0_};
-        const v2 gap = r2 - sigma * sigma;
-        const auto hit = (gap <= 0) | (b * b - w2 * gap > 0);  // as pair_time decides a miss
-        const auto far = (gap > 0) & (gap >= -2 * b * horizon);
-        const auto keep = (b < 0) & hit & ~far;  // lanes: 0 or -1
-        roots[static_cast<std::size_t>(n_roots)] = Root{b[0], r2[0], w2[0], j0};
-        n_roots += static_cast<int>(keep[0] & (j0 != i));
-        roots[static_cast<std::size_t>(n_roots)] = Root{b[1], r2[1], w2[1], j1};
-        n_roots += static_cast<int>(keep[1] & (j1 != i));
-      }
-      for (int m = 0; m < n_roots; ++m) {
-        const Root& a = roots[static_cast<std::size_t>(m)];
-        const double sigma = poly_d_ ? ri + diam(a.j) / 2 : d0_;
-        const double gap = a.r2 - sigma * sigma;
-        if (gap > 0 && gap >= -2 * a.b * (ev.time - now_)) continue;  // the best improved since
-        const double t = now_ + flight::pair_time(a.b, a.r2, a.w2, sigma);
-        if (t < ev.time) ev.time = t, ev.type = kPair, ev.partner = a.j, ev.partner_count = parts_[a.j].count;
-      }
-      n_level = n_next;
-      level = next;
-      next = next == ids_a.data() ? ids_b.data() : ids_a.data();
+inline void Engine<D>::prefetch_ahead(const std::array<std::uint32_t, 2>& ahead) const {
+  for (const std::uint32_t a : ahead)
+    if (a != EventQueue::kNil) {
+      __builtin_prefetch(&parts_[a]);
+      __builtin_prefetch(&slots_[a]);
+      queue_.prefetch(a);
     }
-  };
-  if (g_ != 0) {
-    if (nb.shifted) walk(std::true_type{}, std::true_type{});
-    else walk(std::true_type{}, std::false_type{});
-  } else {
-    if (nb.shifted) walk(std::false_type{}, std::true_type{});
-    else walk(std::false_type{}, std::false_type{});
-  }
 }
 
-// The same scan (3D) with each level filtered eight candidates at a time (detail::wide_scan_level,
-// AVX-512): the same candidates in the same order, the same kept pairs, pruned against the best
-// event at the start of each level; their contact times come computed from the lanes (the same
-// operations as flight::pair_time), so only the comparisons with the best are left here, each
-// with the prune against the best as it improves, as in scan_pairs.
+// After it: those lines have arrived by now, so the partner of a pair event starts loading too
+// (its counter is the first thing the event reads), and the queue nodes its update unlinks.
 template <int D>
-void Engine<D>::scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb,
-                                    Event& ev) const {
-  // The record layout the transpose in wide_scan_avx512.cpp reads: x, v, t, counter, link.
-  static_assert(D != 3 || (sizeof(Particle) == 64 && alignof(Particle) == 64 && offsetof(Particle, x) == 0 &&
-                           offsetof(Particle, v) == 24 && offsetof(Particle, t) == 48 &&
-                           offsetof(Particle, count) == 56 && offsetof(Particle, next) == 60));
-  static constexpr int kRoom = kStencil + 8;  // a level holds at most kStencil entries; + 8: whole stores
-  static constexpr auto kFirstLevelCells = first_level_cells<std::uint32_t, kRoom>(kStencil);
-  std::array<std::array<std::uint32_t, kRoom>, 2> ids, cells;
-  std::array<double, kRoom> t, gap, b;
-  std::array<std::uint32_t, kRoom> js;
-  const double ri = diam(i) / 2;
-  detail::WideScan s;
-  s.parts = reinterpret_cast<const double*>(parts_.data());
-  s.xi = xi.data();
-  s.vi = vi.data();
-  s.now = now_;
-  s.g = g_;
-  s.d0 = d0_;
-  s.ri = ri;
-  s.diam = poly_d_ ? diam_.data() : nullptr;
-  s.shift = nb.shifted ? nb.shift[0].data() : nullptr;
-  s.self = i;
-  const std::uint32_t* level = nb.head.data();
-  const std::uint32_t* level_cell = kFirstLevelCells.data();
-  int n_level = nb.count;
-  for (int k = 0; k < n_level; ++k) __builtin_prefetch(&parts_[level[k]]);
-  for (std::size_t cur = 0; n_level > 0; cur ^= 1) {
-    s.horizon = ev.time - now_;
-    detail::WideLevel out{t.data(), gap.data(), b.data(), js.data(), ids[cur].data(), cells[cur].data()};
-    const int n_roots = detail::wide_scan_level(s, level, level_cell, n_level, out);
-    for (int m = 0; m < out.n_next; ++m) __builtin_prefetch(&parts_[out.next[m]]);
-    for (std::size_t m = 0; m < static_cast<std::size_t>(n_roots); ++m) {
-      if (gap[m] > 0 && gap[m] >= -2 * b[m] * (ev.time - now_)) continue;  // the best improved since
-      if (t[m] < ev.time) ev.time = t[m], ev.type = kPair, ev.partner = js[m], ev.partner_count = parts_[js[m]].count;
+inline void Engine<D>::prefetch_ahead_partners(const std::array<std::uint32_t, 2>& ahead) const {
+  for (const std::uint32_t a : ahead)
+    if (a != EventQueue::kNil) {
+      const Event& e = slots_[a].event;
+      if (e.type == kPair && !e.crossing_first) {
+        __builtin_prefetch(&parts_[e.partner]);
+        queue_.prefetch(e.partner);
+      }
+      queue_.prefetch_links(a);
     }
-    level = out.next;
-    level_cell = out.next_cell;
-    n_level = out.n_next;
-  }
 }
 
+// A pair (or stale) event of i and j: the list heads of i's neighbour cells (both cases end in
+// a full scan of them) and the partner's other lines (needed when it is rescheduled, after i's
+// scan) load meanwhile. j's list heads follow in execute_pair, for j's scan after i's.
 template <int D>
-void Engine<D>::prefetch_heads(std::uint32_t cell) const {
-  // Rows of 3 consecutive cells along x, a line each mostly; only for an interior cell, whose
-  // stencil stays inside head_ (a boundary cell, a few per cent, is left to its scan).
-  const auto c = coords(cell);
-  for (int k = 0; k < D; ++k)
-    if (c[k] == 0 || c[k] + 1 >= n_[k]) return;
-  for (std::size_t m = 0; m < kStencil; m += 3) __builtin_prefetch(head_.data() + cell + stencil_[m]);
-}
-
-template <int D>
-void Engine<D>::gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis,
-                                      int layer_up, Neighbours& nb) const {
-  bool interior = true;
-  for (int k = 0; k < D; ++k) interior = interior && c[k] > 0 && c[k] + 1 < n_[k];
-  if (interior) {
-    nb.shifted = false;
-    // A local count (not nb.count, which the stores to nb.head could alias) keeps the loop to
-    // a load, a store and an add per cell.
-    auto take = [&](const auto& stencil) {
-      int count = 0;
-      const std::uint32_t* heads = head_.data() + cell;
-      for (const std::int64_t off : stencil) {
-        const std::uint32_t h = heads[off];
-        nb.head[static_cast<std::size_t>(count)] = h;
-        count += h != kNil;
-      }
-      nb.count = count;
-    };
-    if (layer_axis >= 0)
-      take(layer_stencil_[static_cast<std::size_t>(2 * layer_axis + layer_up)]);
-    else
-      take(stencil_);
-    return;
-  }
-  nb.count = 0;
-  // Near the box edge: neighbour coordinates per axis, wrapped with an image shift across a
-  // periodic boundary and dropped across a wall (or above the unbounded top row).
-  nb.shifted = true;
-  std::array<int, D> cnt{};
-  std::array<std::array<std::uint32_t, 3>, D> nc{};
-  std::array<std::array<double, 3>, D> sh{};
-  std::uint32_t stride = 1;
-  for (int k = 0; k < D; ++k) {
-    const int o_lo = (k == layer_axis) ? (layer_up ? 1 : -1) : -1;
-    const int o_hi = (k == layer_axis) ? o_lo : 1;
-    for (int o = o_lo; o <= o_hi; ++o) {
-      long q = static_cast<long>(c[k]) + o;
-      double shift = 0;
-      if (q < 0 || q >= static_cast<long>(n_[k])) {
-        if (!periodic_[k]) continue;
-        shift = q < 0 ? -L_[k] : L_[k];
-        q = q < 0 ? q + n_[k] : q - n_[k];
-      }
-      nc[k][cnt[k]] = static_cast<std::uint32_t>(q) * stride;
-      sh[k][cnt[k]] = shift;
-      ++cnt[k];
-    }
-    stride *= n_[k];
-  }
-  auto add = [&](std::uint32_t index, const Vec<D>& shift) {
-    const std::uint32_t h = head_[index];
-    nb.head[nb.count] = h;
-    nb.shift[nb.count] = shift;
-    nb.count += h != kNil;
-  };
-  if constexpr (D == 2) {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b) add(nc[0][a] + nc[1][b], {sh[0][a], sh[1][b]});
-  } else {
-    for (int a = 0; a < cnt[0]; ++a)
-      for (int b = 0; b < cnt[1]; ++b)
-        for (int d = 0; d < cnt[2]; ++d) add(nc[0][a] + nc[1][b] + nc[2][d], {sh[0][a], sh[1][b], sh[2][d]});
-  }
+inline void Engine<D>::prefetch_pair(std::uint32_t i, std::uint32_t j) const {
+  grid_.prefetch_heads(slots_[i].cell);
+  __builtin_prefetch(&slots_[j]);
+  if (track_times_) __builtin_prefetch(&t_last_[j]);
+  queue_.prefetch(j);
 }
 
 // ---------------------------------------------------------------- execution
@@ -769,13 +467,8 @@ void Engine<D>::execute(std::uint32_t i) {
   if (ev.crossing_first) {
     execute_cell(i, ev.cross / 2, ev.cross % 2);
   } else if (ev.type == kPair) {
-    // The list heads of i's neighbour cells (both cases below end in a full scan of them) and
-    // the partner's other lines (needed when it is rescheduled, after i's scan) load meanwhile.
-    prefetch_heads(slots_[i].cell);
     const std::uint32_t j = ev.partner;
-    __builtin_prefetch(&slots_[j]);
-    if (track_times_) __builtin_prefetch(&t_last_[j]);
-    queue_.prefetch(j);
+    prefetch_pair(i, j);
     if (parts_[j].count != ev.partner_count) {
       ++stats_.stale_events;
       schedule(i);
@@ -793,7 +486,7 @@ void Engine<D>::execute(std::uint32_t i) {
 
 template <int D>
 void Engine<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
-  prefetch_heads(slots_[j].cell);  // for j's scan, after i's
+  grid_.prefetch_heads(slots_[j].cell);  // for j's scan, after i's
   advance(i);
   advance(j);
   Particle& pi = parts_[i];
@@ -802,9 +495,9 @@ void Engine<D>::execute_pair(std::uint32_t i, std::uint32_t j) {
   double r2 = 0, vn = 0;
   for (int k = 0; k < D; ++k) {
     double d = pi.x[k] - pj.x[k];
-    if (periodic_[k]) {
-      if (d > 0.5 * L_[k]) d -= L_[k];
-      if (d < -0.5 * L_[k]) d += L_[k];
+    if (grid_.periodic(k)) {
+      if (d > 0.5 * grid_.length(k)) d -= grid_.length(k);
+      if (d < -0.5 * grid_.length(k)) d += grid_.length(k);
     }
     r[k] = d;
     r2 += d * d;
@@ -980,10 +673,10 @@ void Engine<D>::execute_moving_wall(std::uint32_t i, int side) {
     const double dz = -sign * gap;
     p.x[z] += dz;
     stats_.wall_energy_input += m * g_ * dz;
-    const std::uint32_t cell = cell_of(p.x);
+    const std::uint32_t cell = grid_.cell_of(p.x);
     if (cell != slots_[i].cell) {
-      cell_remove(i);
-      cell_insert(i, cell);
+      grid_.remove(parts_, slots_, i);
+      grid_.insert(parts_, slots_, i, cell);
     }
   }
   const Vec<D> v0 = p.v;
@@ -1042,28 +735,24 @@ void Engine<D>::finish_wall_collision(std::uint32_t i, int axis, int sign, const
 
 template <int D>
 void Engine<D>::execute_cell(std::uint32_t i, int axis, int up) {
-  auto c = coords(slots_[i].cell);
+  auto c = grid_.coords(slots_[i].cell);
   Particle& p = parts_[i];
   if (up) {
-    if (++c[axis] == n_[axis]) {
+    if (++c[axis] == grid_.n(axis)) {
       c[axis] = 0;
-      p.x[axis] -= L_[axis];  // periodic wrap: shifting the reference point shifts the path
+      p.x[axis] -= grid_.length(axis);  // periodic wrap: shifting the reference point shifts the path
     }
   } else {
     if (c[axis] == 0) {
-      c[axis] = n_[axis] - 1;
-      p.x[axis] += L_[axis];
+      c[axis] = grid_.n(axis) - 1;
+      p.x[axis] += grid_.length(axis);
     } else {
       --c[axis];
     }
   }
-  std::uint32_t cell = 0, stride = 1;
-  for (int k = 0; k < D; ++k) {
-    cell += c[k] * stride;
-    stride *= n_[k];
-  }
-  cell_remove(i);
-  cell_insert(i, cell);
+  const std::uint32_t cell = grid_.index(c);
+  grid_.remove(parts_, slots_, i);
+  grid_.insert(parts_, slots_, i, cell);
   ++stats_.cell_crossings;
   schedule(i, axis, up);
   if (params_.validate == Validation::Full) validate_after_event(i, kNil);
@@ -1083,28 +772,10 @@ void Engine<D>::run_loop(double& t_end, Stop stop) {
     }
     if (top.time > t_end || stop()) break;
     now_ = top.time;
-    // The next event's particle, event slot and queue node (mostly missing lines) load
-    // while this event executes, for each of the queue's guesses: one of them is right unless
-    // this event schedules an earlier one.
     const auto ahead = queue_.likely_next();
-    for (const std::uint32_t a : ahead)
-      if (a != EventQueue::kNil) {
-        __builtin_prefetch(&parts_[a]);
-        __builtin_prefetch(&slots_[a]);
-        queue_.prefetch(a);
-      }
+    prefetch_ahead(ahead);
     execute(top.id);
-    for (const std::uint32_t a : ahead)
-      if (a != EventQueue::kNil) {
-        // Its lines have arrived by now: the partner of a pair event starts loading too (its
-        // counter is the first thing the event reads), and the queue nodes its update unlinks.
-        const Event& e = slots_[a].event;
-        if (e.type == kPair && !e.crossing_first) {
-          __builtin_prefetch(&parts_[e.partner]);
-          queue_.prefetch(e.partner);
-        }
-        queue_.prefetch_links(a);
-      }
+    prefetch_ahead_partners(ahead);
     if (stats_.events >= next_reorder_) {
       reorder();
       next_reorder_ = stats_.events + reorder_period();
@@ -1173,7 +844,7 @@ BoxView<D> Engine<D>::box() const {
   b.lo = params_.lo;
   b.hi = params_.hi;
   if (open_top_) b.hi[D - 1] = std::numeric_limits<double>::infinity();
-  b.periodic = periodic_;
+  b.periodic = grid_.periodic();
   b.floor_z = params_.lo[D - 1] + floor_.position(now_);
   b.gravity = g_;
   return b;
@@ -1193,9 +864,9 @@ void Engine<D>::fill_snapshot(double t) {
     Vec<D> x, v;
     predict(parts_[i], t, x, v);
     for (int k = 0; k < D; ++k)  // report periodic coordinates inside the box
-      if (periodic_[k]) {
-        if (x[k] >= params_.hi[k]) x[k] -= L_[k];
-        if (x[k] < params_.lo[k]) x[k] += L_[k];
+      if (grid_.periodic(k)) {
+        if (x[k] >= params_.hi[k]) x[k] -= grid_.length(k);
+        if (x[k] < params_.lo[k]) x[k] += grid_.length(k);
       }
     const std::uint32_t id = ids_[i];
     snap_x_[id] = x;
@@ -1278,7 +949,7 @@ PressureTensor<D> Engine<D>::pressure() const {
   for (std::uint32_t i = 0; i < parts_.size(); ++i)  // pending flights up to now
     add_flight_flux(parts_[i], now_ - parts_[i].t, mass(i), kin);
   double V = 1;
-  for (int k = 0; k < D; ++k) V *= L_[k];
+  for (int k = 0; k < D; ++k) V *= grid_.length(k);
   if (open_top_) V = std::numeric_limits<double>::quiet_NaN();
   P.volume = V;
   P.duration = now_ - pressure_t0_;
@@ -1305,26 +976,6 @@ void Engine<D>::reset_pressure() {
 // ---------------------------------------------------------------- locality
 
 template <int D>
-void Engine<D>::setup_curve() {
-  // Morton (Z-order) key of the cell coordinates: neighbouring cells get nearby positions.
-  auto spread = [](std::uint64_t v) {
-    std::uint64_t r = 0;
-    for (int b = 0; b < 21; ++b) r |= ((v >> b) & 1ull) << (D * b);
-    return r;
-  };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(head_.size());
-  for (std::uint32_t cell = 0; cell < head_.size(); ++cell) {
-    const auto c = coords(cell);
-    std::uint64_t m = 0;
-    for (int k = 0; k < D; ++k) m |= spread(c[k]) << k;
-    key[cell] = {m, cell};
-  }
-  std::sort(key.begin(), key.end());
-  curve_.resize(key.size());
-  for (std::size_t n = 0; n < key.size(); ++n) curve_[n] = key[n].second;
-}
-
-template <int D>
 std::uint64_t Engine<D>::reorder_period() const {
   // Default 16 N: a reordering costs ~270 instructions and ~12 cache misses per particle, and in
   // 16 N events (~9 collisions per particle) the gas hardly loses locality: cachegrind at
@@ -1339,11 +990,11 @@ void Engine<D>::reorder() {
   // New order: the cells along the Morton curve, the particles of each cell together, so that a
   // pair scan reads few distinct memory regions. O(N + cells) once the curve exists.
   const std::size_t N = parts_.size();
-  if (curve_.empty()) setup_curve();
   std::vector<std::uint32_t> order;  // new index -> old index
   order.reserve(N);
-  for (const std::uint32_t cell : curve_)
-    for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) order.push_back(j);
+  auto& head = grid_.head();
+  for (const std::uint32_t cell : grid_.morton_order())
+    for (std::uint32_t j = head[cell]; j != kNil; j = parts_[j].next) order.push_back(j);
   std::vector<std::uint32_t> inv(N);  // old index -> new index
   for (std::uint32_t n = 0; n < N; ++n) inv[order[n]] = n;
   auto permute = [&](auto& arr) {
@@ -1363,8 +1014,8 @@ void Engine<D>::reorder() {
     if (e.event.type == kPair) e.event.partner = inv[e.event.partner];
   // Ties in the queue are broken by index, which just changed: rebuild it (O(N)).
   queue_.rebuild(times);
-  std::fill(head_.begin(), head_.end(), kNil);
-  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) cell_insert(n, slots_[n].cell);
+  std::fill(head.begin(), head.end(), kNil);
+  for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) grid_.insert(parts_, slots_, n, slots_[n].cell);
   ++stats_.reorders;
 }
 
@@ -1377,7 +1028,7 @@ void Engine<D>::check_particle(std::uint32_t i, double tol) const {
   // Overlaps first, scanning the neighbours of the cell the particle is actually in: a particle
   // moved onto another one (a damaged checkpoint) is reported as the overlap it is, not as
   // being outside the cell it was filed under.
-  const auto c_here = coords(cell_of(xi));
+  const auto c_here = grid_.coords(grid_.cell_of(xi));
   std::array<int, D> o{};
   for (int k = 0; k < D; ++k) o[k] = -1;
   while (true) {
@@ -1385,25 +1036,25 @@ void Engine<D>::check_particle(std::uint32_t i, double tol) const {
     bool ok = true;
     for (int k = 0; k < D; ++k) {
       q[k] = static_cast<long>(c_here[k]) + o[k];
-      if (q[k] < 0 || q[k] >= static_cast<long>(n_[k])) {
-        if (!periodic_[k]) ok = false;
-        q[k] = (q[k] + n_[k]) % n_[k];
+      if (q[k] < 0 || q[k] >= static_cast<long>(grid_.n(k))) {
+        if (!grid_.periodic(k)) ok = false;
+        q[k] = (q[k] + grid_.n(k)) % grid_.n(k);
       }
     }
     if (ok) {
       std::uint32_t cell = 0, stride = 1;
       for (int k = 0; k < D; ++k) {
         cell += static_cast<std::uint32_t>(q[k]) * stride;
-        stride *= n_[k];
+        stride *= grid_.n(k);
       }
-      for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) {
+      for (std::uint32_t j = grid_.head()[cell]; j != kNil; j = parts_[j].next) {
         if (j == i) continue;
         Vec<D> xj, vj;
         predict(parts_[j], now_, xj, vj);
         double r2 = 0;
         for (int k = 0; k < D; ++k) {
           double d = xi[k] - xj[k];
-          if (periodic_[k]) d -= L_[k] * std::round(d / L_[k]);
+          if (grid_.periodic(k)) d -= grid_.length(k) * std::round(d / grid_.length(k));
           r2 += d * d;
         }
         const double sigma = (diam(i) + diam(j)) / 2;
@@ -1417,14 +1068,14 @@ void Engine<D>::check_particle(std::uint32_t i, double tol) const {
     while (k < D && ++o[k] > 1) o[k++] = -1;
     if (k == D) break;
   }
-  const auto c = coords(slots_[i].cell);
+  const auto c = grid_.coords(slots_[i].cell);
   for (int k = 0; k < D; ++k) {
-    const double lo = params_.lo[k] + c[k] * h_[k];
-    const bool unbounded = k == D - 1 && open_top_ && c[k] == n_[k] - 1;
+    const double lo = params_.lo[k] + c[k] * grid_.side(k);
+    const bool unbounded = k == D - 1 && open_top_ && c[k] == grid_.n(k) - 1;
     const bool below_ok = k == D - 1 && floor_.active() && c[k] == 0;  // the floor moves below lo
-    const bool above_ok = k == D - 1 && moving_lid_ && c[k] == n_[k] - 1;  // the lid moves above hi
-    const double slack = 1e-9 * h_[k];
-    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && !above_ok && xi[k] > lo + h_[k] + slack))
+    const bool above_ok = k == D - 1 && moving_lid_ && c[k] == grid_.n(k) - 1;  // the lid moves above hi
+    const double slack = 1e-9 * grid_.side(k);
+    if ((xi[k] < lo - slack && !below_ok) || (!unbounded && !above_ok && xi[k] > lo + grid_.side(k) + slack))
       throw Error("particles: particle " + std::to_string(ids_[i]) + " outside its cell along " +
                   axis_name<D>(k) + " at t = " + std::to_string(time()));
   }
@@ -1447,8 +1098,8 @@ void Engine<D>::check_particle(std::uint32_t i, double tol) const {
 template <int D>
 void Engine<D>::check_state(double tolerance) const {
   std::vector<std::uint32_t> seen(parts_.size(), 0);
-  for (std::uint32_t cell = 0; cell < head_.size(); ++cell)
-    for (std::uint32_t j = head_[cell]; j != kNil; j = parts_[j].next) {
+  for (std::uint32_t cell = 0; cell < grid_.size(); ++cell)
+    for (std::uint32_t j = grid_.head()[cell]; j != kNil; j = parts_[j].next) {
       if (slots_[j].cell != cell) throw Error("particles: cell list inconsistent");
       ++seen[j];
     }
@@ -1477,7 +1128,7 @@ double Engine<D>::bytes_per_particle() const {
   if (poly_d_) b += 8;
   if (poly_m_) b += 8;
   if (rough()) b += sizeof(Spin<D>);
-  b += static_cast<double>(head_.size() + curve_.size()) * 4.0 / N;
+  b += static_cast<double>(grid_.size() + grid_.morton_order_size()) * 4.0 / N;
   return b;
 }
 

@@ -12,6 +12,9 @@
 #include "gw/particles/observer.hpp"
 #include "gw/particles/params.hpp"
 #include "gw/particles/vibration.hpp"
+#include "cell_grid.hpp"
+#include "pair_scan.hpp"
+#include "records.hpp"
 
 namespace gw {
 class Progress;
@@ -82,40 +85,13 @@ class Engine {
   double bytes_per_particle() const;
   /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them
   /// and GW_PORTABLE_SCAN is not set); both scans give the same trajectories, bit for bit.
-  bool wide_scan() const { return wide_scan_; }
+  bool wide_scan() const { return pair_scan_.wide(); }
 
  private:
-  // Hot per-particle data: exactly one cache line in 3D.
-  struct alignas(D == 3 ? 64 : 16) Particle {
-    Vec<D> x;
-    Vec<D> v;
-    double t;             // local time of (x, v)
-    std::uint32_t count;  // collisions of this particle (event invalidation, RNG counter)
-    std::uint32_t next;   // next particle in the same cell (list link kept in the same line)
-  };
-  enum EventType : std::uint8_t { kNone = 0, kPair = 1, kWallEvent = 2 };
-  // Each particle keeps its best pair-or-wall event and its next cell crossing; the queue holds
-  // the earlier of the two. After a crossing the best event is kept if its partner is unchanged
-  // and only the newly adjacent layer of cells is scanned.
-  struct Event {
-    double time;                  // time of the best pair or wall event
-    std::uint32_t partner;        // pair: partner index; wall: 2 * axis + side (1 = upper)
-    std::uint32_t partner_count;  // partner's counter when scheduled
-    std::uint8_t type;            // kNone, kPair, kWallEvent
-    std::uint8_t cross;           // next cell crossing: 2 * axis + (1 = upward)
-    std::uint8_t crossing_first;  // the queued event is the crossing
-  };
-
-  // A particle's event and its place in the cell lists, in one record (two per line): at
-  // N >= 1e5, where separate arrays cost a missing line each, 5-8 % less time per event; a
-  // 4-byte cell index array was faster only at N <= 1e4 (docs/history.md, commit 86ccc55).
-  // Beside the event rather than in it, so that copying the event never reads the fields a
-  // crossing has just written.
-  struct EventSlot {
-    Event event;
-    std::uint32_t cell;       // linear index of the particle's cell
-    std::uint32_t cell_prev;  // previous particle in that cell's list (kNil: the first)
-  };
+  using Particle = detail::Particle<D>;
+  using Event = detail::Event;
+  using EventSlot = detail::EventSlot;
+  using Neighbours = typename detail::CellGrid<D>::Neighbours;
 
   SystemParams<D> params_;
   detail::HotVector<Particle> parts_;
@@ -131,30 +107,10 @@ class Engine {
   bool poly_d_ = false, poly_m_ = false;
   EventQueue queue_;
 
-  // Cells: n_[k] cells per axis of side h_[k] from params_.lo; in z with an open top, the last
-  // row is unbounded above.
-  std::array<std::uint32_t, D> n_{};
-  std::array<double, D> h_{}, L_{};
-  std::array<bool, D> periodic_{};
   bool open_top_ = false;
   double g_ = 0;
-  detail::HotVector<std::uint32_t> head_;  // first particle of each cell's list (Particle::next links it)
-  std::array<double, D> inv_n_{};  // 1 / n_[k], for coords() without integer division
-
-  // The cells a particle's pair scan visits: list heads and, near a periodic boundary, the image
-  // shift of each. For an interior cell (no neighbour across the box edge) they come from fixed
-  // linear-index offsets (the stencils), without shifts.
-  static constexpr int kStencil = D == 2 ? 9 : 27;  // 3^D cells
-  static constexpr int kLayer = D == 2 ? 3 : 9;     // 3^(D-1) cells of a layer
-  struct Neighbours {
-    std::array<std::uint32_t, kStencil + 1> head;  // + 1: room for the scan's padding
-    std::array<Vec<D>, kStencil> shift;  // only with `shifted`
-    int count = 0;                       // non-empty cells
-    bool shifted = false;
-  };
-  std::array<std::int64_t, kStencil> stencil_{};
-  std::array<std::array<std::int64_t, kLayer>, 2 * D> layer_stencil_{};  // [2 axis + up]
-  bool wide_scan_ = false;  // scan_pairs_wide instead of the portable scan (setup_stencils)
+  detail::CellGrid<D> grid_;
+  detail::PairScan<D> pair_scan_;
 
   std::unique_ptr<PairLaw<D>> pair_law_;
   vibration::FloorMotion floor_;
@@ -170,7 +126,6 @@ class Engine {
   double pressure_t0_ = 0;
   std::array<double, D * D> kin_{}, vir_{};
   std::uint64_t next_reorder_ = 0;
-  std::vector<std::uint32_t> curve_;  // all cells in Morton order (reorder)
   Statistics stats_;
   std::vector<TimeSeriesRow<D>> series_;
   std::vector<Observer<D>*> observers_;
@@ -197,23 +152,16 @@ class Engine {
 
   void setup_laws();
   void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
-  void setup_cells(const InitialState<D>& init);
-  void setup_stencils();  // after n_ is known (both constructors)
-  std::uint32_t cell_of(const Vec<D>& x) const;
-  std::array<std::uint32_t, D> coords(std::uint32_t cell) const;
-  void cell_insert(std::uint32_t i, std::uint32_t cell);
-  void cell_remove(std::uint32_t i);
+  void setup_cells(const InitialState<D>& init);  // the grid, and every particle filed in its cell
   void predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v) const;
   void advance(std::uint32_t i);
   void add_flight_flux(const Particle& p, double dt, double weight, std::array<double, D * D>& acc) const;
   // Full scan of the 3^D neighbour cells, or (layer_axis >= 0, after a crossing) only the new layer.
   void schedule(std::uint32_t i, int layer_axis = -1, int layer_up = 0);
-  void gather_neighbours(std::uint32_t cell, const std::array<std::uint32_t, D>& c, int layer_axis, int layer_up,
-                         Neighbours& nb) const;
-  void prefetch_heads(std::uint32_t cell) const;  // the list heads a full scan from cell reads
-  // Best pair event of i (state xi, vi now) among the particles of the cells in nb, improving ev.
-  void scan_pairs(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb, Event& ev) const;
-  void scan_pairs_wide(std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb, Event& ev) const;
+  // Prefetch policy of the event loop (engine.cpp, one section); inlined, as the loop had them.
+  [[gnu::always_inline]] void prefetch_ahead(const std::array<std::uint32_t, 2>& ahead) const;
+  [[gnu::always_inline]] void prefetch_ahead_partners(const std::array<std::uint32_t, 2>& ahead) const;
+  [[gnu::always_inline]] void prefetch_pair(std::uint32_t i, std::uint32_t j) const;
   void execute(std::uint32_t i);
   void execute_pair(std::uint32_t i, std::uint32_t j);
   void execute_wall(std::uint32_t i, int axis, int side);
@@ -227,7 +175,6 @@ class Engine {
   double next_sample_time() const;  // relative time of sample number stats_.samples
   // Moves the origin forward by whole quanta to just below now_; returns the shift.
   long double move_origin();
-  void setup_curve();  // curve_, at the first reorder
   void reorder();
   std::uint64_t reorder_period() const;  // events between reorderings (params_.reorder_interval)
   void check_particle(std::uint32_t i, double tolerance) const;

@@ -1,5 +1,5 @@
 #pragma once
-// One level of the 3D pair scan (Simulation::scan_pairs) with eight candidates per step in the
+// One level of the 3D pair scan (PairScan, pair_scan.hpp) with eight candidates per step in the
 // lanes of an AVX-512 register (wide_scan_avx512.cpp, the only file built for that ISA).
 //
 // Only plain data crosses this interface: the file is compiled with -mavx512f, so any inline
