@@ -6,7 +6,6 @@
 #include <hdf5.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -36,7 +35,9 @@ struct CheckpointScalars {
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
 // 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
 // 4: times relative to a moving origin ("time_origin": whole time quanta; before, origin 0).
-constexpr int kFormatVersion = 4;
+// 5: params with the speed options (portable_scan, huge_pages), in what was the tail padding of
+//    the params block: its size is unchanged, and older files get the defaults.
+constexpr int kFormatVersion = 5;
 
 struct File {
   hid_t id;
@@ -179,6 +180,13 @@ Engine<D>::Engine(const std::filesystem::path& path) {
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
+  if (version < 5) {  // those bytes were padding
+    const SystemParams<D> defaults;
+    params_.portable_scan = defaults.portable_scan;
+    params_.huge_pages = defaults.huge_pages;
+  }
+  setup_scan();
+  const auto memory = allocating();
   get(f.id, "particles", parts_);
   std::vector<Event> events;
   get(f.id, "events", events);
@@ -238,7 +246,6 @@ Engine<D>::Engine(const std::filesystem::path& path) {
                        " has a non-finite position, velocity, angular velocity or time");
   }
   setup_laws();
-  pair_scan_.choose(std::getenv("GW_PORTABLE_SCAN") != nullptr);
   setup_drive();
   try {
     check_state(1e-9);

@@ -130,6 +130,8 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
       throw InputError("particles: the lid of a vibrated box must be open, elastic or dissipative");
   }
 
+  setup_scan();
+  const auto memory = allocating();
   parts_.resize(N);
   slots_.assign(N, EventSlot{Event{flight::kNever, 0, 0, kNone, 0, 0}, 0, kNil});
   t_last_.assign(N, -std::numeric_limits<double>::infinity());
@@ -147,7 +149,6 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
   }
   setup_laws();
   setup_cells(init);
-  pair_scan_.choose(std::getenv("GW_PORTABLE_SCAN") != nullptr);
   setup_drive();
   if (!(params_.start_time >= 0 && std::isfinite(params_.start_time)))
     throw InputError("particles: start_time = " + std::to_string(params_.start_time) + " must be finite and >= 0");
@@ -192,6 +193,16 @@ void Engine<D>::setup_drive() {
     const double rows = std::ceil((floor_.amplitude() + dmax_ / 2) / grid_.side(D - 1));
     floor_rows_ = static_cast<std::uint32_t>(std::clamp(rows, 1.0, static_cast<double>(grid_.n(D - 1))));
   }
+}
+
+template <int D>
+void Engine<D>::setup_scan() {
+  pair_scan_.choose(params_.portable_scan || std::getenv("GW_PORTABLE_SCAN") != nullptr);
+}
+
+template <int D>
+detail::HugePageScope Engine<D>::allocating() const {
+  return detail::HugePageScope(detail::huge_pages_wanted(params_.huge_pages));
 }
 
 template <int D>
@@ -240,6 +251,7 @@ template <int D>
 void Engine<D>::set_pair_law(std::unique_ptr<PairLaw<D>> law) {
   if (!law) throw Error("particles: null pair law");
   // Times kept by the old law are stale if it kept none: the new one starts without history.
+  const auto memory = allocating();
   if (law->uses_collision_times() && !track_times_) t_last_.assign(parts_.size(), -flight::kNever);
   pair_law_ = std::move(law);
   track_times_ = pair_law_->uses_collision_times();
@@ -820,6 +832,7 @@ long double Engine<D>::move_origin() {
   for (auto& t : t_last_) move(t);
   std::vector<double> times = queue_.times();
   for (auto& t : times) move(t);
+  const auto memory = allocating();  // the rebuild may resize the queue's buckets
   queue_.rebuild(times);  // the order is that of the times, which moving keeps
   move(pressure_t0_);
   move(now_);
@@ -1013,6 +1026,7 @@ void Engine<D>::reorder() {
   for (auto& e : slots_)
     if (e.event.type == kPair) e.event.partner = inv[e.event.partner];
   // Ties in the queue are broken by index, which just changed: rebuild it (O(N)).
+  const auto memory = allocating();
   queue_.rebuild(times);
   std::fill(head.begin(), head.end(), kNil);
   for (std::uint32_t n = static_cast<std::uint32_t>(N); n-- > 0;) grid_.insert(parts_, slots_, n, slots_[n].cell);

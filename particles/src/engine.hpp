@@ -83,8 +83,8 @@ class Engine {
 
   /// Bytes of engine memory per particle (particle data, events, queue, cells; no snapshots).
   double bytes_per_particle() const;
-  /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them
-  /// and GW_PORTABLE_SCAN is not set); both scans give the same trajectories, bit for bit.
+  /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them,
+  /// unless params().portable_scan or GW_PORTABLE_SCAN); both scans give the same trajectories.
   bool wide_scan() const { return pair_scan_.wide(); }
 
  private:
@@ -150,6 +150,9 @@ class Engine {
   /// Rotational kinetic energy I |w|^2 / 2 of stored particle i (0 for smooth particles).
   double rotational_energy(std::uint32_t i) const;
 
+  void setup_scan();  // the portable or the wide pair scan (params_.portable_scan, GW_PORTABLE_SCAN)
+  // Held while hot arrays are allocated: their huge-page advice (params_.huge_pages, GW_NO_THP).
+  detail::HugePageScope allocating() const;
   void setup_laws();
   void setup_drive();  // after the cells: floor motion and the cell rows that can touch the floor
   void setup_cells(const InitialState<D>& init);  // the grid, and every particle filed in its cell

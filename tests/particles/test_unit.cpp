@@ -298,11 +298,9 @@ void expect_scans_agree(const char* name, const SystemParams<3>& p, const Initia
   SCOPED_TRACE(name);
   Simulation<3> wide(p, s);
   ASSERT_TRUE(wide.wide_scan());
-  std::unique_ptr<Simulation<3>> portable;
-  {
-    PortableScan scope;
-    portable = std::make_unique<Simulation<3>>(p, s);
-  }
+  SystemParams<3> q = p;
+  q.portable_scan = true;
+  auto portable = std::make_unique<Simulation<3>>(q, s);
   ASSERT_FALSE(portable->wide_scan());
   wide.run_for_events(events);
   portable->run_for_events(events);
@@ -323,6 +321,31 @@ void expect_scans_agree(const char* name, const SystemParams<3>& p, const Initia
 }
 
 }  // namespace
+
+// The speed options select the scan and the huge-page advice; GW_PORTABLE_SCAN overrides the
+// parameter for a whole process; a checkpoint keeps the options.
+TEST(WideScan, ChosenByTheParameterOrTheEnvironment) {
+  auto p = periodic_box<3>(periodic_box_side<3>(300, 0.3));
+  const auto init = perturbed_lattice(p, 300, 0.3, 1.0);
+  if (!Simulation<3>(p, init).wide_scan())
+    GTEST_SKIP() << "the AVX-512 scan is off (no AVX-512 on this CPU, or GW_PORTABLE_SCAN is set)";
+  {
+    PortableScan scope;
+    EXPECT_FALSE(Simulation<3>(p, init).wide_scan());
+  }
+  p.portable_scan = true;
+  p.huge_pages = false;
+  Simulation<3> sim(p, init);
+  EXPECT_FALSE(sim.wide_scan());
+  sim.run_for_events(1000);
+  const auto path = std::filesystem::temp_directory_path() / "gw_particles_speed_options.h5";
+  sim.save_checkpoint(path);
+  Simulation<3> restored(path);
+  std::filesystem::remove(path);
+  EXPECT_TRUE(restored.params().portable_scan);
+  EXPECT_FALSE(restored.params().huge_pages);
+  EXPECT_FALSE(restored.wide_scan());
+}
 
 TEST(WideScan, SameTrajectoriesAsThePortableScan) {
   {

@@ -92,6 +92,12 @@ struct SystemParams {
   double reorder_interval = 0.0;
 
   Validation validate = Validation::Off;
+
+  // Speed options: they change how fast the engine runs, never a trajectory (docs/particles.md,
+  // "Speed"). The environment can switch either one off for a whole process (A/B measurements):
+  // GW_PORTABLE_SCAN=1 forces the portable scan, GW_NO_THP=1 drops the huge-page advice.
+  bool portable_scan = false;  // the portable pair scan even where the AVX-512 one can run
+  bool huge_pages = true;      // hot arrays of >= 2 MiB on transparent huge pages (MADV_HUGEPAGE)
 };
 
 /// Particle positions and velocities; diameter and mass either empty (all 1), of size 1 (all

@@ -96,8 +96,8 @@ class Simulation {
 
   /// Bytes of engine memory per particle (particle data, events, queue, cells; no snapshots).
   double bytes_per_particle() const;
-  /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them
-  /// and GW_PORTABLE_SCAN is not set); both scans give the same trajectories, bit for bit.
+  /// The pair scan runs eight candidates at a time in AVX-512 registers (where the CPU has them,
+  /// unless params().portable_scan or GW_PORTABLE_SCAN); both scans give the same trajectories.
   bool wide_scan() const;
 
  private:
