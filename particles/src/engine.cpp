@@ -90,7 +90,8 @@ Engine<D>::Engine(const SystemParams<D>& params, const InitialState<D>& init)
       params_.walls[D - 1][0].restitution < 1 && !(params_.wall_v_min > 0))
     throw InputError("particles: a dissipative floor under gravity needs wall_v_min > 0 (e.g. 1e-3): "
                      "otherwise a particle coming to rest on it bounces infinitely often (inelastic collapse)");
-  if (g_ != 0 && params_.walls[D - 1][0].kind == WallKind::Periodic) throw InputError("particles: gravity needs walls in z, not periodic");
+  if (g_ != 0 && params_.walls[D - 1][0].kind == WallKind::Periodic)
+    throw InputError("particles: gravity needs walls in z, not periodic");
   if (g_ < 0) throw InputError("particles: gravity must be >= 0 (it acts along -z)");
   if (!(params_.restitution > 0 && params_.restitution <= 1))
     throw InputError("particles: restitution must lie in (0, 1]");
@@ -314,7 +315,7 @@ inline void Engine<D>::predict(const Particle& p, double t, Vec<D>& x, Vec<D>& v
 // starting from p's state (v_z is linear in time under gravity) to acc. Hot path: advance().
 template <int D>
 void Engine<D>::add_flight_flux(const Particle& p, double dt, double weight,
-                                    std::array<double, D * D>& acc) const {
+                                std::array<double, D * D>& acc) const {
   const double vz = p.v[D - 1];
   for (int a = 0; a < D; ++a)
     for (int b = a; b < D; ++b) {

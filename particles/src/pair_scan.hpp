@@ -78,15 +78,15 @@ class PairScan {
   // contact time needs.
   // Out of line, as the engine's member scans were: inlined into the scheduler they cost the
   // gas 2 % (in-process A/B).
-  [[gnu::noinline]] void scan_portable(const State& s, std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, Neighbours& nb,
-                     Event& ev) const;
+  [[gnu::noinline]] void scan_portable(const State& s, std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi,
+                                       Neighbours& nb, Event& ev) const;
   // The same scan (3D) with each level filtered eight candidates at a time (wide_scan_level,
   // AVX-512): the same candidates in the same order, the same kept pairs, pruned against the best
   // event at the start of each level; their contact times come computed from the lanes (the same
   // operations as flight::pair_time), so only the comparisons with the best are left here, each
   // with the prune against the best as it improves, as in the portable scan.
-  [[gnu::noinline]] void scan_wide(const State& s, std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi, const Neighbours& nb,
-                 Event& ev) const;
+  [[gnu::noinline]] void scan_wide(const State& s, std::uint32_t i, const Vec<D>& xi, const Vec<D>& vi,
+                                   const Neighbours& nb, Event& ev) const;
 
   bool wide_ = false;
 };
