@@ -11,7 +11,7 @@
 
 #include "gw/common/error.hpp"
 #include "gw/fields/hdf5.hpp"
-#include "gw/particles/simulation.hpp"
+#include "engine.hpp"
 
 namespace gw::particles {
 
@@ -35,7 +35,9 @@ struct CheckpointScalars {
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
 // 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
 // 4: times relative to a moving origin ("time_origin": whole time quanta; before, origin 0).
-constexpr int kFormatVersion = 4;
+// 5: params with the speed options (portable_scan, huge_pages), in what was the tail padding of
+//    the params block: its size is unchanged, and older files get the defaults.
+constexpr int kFormatVersion = 5;
 
 struct File {
   hid_t id;
@@ -109,7 +111,7 @@ void write_matrix(hid_t f, const std::string& name, const std::vector<double>& v
 }  // namespace
 
 template <int D>
-void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
+void Engine<D>::save_checkpoint(const std::filesystem::path& path) const {
   // Built in memory and written as one image: a full disk fails cleanly (gw/fields/hdf5.hpp).
   try {
   fields::h5::write_file_atomically(path.string(), [&](hid_t fid) {
@@ -133,11 +135,12 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
     put(fid, "mass", mass_);
     put(fid, "angular_velocity", omega_);  // empty for smooth particles
     put(fid, "queue_times", queue_.times());
-    put(fid, "cell_head", head_);
+    put(fid, "cell_head", grid_.head());
     put(fid, "cell_index", cell);
     put(fid, "cell_prev", cell_prev);
     put(fid, "time_series", series_);
-    CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, n_, h_, L_, periodic_, g_, now_,
+    CheckpointScalars<D> s{d0_, m0_, dmax_, poly_d_, poly_m_, open_top_, grid_.counts(), grid_.sides(),
+        grid_.lengths(), grid_.periodic(), g_, now_,
         next_sample_, pressure_t0_, kin_, vir_, next_reorder_, stats_};
     put_value(fid, "scalars", s);
     put_value(fid, "time_origin", origin_quanta_);
@@ -167,7 +170,7 @@ void Simulation<D>::save_checkpoint(const std::filesystem::path& path) const {
 }
 
 template <int D>
-Simulation<D>::Simulation(const std::filesystem::path& path) {
+Engine<D>::Engine(const std::filesystem::path& path) {
   File f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
   if (f.id < 0) throw InputError("particles: cannot open checkpoint " + path.string());
   int dim = 0, version = 0;
@@ -177,6 +180,13 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
   get_value(f.id, "params", params_);
+  if (version < 5) {  // those bytes were padding
+    const SystemParams<D> defaults;
+    params_.portable_scan = defaults.portable_scan;
+    params_.huge_pages = defaults.huge_pages;
+  }
+  setup_scan();
+  const auto memory = allocating();
   get(f.id, "particles", parts_);
   std::vector<Event> events;
   get(f.id, "events", events);
@@ -205,7 +215,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   if (queue_times.size() != parts_.size())
     throw InputError("particles: checkpoint " + path.string() + ": event queue does not match the particles");
   queue_.rebuild(queue_times);
-  get(f.id, "cell_head", head_);
+  get(f.id, "cell_head", grid_.head());
   std::vector<std::uint32_t> cell, cell_prev;
   get(f.id, "cell_index", cell);
   get(f.id, "cell_prev", cell_prev);
@@ -222,7 +232,7 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   get_value(f.id, "scalars", s);
   d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
   poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
-  n_ = s.n, h_ = s.h, L_ = s.L, periodic_ = s.periodic;
+  grid_.restore(params_.lo, s.n, s.h, s.L, s.periodic);
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
   if (version >= 4) get_value(f.id, "time_origin", origin_quanta_);
@@ -236,7 +246,6 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
                        " has a non-finite position, velocity, angular velocity or time");
   }
   setup_laws();
-  setup_stencils();
   setup_drive();
   try {
     check_state(1e-9);
@@ -247,9 +256,9 @@ Simulation<D>::Simulation(const std::filesystem::path& path) {
   }
 }
 
-template Simulation<2>::Simulation(const std::filesystem::path&);
-template Simulation<3>::Simulation(const std::filesystem::path&);
-template void Simulation<2>::save_checkpoint(const std::filesystem::path&) const;
-template void Simulation<3>::save_checkpoint(const std::filesystem::path&) const;
+template Engine<2>::Engine(const std::filesystem::path&);
+template Engine<3>::Engine(const std::filesystem::path&);
+template void Engine<2>::save_checkpoint(const std::filesystem::path&) const;
+template void Engine<3>::save_checkpoint(const std::filesystem::path&) const;
 
 }  // namespace gw::particles
