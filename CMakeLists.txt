@@ -36,10 +36,17 @@ endif()
 include(cmake/Dependencies.cmake)
 include(cmake/Install.cmake)
 
-# Module libraries, in dependency order: compare -> (particles, coarsegrain -> analysis, continuum) -> fields -> common.
+# Module libraries, in dependency order: studies -> compare -> (particles, runs, coarsegrain -> analysis,
+# continuum) -> fields -> common.
 # GW_MODULES restricts the build to some modules (development aid; the default builds everything).
-set(GW_MODULES common fields config analysis particles runs continuum coarsegrain compare apps CACHE STRING
+set(GW_MODULES common fields config analysis particles runs continuum coarsegrain compare studies apps CACHE STRING
     "Modules to build, in dependency order")
+# The programs link gw_studies: a list that has apps but not studies (such as one cached by a build
+# tree configured before studies/ existed) gets studies just before apps.
+if("apps" IN_LIST GW_MODULES AND NOT "studies" IN_LIST GW_MODULES)
+  list(FIND GW_MODULES apps apps_at)
+  list(INSERT GW_MODULES ${apps_at} studies)
+endif()
 foreach(module IN LISTS GW_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

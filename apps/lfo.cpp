@@ -17,7 +17,7 @@
 #include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
-#include "gw/compare/lfo_run.hpp"
+#include "gw/studies/lfo_run.hpp"
 #include "gw/compare/pipeline.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/config/cli.hpp"
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     if (app.count("--stop-at") > 0) gw::compare::check_stop_at(stop_at);
     const auto c = common.load_case();
-    gw::compare::require_vibrated(c);  // before anything is created or run
+    gw::studies::require_vibrated(c);  // before anything is created or run
     const auto dir = std::filesystem::path(common.output) / c.info.name;
     gw::ensure_writable_directory(dir);
     const gw::OutputLock lock(dir);
@@ -57,14 +57,14 @@ int main(int argc, char** argv) {
     gw::log::info("{}: {} run(s) of {} particles, {} + {} time units", c.info.name, runs, c.system.n_particles,
                   c.run.equilibration, c.run.duration);
 
-    gw::compare::LfoRunOptions ro;
+    gw::studies::LfoRunOptions ro;
     ro.runs = runs;
     ro.progress = true;
     ro.checkpoint_dir = dir / "checkpoint";
     ro.resume = resume;
     ro.stop_at = stop_at;
-    const auto e = gw::compare::run_lfo_ensemble(c, ro);
-    const auto a = gw::compare::analyse_ensemble(e, segment_length);
+    const auto e = gw::studies::run_lfo_ensemble(c, ro);
+    const auto a = gw::studies::analyse_ensemble(e, segment_length);
     if (e.profile_outside_fraction > 1e-3)
       gw::log::warn("{}: {:.2g} of the particles fell outside the centred profile", c.info.name,
                     e.profile_outside_fraction);
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     gw::analysis::lfo::write_hdf5(dir / "lfo.h5", a, &prov);
     std::string plots = "no plots (gnuplot with pngcairo and svg not found)";
     if (gw::compare::plotting_available()) {
-      gw::compare::write_lfo_plots(dir, c.info.name, a, e.omega_drive);
+      gw::studies::write_lfo_plots(dir, c.info.name, a, e.omega_drive);
       plots = "spectrum.{png,svg}, zcm.{png,svg}";
     } else {
       gw::log::warn("{}: {}", c.info.name, plots);
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("{}: {} run(s) x {:.4g} T analysed (T = {:.4g}, z_cm every {:.3g} T), {} x {} "
                              "samples per segment, {:.3g} events, {} floor repairs, wall time {:.3g} s\n",
                              c.info.name, a.runs, static_cast<double>(a.series.front().value.size()) * e.sample_interval / T, T,
-                             gw::compare::kLfoSampleFraction, a.segments, a.spectrum.segment_length,
+                             gw::studies::kLfoSampleFraction, a.segments, a.spectrum.segment_length,
                              static_cast<double>(e.events), e.floor_repairs, e.wall_seconds);
     // The error of A0 is the spread over runs: one run has none (A0_error is 0 then, not a measurement).
     const std::string a0_error = a.runs > 1 ? fmt::format("{:.2g}", a.A0_error) : std::string("n/a (one run)");

@@ -18,8 +18,8 @@
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 #include "gw/common/output_lock.hpp"
-#include "gw/compare/scaling.hpp"
-#include "gw/compare/study.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/study.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
 
@@ -61,44 +61,44 @@ int main(int argc, char** argv) {
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     if (!member_case.empty()) {
       if (member_output.empty()) throw gw::InputError("--member needs --member-output");
-      gw::compare::study::run_member(member_case, member_output, member_fields);
+      gw::studies::run_member(member_case, member_output, member_fields);
       return 0;
     }
     const auto reference = common.load_case();
-    const auto ds = gw::compare::scaling::parse_d_list(d_list);
+    const auto ds = gw::studies::scaling::parse_d_list(d_list);
     if (study_name.empty()) study_name = reference.info.name + "-scaling";
     if (!gw::config::is_plain_file_name(study_name))  // it names a directory under --output
       throw gw::InputError("--study '" + study_name + "' must be a plain file name (no '/' or '\\', not '.' or '..')");
-    gw::compare::study::PlanOptions po;
-    if (!s_list.empty()) po.strengths = gw::compare::study::parse_strength_list(s_list, "--S");
+    gw::studies::PlanOptions po;
+    if (!s_list.empty()) po.strengths = gw::studies::parse_strength_list(s_list, "--S");
     // auto: a study over S is a convection study (wide box); so is a 3D box much wider than deep
     // (the wide-box geometry of thesis Fig. 5.1). The table's first line says which was chosen.
     const auto& l = reference.system.lateral_size;
     const bool looks_wide = l.size() == 2 && l[0] >= 4 * l[1];
     if (container == "wide" || (container == "auto" && (!po.strengths.empty() || looks_wide))) {
-      po.container = gw::compare::scaling::Container::wide;
+      po.container = gw::studies::scaling::Container::wide;
     } else if (container != "column" && container != "auto") {
       throw gw::InputError("--container '" + container + "': expected column, wide or auto");
     }
-    const auto plan = gw::compare::study::make_plan(reference, ds, common.output, study_name, po);
+    const auto plan = gw::studies::make_plan(reference, ds, common.output, study_name, po);
     gw::ensure_writable_directory(plan.dir);
     const gw::OutputLock lock(plan.dir);  // one study per directory (members lock their own)
-    std::cout << gw::compare::study::table(plan) << std::flush;
-    gw::compare::study::write_cases(plan);
+    std::cout << gw::studies::table(plan) << std::flush;
+    gw::studies::write_cases(plan);
     std::cout << "cases written to " << (plan.dir / "cases").string() << "\n" << std::flush;
     if (dry_run) return 0;
 
-    gw::compare::study::RunOptions ro;
+    gw::studies::RunOptions ro;
     ro.command = {self_executable(argv[0])};
     if (common.log_level != "info") ro.command.insert(ro.command.end(), {"--log-level", common.log_level});
     ro.jobs = jobs;
-    gw::compare::study::run_members(plan, ro);
+    gw::studies::run_members(plan, ro);
     if (plan.vibrated()) {
-      const auto report = gw::compare::study::analyse_vibrated(plan);
-      std::cout << gw::compare::study::to_markdown(report);
+      const auto report = gw::studies::analyse_vibrated(plan);
+      std::cout << gw::studies::to_markdown(report);
     } else {
-      const auto report = gw::compare::study::analyse(plan);
-      std::cout << gw::compare::study::to_markdown(report);
+      const auto report = gw::studies::analyse(plan);
+      std::cout << gw::studies::to_markdown(report);
     }
     std::cout << "report: " << (plan.dir / "report.md").string() << "\n";
     return 0;

@@ -1,4 +1,4 @@
-#include "gw/compare/study.hpp"
+#include "gw/studies/study.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -34,9 +34,9 @@
 
 extern char** environ;
 
-namespace gw::compare::study {
+namespace gw::studies {
 namespace fs = std::filesystem;
-namespace sc = gw::compare::scaling;
+namespace sc = scaling;
 
 namespace {
 
@@ -177,7 +177,7 @@ namespace {
 /// compare's grid height of the reference (its z_max, else from its first closure's steady state).
 double common_height(const config::Case& ref) {
   if (ref.coarsegrain.z_max > 0) return ref.coarsegrain.z_max;
-  return grid_height(ref, continuum::solve_steady(steady_params(ref, ref.continuum.closures.front())));
+  return compare::grid_height(ref, continuum::solve_steady(compare::steady_params(ref, ref.continuum.closures.front())));
 }
 
 /// The reference at shaking strength S: amplitude kept, w = sqrt(S g d) / A, the sample interval the same
@@ -308,14 +308,14 @@ void run_member(const fs::path& case_file, const fs::path& output_dir, const std
     write_text_atomically(output_dir / "done", marker_text(c, fields));
     return;
   }
-  PipelineOptions o;
+  compare::PipelineOptions o;
   o.output_dir = output_dir;
   o.program = "scaling";
   o.command_line = "scaling --member " + case_file.string() + " --member-output " + output_dir.string();
   o.check = false;
   o.progress = false;
   o.resume = true;  // a member interrupted mid-run continues from its checkpoint (same case only)
-  run_case(c, o);
+  compare::run_case(c, o);
   write_text_atomically(output_dir / "done", config::to_toml(c));
 }
 
@@ -538,7 +538,7 @@ std::vector<fs::path> write_totals_plot(const fs::path& dir, const std::string& 
                    continuum_T)
     << "set title 'd k_B T_t / (m I_d)'\nplot 'totals.dat' using 1:4 with linespoints pt 7 notitle\n"
     << "unset multiplot\n";
-  return run_gnuplot(dir, "totals", "1500,500", s.str());
+  return compare::run_gnuplot(dir, "totals", "1500,500", s.str());
 }
 
 std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& title,
@@ -565,7 +565,7 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& 
     s << "\n";
   }
   s << "unset multiplot\n";
-  return run_gnuplot(dir, "profiles", "1400,600", s.str());
+  return compare::run_gnuplot(dir, "profiles", "1400,600", s.str());
 }
 
 /// Writes report.json and report.md into `dir`; then, if gnuplot is there, `make_plots()` (returns
@@ -574,7 +574,7 @@ template <class Report, class MakePlots>
 void write_report(const fs::path& dir, Report& rep, MakePlots make_plots) {
   write_text_atomically(dir / "report.json", to_json(rep));
   write_text_atomically(dir / "report.md", to_markdown(rep));
-  if (!plotting_available()) {
+  if (!compare::plotting_available()) {
     log::warn("gnuplot with pngcairo/svg not found: plots skipped");
     return;
   }
@@ -602,7 +602,7 @@ StudyReport analyse(const Plan& plan) {
   for (std::size_t k = 1; k < sets.size(); ++k) check_common_grid(sets[k].grid, grid, plan.members[k].label);
 
   // The continuum once, for the reference, on the common grid (reference units).
-  const auto sol = continuum::solve_steady(steady_params(plan.reference, rep.closure));
+  const auto sol = continuum::solve_steady(compare::steady_params(plan.reference, rep.closure));
   const fields::FieldSet cont = sol.fields(grid);
   const auto& phi_c = cont.at(fields::names::packing_fraction).value;
   const auto T_c = per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass);
@@ -774,7 +774,7 @@ std::vector<fs::path> write_lfo_scaling_plot(const fs::path& dir, const Vibrated
     s << fmt::format(", {:.9g}*x**({:.9g}) with lines title 'fit d^({:.3f} +- {:.3f})'", r.w0_fit->prefactor,
                      r.w0_fit->exponent, r.w0_fit->exponent, r.w0_fit->scaled_error);
   s << "\nunset multiplot\n";
-  return run_gnuplot(dir, "lfo", "1400,600", s.str());
+  return compare::run_gnuplot(dir, "lfo", "1400,600", s.str());
 }
 
 /// Thesis Fig. 5.5: <C> against S for every d, and S* against d.
@@ -810,7 +810,7 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
   s << (any ? "plot 'onset.dat' using 1:2:3 with yerrorbars pt 7 title 'S* (C crosses the threshold)'\n"
             : "set label 1 'no onset found' at graph 0.3, graph 0.5\nplot [0.1:1] NaN notitle\n");
   s << "unset multiplot\n";
-  return run_gnuplot(dir, "convection", "1400,600", s.str());
+  return compare::run_gnuplot(dir, "convection", "1400,600", s.str());
 }
 
 }  // namespace
@@ -1015,4 +1015,4 @@ std::string to_markdown(const VibratedReport& r) {
   return o.str();
 }
 
-}  // namespace gw::compare::study
+}  // namespace gw::studies

@@ -1,7 +1,7 @@
 // Unit tests of the equivalent-system generator (thesis ch. 5, docs/scaling.md). Every expected
 // value is computed here from the scaling laws; diameters are mostly powers of two, for which the
 // laws are exact in floating point.
-#include "gw/compare/scaling.hpp"
+#include "gw/studies/scaling.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 
 #include "gw/common/error.hpp"
 
-namespace sc = gw::compare::scaling;
+namespace sc = gw::studies::scaling;
 
 namespace {
 

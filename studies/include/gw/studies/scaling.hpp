@@ -18,7 +18,7 @@
 #include <string_view>
 #include <vector>
 
-namespace gw::compare::scaling {
+namespace gw::studies::scaling {
 
 /// How the particles gain energy at the base.
 enum class Drive {
@@ -107,4 +107,4 @@ double relative_cost(const System& s, const System& ref);
 /// and the expected run cost relative to `ref`, followed by the notes of every system.
 std::string format_table(const System& ref, const std::vector<System>& systems);
 
-}  // namespace gw::compare::scaling
+}  // namespace gw::studies::scaling

@@ -1,4 +1,4 @@
-#include "gw/compare/lfo_run.hpp"
+#include "gw/studies/lfo_run.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,9 +19,10 @@
 #include "gw/particles/simulation.hpp"
 #include "gw/runs/run.hpp"
 
-namespace gw::compare {
+namespace gw::studies {
 namespace fs = std::filesystem;
 namespace lfo = analysis::lfo;
+namespace units = compare::units;
 
 void require_vibrated(const config::Case& c) {
   if (c.drive.type != config::DriveType::vibration)
@@ -122,13 +123,13 @@ template <int D>
 std::unique_ptr<particles::Simulation<D>> make_member(const config::Case& c, std::size_t r, double sample_interval) {
   config::Case cr = c;
   cr.run.seed = c.run.seed + r;
-  auto p = particle_params<D>(cr);
+  auto p = compare::particle_params<D>(cr);
   // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
   // then every 0.05 T.
   p.sample_interval = sample_interval;
   p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
   p.first_sample = 0.0;
-  return std::make_unique<particles::Simulation<D>>(p, initial_state<D>(cr, p));
+  return std::make_unique<particles::Simulation<D>>(p, compare::initial_state<D>(cr, p));
 }
 
 /// The runs one after another in one runs::Run: its stage "run <r>" names the run in progress, so
@@ -136,8 +137,8 @@ std::unique_ptr<particles::Simulation<D>> make_member(const config::Case& c, std
 template <int D>
 LfoEnsemble run_ensemble(const config::Case& c, const LfoRunOptions& opt) {
   LfoEnsemble e;
-  const auto times = particle_times(c);
-  const auto p0 = particle_params<D>(c);
+  const auto times = compare::particle_times(c);
+  const auto p0 = compare::particle_params<D>(c);
   e.t_transient = times.equilibration;
   e.omega_drive = p0.drive.frequency;
   e.period = 2 * std::numbers::pi / p0.drive.frequency;
@@ -280,10 +281,10 @@ std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& ti
   fs::create_directories(work);
   write_text_atomically(work / "spectrum.dat", spectrum_table(a.spectrum));
   write_text_atomically(work / "zcm.dat", series_table(a.series));
-  std::vector<fs::path> images = run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
-  for (auto& image : run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size())))
+  std::vector<fs::path> images = compare::run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
+  for (auto& image : compare::run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size())))
     images.push_back(std::move(image));
   return images;
 }
 
-}  // namespace gw::compare
+}  // namespace gw::studies

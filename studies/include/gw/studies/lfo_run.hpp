@@ -13,7 +13,7 @@
 #include "gw/config/case.hpp"
 #include "gw/analysis/lfo.hpp"
 
-namespace gw::compare {
+namespace gw::studies {
 
 /// z_cm is sampled every this fraction of the drive period (thesis ch. 2: 0.05 T).
 inline constexpr double kLfoSampleFraction = 0.05;
@@ -67,4 +67,4 @@ analysis::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segme
 std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& dir, const std::string& title,
                                                    const analysis::lfo::Analysis& a, double omega_drive);
 
-}  // namespace gw::compare
+}  // namespace gw::studies

@@ -11,14 +11,14 @@
 #include <sstream>
 
 #include "gw/common/error.hpp"
-#include "gw/compare/scaling.hpp"
-#include "gw/compare/study.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/study.hpp"
 #include "gw/config/case.hpp"
 
 namespace fs = std::filesystem;
 using namespace gw;
-namespace st = gw::compare::study;
-namespace sc = gw::compare::scaling;
+namespace st = gw::studies;
+namespace sc = gw::studies::scaling;
 
 namespace {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Scaling studies (thesis ch. 5 and Fig. 6.3): a reference case, the macroscopically
-// equivalent family S_d from gw/compare/scaling.hpp, one separate process per member, and a report
+// equivalent family S_d from gw/studies/scaling.hpp, one separate process per member, and a report
 // on a common grid in reference units. `scaling --case X --d 1,1/2,1/4` is the front end
 // (apps/scaling.cpp); docs/scaling.md describes the mapping and the report.
 #include <cstdint>
@@ -12,12 +12,12 @@
 
 #include "gw/analysis/convection.hpp"
 #include "gw/analysis/fit.hpp"
-#include "gw/compare/scaling.hpp"
-#include "gw/compare/vibrated.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/vibrated.hpp"
 #include "gw/config/case.hpp"
 #include "gw/fields/field_set.hpp"
 
-namespace gw::compare::study {
+namespace gw::studies {
 
 // ---- Case <-> scaling::System --------------------------------------------------------------
 
@@ -48,7 +48,7 @@ config::Case case_of(const config::Case& reference, const scaling::System& s, co
 struct Member {
   std::string label;  // e.g. "d-0.25"; "S-20-d-0.25" in a study over S
   scaling::System system;
-  bool vibrated = false;    // runs run_vibrated_member (gw/compare/vibrated.hpp), not run_case
+  bool vibrated = false;    // runs run_vibrated_member (gw/studies/vibrated.hpp), not run_case
   std::string fields = "z"; // vibrated: "z" (column profiles) or "xz" (wide-box maps)
   double strength = 0.0;    // vibrated: shaking strength S of this member
   config::Case resolved;
@@ -203,4 +203,4 @@ VibratedReport analyse_vibrated(const Plan& plan);
 std::string to_json(const VibratedReport& r);
 std::string to_markdown(const VibratedReport& r);
 
-}  // namespace gw::compare::study
+}  // namespace gw::studies

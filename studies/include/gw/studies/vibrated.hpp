@@ -11,7 +11,7 @@
 
 #include "gw/config/case.hpp"
 
-namespace gw::compare::study {
+namespace gw::studies {
 
 // ---- Member runs ------------------------------------------------------------------------------
 
@@ -37,4 +37,4 @@ struct VibratedRunOptions {
 void run_vibrated_member(const config::Case& c, const std::filesystem::path& output_dir,
                          const VibratedRunOptions& options);
 
-}  // namespace gw::compare::study
+}  // namespace gw::studies

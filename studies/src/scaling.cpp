@@ -1,4 +1,4 @@
-#include "gw/compare/scaling.hpp"
+#include "gw/studies/scaling.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -10,7 +10,7 @@
 
 #include "gw/common/error.hpp"
 
-namespace gw::compare::scaling {
+namespace gw::studies::scaling {
 namespace {
 
 // printf-style %g with a given number of significant digits (std::format is not in GCC 12).
@@ -300,4 +300,4 @@ std::string format_table(const System& ref, const std::vector<System>& systems) 
   return out.str();
 }
 
-}  // namespace gw::compare::scaling
+}  // namespace gw::studies::scaling

@@ -1,4 +1,4 @@
-#include "gw/compare/vibrated.hpp"
+#include "gw/studies/vibrated.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,11 +20,12 @@
 #include "gw/particles/simulation.hpp"
 #include "gw/runs/run.hpp"
 
-namespace gw::compare::study {
+namespace gw::studies {
 namespace fs = std::filesystem;
 namespace lfo = analysis::lfo;
 using lfo::estimate_lfo;
 using lfo::LfoEstimate;
+namespace units = compare::units;
 
 std::string to_string(MemberFields f) { return f == MemberFields::z ? "z" : "xz"; }
 
@@ -46,7 +47,7 @@ namespace {
 constexpr long long kCoarseGrainStride = 7;
 
 coarsegrain::Options member_cg_options(const config::Case& c, MemberFields f) {
-  coarsegrain::Options o = coarsegrain_options(c, c.coarsegrain.z_max);
+  coarsegrain::Options o = compare::coarsegrain_options(c, c.coarsegrain.z_max);
   if (f == MemberFields::xz) o.coordinates = coarsegrain::Coordinates::XZ;  // x range: the box
   // coarsegrain.blocks counts samples at run.sample_interval; the coarse-grainer sees every k-th.
   if (o.block_length > 0) o.block_length = std::max<std::int64_t>(1, o.block_length / kCoarseGrainStride);
@@ -72,14 +73,14 @@ template <int D>
 class VibratedRun {
  public:
   VibratedRun(const config::Case& c, const fs::path& out, const VibratedRunOptions& o)
-      : c_(c), out_(out), o_(o), times_(particle_times(c)), u_(units::scale_of(c)),
+      : c_(c), out_(out), o_(o), times_(compare::particle_times(c)), u_(units::scale_of(c)),
         run_(run_options(c, out, o), [&] {
-          auto p = particle_params<D>(c);
+          auto p = compare::particle_params<D>(c);
           // z_cm at fixed drive phases: the first sample at run.sample_phase (default phase 0, t = 0),
           // then every sample interval.
           p.sample_phase = c.run.sample_phase >= 0 ? p.sample_phase : 0.0;
           p.first_sample = 0.0;
-          return std::make_unique<particles::Simulation<D>>(p, initial_state<D>(c, p));
+          return std::make_unique<particles::Simulation<D>>(p, compare::initial_state<D>(c, p));
         }) {
     if (run_.stage().empty()) run_.set_stage("equilibration");
     if (run_.stage() == "averaging") {
@@ -104,7 +105,7 @@ class VibratedRun {
   const config::Case& c_;
   fs::path out_;
   const VibratedRunOptions& o_;
-  ParticleTimes times_;
+  compare::ParticleTimes times_;
   units::Scale u_;
   runs::Run<D> run_;
   std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg_;
@@ -213,4 +214,4 @@ void run_vibrated_member(const config::Case& c, const fs::path& output_dir, cons
   }
 }
 
-}  // namespace gw::compare::study
+}  // namespace gw::studies

@@ -1,5 +1,5 @@
 // Cost of the members of a vibrated scaling family: for every d, the member
-// S_d of the study generator (gw/compare/study.hpp) is set up exactly as `scaling` runs it (engine
+// S_d of the study generator (gw/studies/study.hpp) is set up exactly as `scaling` runs it (engine
 // parameters in particle units, perturbed lattice start, z_cm sampled every 0.05 T at phase 0) and
 // run for a number of drive periods, without coarse-graining. Prints one JSON line per member:
 // N, events, CPU seconds (this process; the machine is shared), events per CPU second, drive
@@ -18,9 +18,9 @@
 
 #include <fmt/format.h>
 
-#include "gw/compare/scaling.hpp"
+#include "gw/studies/scaling.hpp"
 #include "gw/compare/setup.hpp"
-#include "gw/compare/study.hpp"
+#include "gw/studies/study.hpp"
 #include "gw/config/case.hpp"
 #include "gw/particles/simulation.hpp"
 
@@ -33,7 +33,7 @@ double cpu_seconds() {
 }
 
 template <int D>
-void bench_member(const gw::compare::study::Member& m, double periods) {
+void bench_member(const gw::studies::Member& m, double periods) {
   const double c0 = cpu_seconds();
   auto p = gw::compare::particle_params<D>(m.resolved);
   p.sample_phase = m.resolved.run.sample_phase >= 0 ? p.sample_phase : 0.0;  // as the member runner
@@ -65,11 +65,11 @@ int main(int argc, char** argv) {
     const std::string ds = argc > 3 ? argv[3] : "1,1/2,1/4,1/8,1/16";
     const double periods = argc > 4 ? std::stod(argv[4]) : 10.0;
     const auto ref = gw::config::load_case(name);
-    gw::compare::study::PlanOptions po;
+    gw::studies::PlanOptions po;
     if (container != "wide" && container != "column") throw std::runtime_error("container: wide or column");
-    po.container = container == "wide" ? gw::compare::scaling::Container::wide : gw::compare::scaling::Container::column;
-    if (argc > 5) po.strengths = gw::compare::study::parse_strength_list(argv[5]);
-    const auto plan = gw::compare::study::make_plan(ref, gw::compare::scaling::parse_d_list(ds), "/tmp", "bench", po);
+    po.container = container == "wide" ? gw::studies::scaling::Container::wide : gw::studies::scaling::Container::column;
+    if (argc > 5) po.strengths = gw::studies::parse_strength_list(argv[5]);
+    const auto plan = gw::studies::make_plan(ref, gw::studies::scaling::parse_d_list(ds), "/tmp", "bench", po);
     for (const auto& m : plan.members) {
       if (m.resolved.system.dimension == 2) {
         bench_member<2>(m, periods);

@@ -1,0 +1,8 @@
+gw_add_gtest(test_scaling LABEL unit SOURCES test_scaling.cpp LIBS gw_studies)
+gw_add_gtest(test_study LABEL unit SOURCES test_study.cpp LIBS gw_studies)
+gw_add_gtest(test_study_validation LABEL validation SOURCES test_study.cpp LIBS gw_studies)
+target_compile_definitions(test_study_validation PRIVATE GW_STUDY_VALIDATION=1)
+add_dependencies(test_study_validation scaling)
+gw_add_gtest(test_study_long LABEL long PREFIX long. TIMEOUT 7200 SOURCES test_study.cpp LIBS gw_studies)
+target_compile_definitions(test_study_long PRIVATE GW_STUDY_LONG=1)
+add_dependencies(test_study_long scaling)
