@@ -17,12 +17,12 @@
 #include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
-#include "gw/studies/lfo_run.hpp"
 #include "gw/compare/pipeline.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
 #include "gw/runs/run.hpp"
+#include "gw/studies/lfo_run.hpp"
 
 int main(int argc, char** argv) {
   gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them

@@ -18,10 +18,12 @@
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 #include "gw/common/output_lock.hpp"
-#include "gw/studies/scaling.hpp"
-#include "gw/studies/study.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
+#include "gw/studies/analysis.hpp"
+#include "gw/studies/plan.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/workers.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Cost of the members of a vibrated scaling family: for every d, the member
-// S_d of the study generator (gw/studies/study.hpp) is set up exactly as `scaling` runs it (engine
+// S_d of the study generator (gw/studies/plan.hpp) is set up exactly as `scaling` runs it (engine
 // parameters in particle units, perturbed lattice start, z_cm sampled every 0.05 T at phase 0) and
 // run for a number of drive periods, without coarse-graining. Prints one JSON line per member:
 // N, events, CPU seconds (this process; the machine is shared), events per CPU second, drive
@@ -18,11 +18,11 @@
 
 #include <fmt/format.h>
 
-#include "gw/studies/scaling.hpp"
 #include "gw/compare/setup.hpp"
-#include "gw/studies/study.hpp"
 #include "gw/config/case.hpp"
 #include "gw/particles/simulation.hpp"
+#include "gw/studies/plan.hpp"
+#include "gw/studies/scaling.hpp"
 
 namespace {
 

@@ -11,9 +11,13 @@
 #include <sstream>
 
 #include "gw/common/error.hpp"
-#include "gw/studies/scaling.hpp"
-#include "gw/studies/study.hpp"
 #include "gw/config/case.hpp"
+#include "gw/studies/analysis.hpp"
+#include "gw/studies/plan.hpp"
+#include "gw/studies/report.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/vibrated.hpp"
+#include "gw/studies/workers.hpp"
 
 namespace fs = std::filesystem;
 using namespace gw;

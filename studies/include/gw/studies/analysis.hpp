@@ -1,0 +1,37 @@
+#pragma once
+// The analysis of a study's members (gw/studies/plan.hpp): their outputs read back, the
+// deviations, totals, fits and onsets of the reports (gw/studies/report.hpp).
+#include <string>
+#include <vector>
+
+#include "gw/fields/field_set.hpp"
+#include "gw/studies/plan.hpp"
+#include "gw/studies/report.hpp"
+
+namespace gw::studies {
+
+/// ||a - b||_2 / ||b||_2 over the cells where mask is true (NaN cells excluded).
+double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask);
+
+/// Cells of the bed: centre at or above wall_layer and reference packing >= min_packing.
+std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& reference_packing,
+                           double wall_layer, double min_packing);
+
+/// Thesis Fig. 5.3 quantities of one profile (case units): total dissipation I_d = integral of
+/// the dissipation density over z (per unit base), and total temperature per mass k_B T_t / m =
+/// integral n T dz / (m integral n dz), the mean kinetic temperature per particle.
+double total_dissipation(const fields::FieldSet& fs);
+double total_temperature_per_mass(const fields::FieldSet& fs, double mass);
+
+/// Reads every member's particle field file (checks the common grid), solves the continuum once
+/// for the reference (first closure), computes the report and writes report.json, report.md and
+/// profiles.{png,svg} (if gnuplot is there) into the study directory.
+StudyReport analyse(const Plan& plan);
+
+/// Reads every vibrated member (member.json, fields.h5), computes a0, w0 (with the power-law fits
+/// over d when there are >= 2 sizes), C for x-z members and S* per d (>= 2 strengths), and writes
+/// report.json, report.md and the plots: lfo.{png,svg} (a0 and w0 vs d), profiles.{png,svg}
+/// (z members), convection.{png,svg} (C vs S per d, S* vs d).
+VibratedReport analyse_vibrated(const Plan& plan);
+
+}  // namespace gw::studies

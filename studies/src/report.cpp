@@ -1,0 +1,214 @@
+#include "gw/studies/report.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gw/common/atomic_file.hpp"
+#include "gw/common/log.hpp"
+#include "gw/compare/plot.hpp"
+
+namespace gw::studies {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string json_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "n/a"; }
+
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json fit_json(const std::optional<analysis::PowerLawFit>& f) {
+  if (!f) return nullptr;
+  return {{"prefactor", jnum(f->prefactor)},
+          {"exponent", jnum(f->exponent)},
+          {"exponent_error", jnum(f->exponent_error)},
+          {"prefactor_error", jnum(f->prefactor_error)},
+          {"covariance", jnum(f->covariance)},  // cov(ln prefactor, exponent)
+          {"points", f->points}};
+}
+
+nlohmann::json wfit_json(const std::optional<analysis::PowerLawFit>& f) {
+  if (!f) return nullptr;
+  auto j = fit_json(f);
+  j["chi2_per_dof"] = jnum(f->chi2_per_dof);
+  j["scaled_error"] = jnum(f->scaled_error);
+  return j;
+}
+
+template <class Report>
+void write_report_files(const fs::path& dir, Report& rep, const MakePlots& make_plots) {
+  write_text_atomically(dir / "report.json", to_json(rep));
+  write_text_atomically(dir / "report.md", to_markdown(rep));
+  if (!compare::plotting_available()) {
+    log::warn("gnuplot with pngcairo/svg not found: plots skipped");
+    return;
+  }
+  rep.plots = make_plots();
+  write_text_atomically(dir / "report.json", to_json(rep));
+  write_text_atomically(dir / "report.md", to_markdown(rep));
+}
+
+}  // namespace
+
+void write_report(const fs::path& dir, StudyReport& rep, const MakePlots& make_plots) {
+  write_report_files(dir, rep, make_plots);
+}
+
+void write_report(const fs::path& dir, VibratedReport& rep, const MakePlots& make_plots) {
+  write_report_files(dir, rep, make_plots);
+}
+
+std::string to_json(const StudyReport& r) {
+  nlohmann::json j;
+  j["study"] = r.name;
+  j["reference_case"] = r.reference_case;
+  j["closure"] = r.closure;
+  j["units"] = "reference units (d_ref, m_ref, g); deviations are relative L2 over the bed above the wall layer";
+  j["members"] = nlohmann::json::array();
+  for (const auto& m : r.members) {
+    j["members"].push_back({{"d", m.d},
+                            {"N", m.N},
+                            {"r", m.r},
+                            {"mass", m.mass},
+                            {"packing_fraction_vs_continuum", jnum(m.phi_vs_continuum)},
+                            {"temperature_vs_continuum", jnum(m.T_vs_continuum)},
+                            {"packing_fraction_vs_finest", jnum(m.phi_vs_finest)},
+                            {"temperature_vs_finest", jnum(m.T_vs_finest)},
+                            {"packing_fraction_relative_error", jnum(m.phi_error)},
+                            {"total_dissipation", jnum(m.total_dissipation)},
+                            {"total_dissipation_over_d", jnum(m.total_dissipation / m.d)},
+                            {"total_temperature_per_mass", jnum(m.total_temperature)},
+                            {"events", m.events},
+                            {"wall_seconds", m.wall_seconds}});
+  }
+  j["convergence"] = {{"packing_fraction", fit_json(r.phi_convergence)},
+                      {"temperature", fit_json(r.T_convergence)}};
+  j["continuum_total_temperature_per_mass"] = jnum(r.continuum_total_temperature);
+  j["plots"] = nlohmann::json::array();
+  for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  return j.dump(2) + "\n";
+}
+
+std::string to_markdown(const StudyReport& r) {
+  std::ostringstream o;
+  o << "# Scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, continuum closure `"
+    << r.closure << "`. Reference units (d_ref, m_ref, g). Deviations: relative L2 over the bed "
+    << "(above the wall layer, packing >= min_packing), k_B T / m for the temperature.\n\n";
+  o << "| d | N | r | phi vs continuum | T/m vs continuum | phi vs finest | T/m vs finest | phi s.e. (rel.) | "
+       "I_d / d | k_B T_t / m | events | wall s |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.members) {
+    o << fmt::format("| {:.6g} | {} | {:.6g} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", m.d, m.N, m.r,
+                     json_num(m.phi_vs_continuum), json_num(m.T_vs_continuum), json_num(m.phi_vs_finest),
+                     json_num(m.T_vs_finest), json_num(m.phi_error), json_num(m.total_dissipation / m.d),
+                     json_num(m.total_temperature), m.events, m.wall_seconds);
+  }
+  o << fmt::format("\nContinuum k_B T_t / m = {}.\n", json_num(r.continuum_total_temperature));
+  auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
+    if (!f) return;
+    o << fmt::format("\nConvergence of {} to the continuum: deviation = {} d^({} ± {}) ({} points).\n", what,
+                     json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points);
+  };
+  fit_line("the packing fraction", r.phi_convergence);
+  fit_line("k_B T / m", r.T_convergence);
+  if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n\n![totals vs d](totals.png)\n";
+  return o.str();
+}
+
+std::string to_json(const VibratedReport& r) {
+  nlohmann::json j;
+  j["study"] = r.name;
+  j["reference_case"] = r.reference_case;
+  j["container"] = r.container;
+  j["units"] = "reference units (d_ref, m_ref, g): a0 [d_ref], w0 [sqrt(g/d_ref)], C [sqrt(g d_ref)]";
+  j["definitions"] = {
+      {"a0", "std(z_cm) after the transient; error: block standard error (docs/scaling.md)"},
+      {"w0", "peak of the Welch spectrum of z_cm below the drive frequency; error: block standard error"},
+      {"C", "eq. (5.39) of the time-averaged x-z map v_z, rows with packing >= min_packing in every cell"},
+      {"S_star", "first upward crossing of the midpoint between min and max C(S), linear interpolation"}};
+  j["min_packing"] = r.min_packing;
+  j["members"] = nlohmann::json::array();
+  for (const auto& m : r.members) {
+    nlohmann::json e = {{"label", m.label},
+                        {"d", m.d},
+                        {"S", m.S},
+                        {"N", m.N},
+                        {"r", m.r},
+                        {"mass", m.mass},
+                        {"A_f", m.A_f},
+                        {"w_f", m.w_f},
+                        {"a0", jnum(m.a0)},
+                        {"a0_error", jnum(m.a0_error)},
+                        {"w0", jnum(m.w0)},
+                        {"w0_error", jnum(m.w0_error)},
+                        {"I0", jnum(m.I0)},
+                        {"w0_resolved", m.w0_resolved},
+                        {"events", m.events},
+                        {"cpu_seconds", m.cpu_seconds},
+                        {"events_per_cpu_second", m.events_per_cpu_second},
+                        {"periods_per_cpu_second", m.periods_per_cpu_second}};
+    if (m.has_C) {
+      e["C"] = jnum(m.C);
+      e["C_error"] = jnum(m.C_error);
+      e["C_row_z"] = m.C_z;
+    } else {
+      e["total_temperature_per_mass"] = jnum(m.total_temperature);
+    }
+    j["members"].push_back(e);
+  }
+  j["fits"] = {{"a0", wfit_json(r.a0_fit)}, {"w0", wfit_json(r.w0_fit)}};
+  j["onsets"] = nlohmann::json::array();
+  for (const auto& o : r.onsets)
+    j["onsets"].push_back({{"d", o.d},
+                           {"found", o.onset.found},
+                           {"S_star", jnum(o.onset.S_star)},
+                           {"S_star_error", jnum(o.onset.error)},
+                           {"threshold_C", jnum(o.onset.threshold)}});
+  j["plots"] = nlohmann::json::array();
+  for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  return j.dump(2) + "\n";
+}
+
+std::string to_markdown(const VibratedReport& r) {
+  std::ostringstream o;
+  o << "# Vibrated scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, container `"
+    << r.container << "`. Reference units (d_ref, m_ref, g). a0 = std(z_cm), w0 = LFO spectral peak, both with "
+    << "block standard errors; C = eq. (5.39) of the time-averaged x-z v_z map (rows with packing >= "
+    << r.min_packing << "). Definitions: docs/scaling.md, \"Vibrated studies\". \"(edge)\": the spectral peak sits on "
+    << "the edge of the search range (run too short to resolve the LFO; w0 is not measured).\n\n";
+  o << "| member | d | S | N | r | w_f | a0 | w0 | I0 | C | k_B T_t / m | events | CPU s | events / CPU s | "
+       "periods / CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.members) {
+    o << fmt::format("| {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {} ± {} | {} ± {} | {} | {} | {} | {} | {:.1f} | "
+                     "{:.3g} | {:.3g} |\n",
+                     m.label, m.d, m.S, m.N, m.r, m.w_f, json_num(m.a0), json_num(m.a0_error),
+                     json_num(m.w0) + (m.w0_resolved ? "" : " (edge)"), json_num(m.w0_error), json_num(m.I0),
+                     m.has_C ? json_num(m.C) + " ± " + json_num(m.C_error) : std::string("-"),
+                     m.has_C ? std::string("-") : json_num(m.total_temperature), m.events, m.cpu_seconds,
+                     m.events_per_cpu_second, m.periods_per_cpu_second);
+  }
+  auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
+    if (!f) return;
+    o << fmt::format("\n{} = {} d^({} ± {}) (weighted fit of {} sizes, chi2/dof = {}; error scaled by "
+                     "sqrt(max(1, chi2/dof)): ± {}).\n",
+                     what, json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points,
+                     json_num(f->chi2_per_dof), json_num(f->scaled_error));
+  };
+  fit_line("a0", r.a0_fit);
+  fit_line("w0", r.w0_fit);
+  if (!r.onsets.empty()) {
+    o << "\n| d | S* | threshold C |\n|---|---|---|\n";
+    for (const auto& on : r.onsets)
+      o << fmt::format("| {:.6g} | {} | {} |\n", on.d,
+                       on.onset.found ? json_num(on.onset.S_star) + " ± " + json_num(on.onset.error)
+                                      : std::string("not crossed"),
+                       json_num(on.onset.threshold));
+  }
+  for (const auto& p : r.plots)
+    if (p.extension() == ".png") o << "\n![" << p.stem().string() << "](" << p.filename().string() << ")\n";
+  return o.str();
+}
+
+}  // namespace gw::studies
