@@ -6,11 +6,9 @@
 //   lfo --case column-lfo --runs 4 --resume  # continue after Ctrl-C from output/column-lfo/checkpoint
 //
 // Prints omega_0, I_0, A_0 (with its standard error over runs) and the model frequencies (2.23), (2.25).
-#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/log.hpp"
@@ -18,10 +16,8 @@
 #include "gw/common/progress.hpp"
 #include "gw/common/provenance.hpp"
 #include "gw/compare/pipeline.hpp"
-#include "gw/compare/plot.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
-#include "gw/runs/run.hpp"
 #include "gw/studies/lfo_run.hpp"
 
 int main(int argc, char** argv) {
@@ -60,52 +56,10 @@ int main(int argc, char** argv) {
     gw::studies::LfoRunOptions ro;
     ro.runs = runs;
     ro.progress = true;
-    ro.checkpoint_dir = dir / "checkpoint";
     ro.resume = resume;
     ro.stop_at = stop_at;
-    const auto e = gw::studies::run_lfo_ensemble(c, ro);
-    const auto a = gw::studies::analyse_ensemble(e, segment_length);
-    if (e.profile_outside_fraction > 1e-3)
-      gw::log::warn("{}: {:.2g} of the particles fell outside the centred profile", c.info.name,
-                    e.profile_outside_fraction);
-    if (!a.peak.local_maximum)
-      gw::log::warn("{}: the spectrum maximum sits on the edge of the search range (run longer?)", c.info.name);
-
-    auto prov = gw::make_provenance("particles", "lfo");
-    prov.case_name = c.info.name;
-    prov.case_toml = gw::config::to_toml(c);
-    prov.seed = c.run.seed;
-    prov.command_line = gw::join_command_line(argc, argv);
-    // lfo.h5 and the plots replace an earlier result together or not at all.
-    gw::OutputTransaction result(dir);
-    gw::analysis::lfo::write_hdf5(dir / "lfo.h5", a, &prov);
-    std::string plots = "no plots (gnuplot with pngcairo and svg not found)";
-    if (gw::compare::plotting_available()) {
-      gw::studies::write_lfo_plots(dir, c.info.name, a, e.omega_drive);
-      plots = "spectrum.{png,svg}, zcm.{png,svg}";
-    } else {
-      gw::log::warn("{}: {}", c.info.name, plots);
-    }
-    result.commit();
-    gw::runs::remove_checkpoint(ro.checkpoint_dir);
-
-    const double T = e.period;
-    std::cout << fmt::format("{}: {} run(s) x {:.4g} T analysed (T = {:.4g}, z_cm every {:.3g} T), {} x {} "
-                             "samples per segment, {:.3g} events, {} floor repairs, wall time {:.3g} s\n",
-                             c.info.name, a.runs, static_cast<double>(a.series.front().value.size()) * e.sample_interval / T, T,
-                             gw::studies::kLfoSampleFraction, a.segments, a.spectrum.segment_length,
-                             static_cast<double>(e.events), e.floor_repairs, e.wall_seconds);
-    // The error of A0 is the spread over runs: one run has none (A0_error is 0 then, not a measurement).
-    const std::string a0_error = a.runs > 1 ? fmt::format("{:.2g}", a.A0_error) : std::string("n/a (one run)");
-    std::cout << fmt::format("{}: w0 = {:.5g} (drive {:.5g}, w0/wf = {:.4g}), I0 = {:.4g}, A0 = {:.4g} +- {}\n",
-                             c.info.name, a.omega0, e.omega_drive, a.omega0 / e.omega_drive, a.I0, a.A0,
-                             a0_error);
-    if (a.model)
-      std::cout << fmt::format("{}: models: (2.23) sqrt(g rho_g / m_s) = {:.5g}, (2.25) sqrt(gamma g / h_g) = {:.5g} "
-                               "(rho_g = {:.4g}, m_s = {:.4g}, h_g = {:.4g})\n",
-                               c.info.name, a.model->omega_continuum, a.model->omega_thermo, a.model->rho_g,
-                               a.model->m_s, a.model->h_g);
-    std::cout << fmt::format("{}: wrote lfo.h5, {} -> {}\n", c.info.name, plots, dir.string()) << std::flush;
+    const auto result = gw::studies::run_lfo(c, dir, ro, segment_length, gw::join_command_line(argc, argv));
+    std::cout << gw::studies::lfo_summary(c, result, dir) << std::flush;
     return 0;
   });
 }

@@ -8,15 +8,12 @@
 //
 // Every member runs as a separate process (the HDF5 library is not thread-safe): this program
 // with --member; a member whose outputs exist is skipped, so an interrupted study resumes.
-#include <unistd.h>
-
-#include <filesystem>
+#include <algorithm>
 #include <iostream>
 #include <thread>
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
-#include "gw/common/log.hpp"
 #include "gw/common/output_lock.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
@@ -24,16 +21,6 @@
 #include "gw/studies/plan.hpp"
 #include "gw/studies/scaling.hpp"
 #include "gw/studies/workers.hpp"
-
-namespace {
-
-std::string self_executable(const char* argv0) {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(argv0) : p.string();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   gw::fields::quiet_hdf5_errors();  // our messages name the file; the library stack buries them
@@ -68,21 +55,12 @@ int main(int argc, char** argv) {
     }
     const auto reference = common.load_case();
     const auto ds = gw::studies::scaling::parse_d_list(d_list);
-    if (study_name.empty()) study_name = reference.info.name + "-scaling";
-    if (!gw::config::is_plain_file_name(study_name))  // it names a directory under --output
-      throw gw::InputError("--study '" + study_name + "' must be a plain file name (no '/' or '\\', not '.' or '..')");
+    const std::string name = gw::studies::study_name(reference, study_name);
     gw::studies::PlanOptions po;
     if (!s_list.empty()) po.strengths = gw::studies::parse_strength_list(s_list, "--S");
-    // auto: a study over S is a convection study (wide box); so is a 3D box much wider than deep
-    // (the wide-box geometry of thesis Fig. 5.1). The table's first line says which was chosen.
-    const auto& l = reference.system.lateral_size;
-    const bool looks_wide = l.size() == 2 && l[0] >= 4 * l[1];
-    if (container == "wide" || (container == "auto" && (!po.strengths.empty() || looks_wide))) {
-      po.container = gw::studies::scaling::Container::wide;
-    } else if (container != "column" && container != "auto") {
-      throw gw::InputError("--container '" + container + "': expected column, wide or auto");
-    }
-    const auto plan = gw::studies::make_plan(reference, ds, common.output, study_name, po);
+    // The table's first line says which container was chosen.
+    po.container = gw::studies::choose_container(reference, po.strengths, container);
+    const auto plan = gw::studies::make_plan(reference, ds, common.output, name, po);
     gw::ensure_writable_directory(plan.dir);
     const gw::OutputLock lock(plan.dir);  // one study per directory (members lock their own)
     std::cout << gw::studies::table(plan) << std::flush;
@@ -91,17 +69,10 @@ int main(int argc, char** argv) {
     if (dry_run) return 0;
 
     gw::studies::RunOptions ro;
-    ro.command = {self_executable(argv[0])};
-    if (common.log_level != "info") ro.command.insert(ro.command.end(), {"--log-level", common.log_level});
+    ro.command = gw::studies::worker_command(argv[0], common.log_level);
     ro.jobs = jobs;
     gw::studies::run_members(plan, ro);
-    if (plan.vibrated()) {
-      const auto report = gw::studies::analyse_vibrated(plan);
-      std::cout << gw::studies::to_markdown(report);
-    } else {
-      const auto report = gw::studies::analyse(plan);
-      std::cout << gw::studies::to_markdown(report);
-    }
+    std::cout << gw::studies::analyse_to_markdown(plan);
     std::cout << "report: " << (plan.dir / "report.md").string() << "\n";
     return 0;
   });

@@ -303,4 +303,8 @@ VibratedReport analyse_vibrated(const Plan& plan) {
   return rep;
 }
 
+std::string analyse_to_markdown(const Plan& plan) {
+  return plan.vibrated() ? to_markdown(analyse_vibrated(plan)) : to_markdown(analyse(plan));
+}
+
 }  // namespace gw::studies

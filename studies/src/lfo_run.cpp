@@ -12,6 +12,8 @@
 
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
+#include "gw/common/log.hpp"
+#include "gw/common/provenance.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
@@ -281,10 +283,67 @@ std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& ti
   fs::create_directories(work);
   write_text_atomically(work / "spectrum.dat", spectrum_table(a.spectrum));
   write_text_atomically(work / "zcm.dat", series_table(a.series));
-  std::vector<fs::path> images = compare::run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
+  std::vector<fs::path> images =
+      compare::run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
   for (auto& image : compare::run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size())))
     images.push_back(std::move(image));
   return images;
+}
+
+LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions options, std::size_t segment_length,
+                  const std::string& command_line) {
+  options.checkpoint_dir = dir / "checkpoint";
+  LfoResult r;
+  r.ensemble = run_lfo_ensemble(c, options);
+  const LfoEnsemble& e = r.ensemble;
+  r.analysis = analyse_ensemble(e, segment_length);
+  if (e.profile_outside_fraction > 1e-3)
+    log::warn("{}: {:.2g} of the particles fell outside the centred profile", c.info.name,
+              e.profile_outside_fraction);
+  if (!r.analysis.peak.local_maximum)
+    log::warn("{}: the spectrum maximum sits on the edge of the search range (run longer?)", c.info.name);
+
+  auto prov = make_provenance("particles", "lfo");
+  prov.case_name = c.info.name;
+  prov.case_toml = config::to_toml(c);
+  prov.seed = c.run.seed;
+  prov.command_line = command_line;
+  // lfo.h5 and the plots replace an earlier result together or not at all.
+  OutputTransaction result(dir);
+  lfo::write_hdf5(dir / "lfo.h5", r.analysis, &prov);
+  r.plots = "no plots (gnuplot with pngcairo and svg not found)";
+  if (compare::plotting_available()) {
+    write_lfo_plots(dir, c.info.name, r.analysis, e.omega_drive);
+    r.plots = "spectrum.{png,svg}, zcm.{png,svg}";
+  } else {
+    log::warn("{}: {}", c.info.name, r.plots);
+  }
+  result.commit();
+  runs::remove_checkpoint(options.checkpoint_dir);
+  return r;
+}
+
+std::string lfo_summary(const config::Case& c, const LfoResult& r, const fs::path& dir) {
+  const LfoEnsemble& e = r.ensemble;
+  const lfo::Analysis& a = r.analysis;
+  const double T = e.period;
+  const double analysed_periods = static_cast<double>(a.series.front().value.size()) * e.sample_interval / T;
+  std::string s = fmt::format("{}: {} run(s) x {:.4g} T analysed (T = {:.4g}, z_cm every {:.3g} T), {} x {} "
+                              "samples per segment, {:.3g} events, {} floor repairs, wall time {:.3g} s\n",
+                              c.info.name, a.runs, analysed_periods, T, kLfoSampleFraction, a.segments,
+                              a.spectrum.segment_length, static_cast<double>(e.events), e.floor_repairs,
+                              e.wall_seconds);
+  // The error of A0 is the spread over runs: one run has none (A0_error is 0 then, not a measurement).
+  const std::string a0_error = a.runs > 1 ? fmt::format("{:.2g}", a.A0_error) : std::string("n/a (one run)");
+  s += fmt::format("{}: w0 = {:.5g} (drive {:.5g}, w0/wf = {:.4g}), I0 = {:.4g}, A0 = {:.4g} +- {}\n", c.info.name,
+                   a.omega0, e.omega_drive, a.omega0 / e.omega_drive, a.I0, a.A0, a0_error);
+  if (a.model)
+    s += fmt::format("{}: models: (2.23) sqrt(g rho_g / m_s) = {:.5g}, (2.25) sqrt(gamma g / h_g) = {:.5g} "
+                     "(rho_g = {:.4g}, m_s = {:.4g}, h_g = {:.4g})\n",
+                     c.info.name, a.model->omega_continuum, a.model->omega_thermo, a.model->rho_g, a.model->m_s,
+                     a.model->h_g);
+  s += fmt::format("{}: wrote lfo.h5, {} -> {}\n", c.info.name, r.plots, dir.string());
+  return s;
 }
 
 }  // namespace gw::studies

@@ -156,7 +156,8 @@ namespace {
 /// compare's grid height of the reference (its z_max, else from its first closure's steady state).
 double common_height(const config::Case& ref) {
   if (ref.coarsegrain.z_max > 0) return ref.coarsegrain.z_max;
-  return compare::grid_height(ref, continuum::solve_steady(compare::steady_params(ref, ref.continuum.closures.front())));
+  const auto sol = continuum::solve_steady(compare::steady_params(ref, ref.continuum.closures.front()));
+  return compare::grid_height(ref, sol);
 }
 
 /// The reference at shaking strength S: amplitude kept, w = sqrt(S g d) / A, the sample interval the same
@@ -172,6 +173,23 @@ config::Case at_strength(const config::Case& ref, double S) {
 std::string strength_label(double S) { return fmt::format("S-{:.6g}", S); }
 
 }  // namespace
+
+sc::Container choose_container(const config::Case& reference, const std::vector<double>& strengths,
+                               const std::string& choice) {
+  const auto& l = reference.system.lateral_size;
+  const bool looks_wide = l.size() == 2 && l[0] >= 4 * l[1];
+  if (choice == "wide" || (choice == "auto" && (!strengths.empty() || looks_wide))) return sc::Container::wide;
+  if (choice != "column" && choice != "auto")
+    throw InputError("--container '" + choice + "': expected column, wide or auto");
+  return sc::Container::column;
+}
+
+std::string study_name(const config::Case& reference, const std::string& given) {
+  const std::string name = given.empty() ? reference.info.name + "-scaling" : given;
+  if (!config::is_plain_file_name(name))  // it names a directory under --output
+    throw InputError("--study '" + name + "' must be a plain file name (no '/' or '\\', not '.' or '..')");
+  return name;
+}
 
 std::vector<double> parse_strength_list(std::string_view list, const std::string& what) {
   std::vector<double> out;

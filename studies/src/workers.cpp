@@ -94,6 +94,14 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
 }
 
 }  // namespace
+std::vector<std::string> worker_command(const char* argv0, const std::string& log_level) {
+  std::error_code ec;
+  const auto self = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<std::string> command = {ec ? std::string(argv0) : self.string()};
+  if (log_level != "info") command.insert(command.end(), {"--log-level", log_level});
+  return command;
+}
+
 std::size_t run_members(const Plan& plan, const RunOptions& options) {
   if (options.command.empty()) throw Error("run_members: no worker command");
   install_interrupt_handler();

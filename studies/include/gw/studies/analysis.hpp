@@ -34,4 +34,7 @@ StudyReport analyse(const Plan& plan);
 /// (z members), convection.{png,svg} (C vs S per d, S* vs d).
 VibratedReport analyse_vibrated(const Plan& plan);
 
+/// analyse_vibrated for a vibrated plan, else analyse; returns the report in Markdown.
+std::string analyse_to_markdown(const Plan& plan);
+
 }  // namespace gw::studies

@@ -67,4 +67,23 @@ analysis::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segme
 std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& dir, const std::string& title,
                                                    const analysis::lfo::Analysis& a, double omega_drive);
 
+/// What the `lfo` program produces: the ensemble, its analysis, and which plots were written.
+struct LfoResult {
+  LfoEnsemble ensemble;
+  analysis::lfo::Analysis analysis;
+  std::string plots;  // "spectrum.{png,svg}, zcm.{png,svg}", or why there are none
+};
+
+/// The `lfo` program's run into `dir` (<output>/<case>): run_lfo_ensemble with its checkpoint in
+/// dir/checkpoint (options.checkpoint_dir is set here), analyse_ensemble, a warning when particles
+/// fell outside the centred profile or the spectral peak sits on the edge of the search range,
+/// then lfo.h5 (provenance with `command_line`) and the plots as one result (an OutputTransaction),
+/// and the checkpoint removed. Throws as run_lfo_ensemble.
+LfoResult run_lfo(const config::Case& c, const std::filesystem::path& dir, LfoRunOptions options,
+                  std::size_t segment_length, const std::string& command_line);
+
+/// The lines `lfo` prints for a result: what was analysed, w0, I0 and A0 (its error "n/a" for one
+/// run), the model frequencies when the profile gives them, and what was written into `dir`.
+std::string lfo_summary(const config::Case& c, const LfoResult& r, const std::filesystem::path& dir);
+
 }  // namespace gw::studies

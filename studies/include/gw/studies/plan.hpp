@@ -74,6 +74,17 @@ struct PlanOptions {
   std::vector<double> strengths;
 };
 
+/// The container of a study from `choice` (`scaling --container`): "column", "wide", or "auto":
+/// wide for a study over S (`strengths` not empty: a convection study) or a 3D box with
+/// l_x >= 4 l_y (the wide-box geometry of thesis Fig. 5.1), else column. Throws gw::InputError
+/// naming --container for anything else.
+scaling::Container choose_container(const config::Case& reference, const std::vector<double>& strengths,
+                                    const std::string& choice);
+
+/// The study's name (its output subdirectory): `given`, or "<case>-scaling" when it is empty.
+/// Throws gw::InputError naming --study unless it is a plain file name.
+std::string study_name(const config::Case& reference, const std::string& given);
+
 /// Builds the family for diameters `ds` (units of the reference diameter), fixes the common grid
 /// height (the reference's z_max, else from its continuum solution like `compare`) and names
 /// every member. Throws gw::InputError for invalid d (the generator's message).

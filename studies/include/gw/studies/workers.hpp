@@ -28,6 +28,10 @@ struct RunOptions {
   bool progress = true;              // progress line on a terminal (silent in CI)
 };
 
+/// The worker command of the running program: its executable (/proc/self/exe, else `argv0`),
+/// with `--log-level <log_level>` unless that is the default "info".
+std::vector<std::string> worker_command(const char* argv0, const std::string& log_level);
+
 /// Runs every member not yet done as a separate process (posix_spawn + waitpid), at most
 /// options.jobs at once; each worker's stdout/stderr go to <output_dir>/log.txt. Returns the
 /// number of members run (skipped ones excluded). Throws gw::Error naming the failed members and
