@@ -12,7 +12,8 @@ fail() { echo "FAIL: $*"; exit 1; }
 unset GW_DATA_DIR
 cmake --install "$build" --prefix "$out/prefix" >"$out/install.log" 2>&1 || { tail "$out/install.log"; fail "cmake --install"; }
 for f in bin/compare bin/simulate bin/solve bin/scaling bin/lfo lib/libgw_compare.a lib/libgw_particles.a \
-         include/gw/compare/pipeline.hpp include/gw/particles/simulation.hpp include/gw/runs/run.hpp \
+         lib/libgw_studies.a include/gw/compare/pipeline.hpp include/gw/particles/simulation.hpp \
+         include/gw/runs/run.hpp include/gw/studies/plan.hpp \
          share/granular-workbench/cases/leidenfrost.toml share/granular-workbench/reference \
          lib/cmake/GranularWorkbench/GranularWorkbenchConfig.cmake \
          lib/cmake/GranularWorkbench/GranularWorkbenchConfigVersion.cmake; do
