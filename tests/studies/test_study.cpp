@@ -11,14 +11,18 @@
 #include <sstream>
 
 #include "gw/common/error.hpp"
-#include "gw/compare/scaling.hpp"
-#include "gw/compare/study.hpp"
 #include "gw/config/case.hpp"
+#include "gw/studies/analysis.hpp"
+#include "gw/studies/plan.hpp"
+#include "gw/studies/report.hpp"
+#include "gw/studies/scaling.hpp"
+#include "gw/studies/vibrated.hpp"
+#include "gw/studies/workers.hpp"
 
 namespace fs = std::filesystem;
 using namespace gw;
-namespace st = gw::compare::study;
-namespace sc = gw::compare::scaling;
+namespace st = gw::studies;
+namespace sc = gw::studies::scaling;
 
 namespace {
 
