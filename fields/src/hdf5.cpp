@@ -529,6 +529,27 @@ std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name
                                     "integer");
 }
 
+void write_bytes(hid_t parent, const std::string& name, const void* data, std::size_t n) {
+  write_dataset_raw(parent, name, H5T_NATIVE_UINT8, H5T_NATIVE_UINT8, data, {static_cast<hsize_t>(n)});
+}
+
+std::size_t byte_count(hid_t parent, const std::string& name, const std::string& where) {
+  Handle dset = open_dataset(parent, name, where);
+  std::size_t n = 1;
+  for (hsize_t d : shape_of(dset.get(), where)) n *= static_cast<std::size_t>(d);
+  return n;
+}
+
+void read_bytes(hid_t parent, const std::string& name, void* data, std::size_t n, const std::string& where) {
+  const std::size_t stored = byte_count(parent, name, where);
+  if (stored != n)
+    throw Error(where + " has " + std::to_string(stored) + " bytes, expected " + std::to_string(n));
+  Handle dset = open_dataset(parent, name, where);
+  if (n > 0)
+    check(H5Dread(dset.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+          "cannot read " + where + " (truncated or corrupt file?)");
+}
+
 std::vector<double> read_double_row(hid_t parent, const std::string& name, hsize_t row,
                                     const std::string& where) {
   Handle dset = open_dataset(parent, name, where);

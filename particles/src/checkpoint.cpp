@@ -39,44 +39,28 @@ struct CheckpointScalars {
 //    the params block: its size is unchanged, and older files get the defaults.
 constexpr int kFormatVersion = 5;
 
-struct File {
-  hid_t id;
-  ~File() {
-    if (id >= 0) H5Fclose(id);
-  }
-};
+namespace h5 = fields::h5;
 
+// Every array is stored as its raw bytes (same binary and platform only); a dataset that is
+// missing, unreadable or of the wrong size makes the checkpoint unusable, naming the dataset.
 void write_bytes(hid_t file, const std::string& name, const void* data, std::size_t n) {
-  const hsize_t dims[1] = {static_cast<hsize_t>(n)};
-  const hid_t space = H5Screate_simple(1, dims, nullptr);
-  const hid_t ds = H5Dcreate2(file, name.c_str(), H5T_NATIVE_UINT8, space, H5P_DEFAULT, H5P_DEFAULT,
-                              H5P_DEFAULT);
-  if (ds < 0) throw Error("particles: checkpoint: cannot create dataset " + name);
-  if (n > 0) H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  H5Dclose(ds);
-  H5Sclose(space);
+  h5::write_bytes(file, name, data, n);
 }
 
 std::size_t bytes_of(hid_t file, const std::string& name) {
-  const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-  if (ds < 0) throw Error("particles: checkpoint lacks dataset " + name);
-  const hid_t space = H5Dget_space(ds);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  H5Sclose(space);
-  H5Dclose(ds);
-  return static_cast<std::size_t>(n);
+  try {
+    return h5::byte_count(file, name, "/" + name);
+  } catch (const Error& e) {
+    throw InputError(std::string("particles: checkpoint: ") + e.what());
+  }
 }
 
 void read_bytes(hid_t file, const std::string& name, void* data, std::size_t n) {
-  if (bytes_of(file, name) != n)
-    throw Error("particles: checkpoint dataset " + name + " has the wrong size");
-  const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-  if (n > 0 && H5Dread(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    H5Dclose(ds);
-    throw Error("particles: cannot read checkpoint dataset " + name);
+  try {
+    h5::read_bytes(file, name, data, n, "/" + name);
+  } catch (const Error& e) {
+    throw InputError(std::string("particles: checkpoint dataset has the wrong size or cannot be read: ") + e.what());
   }
-  H5Dclose(ds);
 }
 
 template <class Array>
@@ -99,13 +83,7 @@ void get_value(hid_t f, const std::string& name, T& x) {
 }
 
 void write_matrix(hid_t f, const std::string& name, const std::vector<double>& v, hsize_t cols) {
-  const hsize_t dims[2] = {v.size() / cols, cols};
-  const hid_t space = H5Screate_simple(2, dims, nullptr);
-  const hid_t ds = H5Dcreate2(f, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT,
-                              H5P_DEFAULT);
-  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Dclose(ds);
-  H5Sclose(space);
+  h5::write_dataset(f, name, v, {v.size() / cols, cols});
 }
 
 }  // namespace
@@ -171,15 +149,17 @@ void Engine<D>::save_checkpoint(const std::filesystem::path& path) const {
 
 template <int D>
 Engine<D>::Engine(const std::filesystem::path& path) {
-  File f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
-  if (f.id < 0) throw InputError("particles: cannot open checkpoint " + path.string());
+  const h5::SilenceErrors quiet;  // our messages name the file and dataset
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) throw InputError("particles: cannot open checkpoint " + path.string());
+  const h5::Handle f(id, H5Fclose);
   int dim = 0, version = 0;
-  get_value(f.id, "format_version", version);
-  get_value(f.id, "dimension", dim);
+  get_value(f.get(), "format_version", version);
+  get_value(f.get(), "dimension", dim);
   if (version < 2 || version > kFormatVersion || dim != D)
     throw InputError("particles: checkpoint " + path.string() + " has format " +
                      std::to_string(version) + ", dimension " + std::to_string(dim));
-  get_value(f.id, "params", params_);
+  get_value(f.get(), "params", params_);
   if (version < 5) {  // those bytes were padding
     const SystemParams<D> defaults;
     params_.portable_scan = defaults.portable_scan;
@@ -187,14 +167,14 @@ Engine<D>::Engine(const std::filesystem::path& path) {
   }
   setup_scan();
   const auto memory = allocating();
-  get(f.id, "particles", parts_);
+  get(f.get(), "particles", parts_);
   std::vector<Event> events;
-  get(f.id, "events", events);
-  get(f.id, "t_last", t_last_);
-  get(f.id, "ids", ids_);
-  get(f.id, "diameter", diam_);
-  get(f.id, "mass", mass_);
-  get(f.id, "angular_velocity", omega_);
+  get(f.get(), "events", events);
+  get(f.get(), "t_last", t_last_);
+  get(f.get(), "ids", ids_);
+  get(f.get(), "diameter", diam_);
+  get(f.get(), "mass", mass_);
+  get(f.get(), "angular_velocity", omega_);
   if (omega_.size() != (params_.rough ? parts_.size() : 0))
     throw InputError("particles: checkpoint " + path.string() + ": angular velocities do not match the particles");
   std::vector<double> queue_times;
@@ -205,20 +185,20 @@ Engine<D>::Engine(const std::filesystem::path& path) {
       std::uint32_t id;
     };
     std::vector<HeapEntry> heap;
-    get(f.id, "queue_heap", heap);
+    get(f.get(), "queue_heap", heap);
     queue_times.assign(heap.size(), 0.0);
     for (const HeapEntry& e : heap)
       if (e.id < queue_times.size()) queue_times[e.id] = e.time;
   } else {
-    get(f.id, "queue_times", queue_times);
+    get(f.get(), "queue_times", queue_times);
   }
   if (queue_times.size() != parts_.size())
     throw InputError("particles: checkpoint " + path.string() + ": event queue does not match the particles");
   queue_.rebuild(queue_times);
-  get(f.id, "cell_head", grid_.head());
+  get(f.get(), "cell_head", grid_.head());
   std::vector<std::uint32_t> cell, cell_prev;
-  get(f.id, "cell_index", cell);
-  get(f.id, "cell_prev", cell_prev);
+  get(f.get(), "cell_index", cell);
+  get(f.get(), "cell_prev", cell_prev);
   // Every per-particle array is read verbatim: one of another length (a truncated or foreign
   // file) would be indexed past its end.
   const std::size_t N = parts_.size();
@@ -227,15 +207,15 @@ Engine<D>::Engine(const std::filesystem::path& path) {
                      ": events, collision times, ids or cell lists do not match the particles");
   slots_.resize(parts_.size());
   for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i] = {events[i], cell[i], cell_prev[i]};
-  get(f.id, "time_series", series_);
+  get(f.get(), "time_series", series_);
   CheckpointScalars<D> s{};
-  get_value(f.id, "scalars", s);
+  get_value(f.get(), "scalars", s);
   d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
   poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
   grid_.restore(params_.lo, s.n, s.h, s.L, s.periodic);
   g_ = s.g, now_ = s.now, next_sample_ = s.next_sample, pressure_t0_ = s.pressure_t0;
   kin_ = s.kin, vir_ = s.vir, next_reorder_ = s.next_reorder, stats_ = s.stats;
-  if (version >= 4) get_value(f.id, "time_origin", origin_quanta_);
+  if (version >= 4) get_value(f.get(), "time_origin", origin_quanta_);
   for (std::size_t i = 0; i < N; ++i) {
     bool finite = std::isfinite(parts_[i].t);
     for (int k = 0; k < D; ++k) finite = finite && std::isfinite(parts_[i].x[k]) && std::isfinite(parts_[i].v[k]);

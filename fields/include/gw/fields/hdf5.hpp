@@ -105,6 +105,12 @@ std::vector<double> read_double_dataset(hid_t parent, const std::string& name,
 std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name,
                                            const std::vector<hsize_t>& dims,
                                            const std::string& where);
+/// A byte dataset [n] holding `n` raw bytes (a same-binary memory image, e.g. engine checkpoints).
+void write_bytes(hid_t parent, const std::string& name, const void* data, std::size_t n);
+/// Length of a byte dataset; throws "missing dataset <where>" if absent.
+std::size_t byte_count(hid_t parent, const std::string& name, const std::string& where);
+/// Reads a byte dataset of exactly `n` bytes into `data`; throws naming both sizes otherwise.
+void read_bytes(hid_t parent, const std::string& name, void* data, std::size_t n, const std::string& where);
 /// Row `row` of a float dataset of shape [rows][...] (e.g. one frame of a trajectory), flattened.
 std::vector<double> read_double_row(hid_t parent, const std::string& name, hsize_t row, const std::string& where);
 /// Shape of a dataset (throws if `name` is not a dataset).
