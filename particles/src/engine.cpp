@@ -895,8 +895,13 @@ void Engine<D>::fill_snapshot(double t) {
 template <int D>
 Snapshot<D> Engine<D>::snapshot() {
   fill_snapshot(now_);
+  return snapshot_view(now_);
+}
+
+template <int D>
+Snapshot<D> Engine<D>::snapshot_view(double t) const {
   Snapshot<D> s;
-  s.time = time();
+  s.time = absolute(t);
   s.events = stats_.events;
   s.box = box();
   s.position = snap_x_;
@@ -904,7 +909,7 @@ Snapshot<D> Engine<D>::snapshot() {
   s.diameter = snap_d_;
   s.mass = snap_m_;
   s.angular_velocity = snap_w_;
-  s.drive_phase = floor_.phase(now_);
+  s.drive_phase = floor_.phase(t);
   return s;
 }
 
@@ -941,16 +946,7 @@ void Engine<D>::sample(double t) {
   series_.push_back(measure());  // measure() fills the snapshot buffers at t
   ++stats_.samples;
   if (!observers_.empty()) {
-    Snapshot<D> s;
-    s.time = absolute(t);
-    s.events = stats_.events;
-    s.box = box();
-    s.position = snap_x_;
-    s.velocity = snap_v_;
-    s.diameter = snap_d_;
-    s.mass = snap_m_;
-    s.angular_velocity = snap_w_;
-    s.drive_phase = floor_.phase(t);
+    const Snapshot<D> s = snapshot_view(t);
     for (auto* o : observers_) o->on_sample(s);
   }
   next_sample_ = next_sample_time();

@@ -172,6 +172,8 @@ class Engine {
   void finish_wall_collision(std::uint32_t i, int axis, int sign, const Vec<D>& v0, double erot0);
   void execute_cell(std::uint32_t i, int axis, int up);
   void sample(double t);
+  /// The snapshot buffers (filled by fill_snapshot) seen as a snapshot at relative time t.
+  Snapshot<D> snapshot_view(double t) const;
   long double origin() const { return static_cast<long double>(origin_quanta_) * quantum_; }
   double absolute(double t) const { return static_cast<double>(origin() + t); }
   double relative(double t) const { return static_cast<double>(static_cast<long double>(t) - origin()); }
