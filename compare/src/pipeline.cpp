@@ -115,16 +115,8 @@ class ParticleRun {
   std::unique_ptr<particles::H5mdWriter<D>> h5md_;
 
   static runs::Options run_options(const config::Case& c, const PipelineOptions& o) {
-    runs::Options r;
-    r.checkpoint_dir = checkpoint_dir(o);
-    r.label = c.info.name;
-    r.key = config::to_toml(c);
-    r.resume = o.resume;
-    r.checkpoint_interval = c.run.checkpoint_interval;
-    if (std::isfinite(o.stop_at)) r.stop_at = units::scale_of(c).to_particle(o.stop_at, units::time);
+    runs::Options r = compare::run_options(c, checkpoint_dir(o), o.resume, o.stop_at);
     r.progress = o.progress;
-    const units::Scale u = units::scale_of(c);
-    r.case_time = [u](double t) { return u.to_case(t, units::time); };
     return r;
   }
 

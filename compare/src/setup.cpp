@@ -196,6 +196,20 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
   return s;
 }
 
+runs::Options run_options(const config::Case& c, std::filesystem::path checkpoint_dir, bool resume,
+                          double stop_at) {
+  const units::Scale u = units::scale_of(c);
+  runs::Options r;
+  r.checkpoint_dir = std::move(checkpoint_dir);
+  r.label = c.info.name;
+  r.key = config::to_toml(c);
+  r.resume = resume;
+  r.checkpoint_interval = c.run.checkpoint_interval;
+  if (std::isfinite(stop_at)) r.stop_at = u.to_particle(stop_at, units::time);
+  r.case_time = [u](double t) { return u.to_case(t, units::time); };
+  return r;
+}
+
 coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max) {
   coarsegrain::Options o;
   o.coordinates = coarsegrain::Coordinates::Z;

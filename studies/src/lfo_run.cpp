@@ -148,16 +148,9 @@ LfoEnsemble run_ensemble(const config::Case& c, const LfoRunOptions& opt) {
   const double F = static_cast<double>(c.system.n_particles) / base_area(p0);
   lfo::CentredProfile profile(kProfileBinWidth, 40.0 + 4.0 * F, base_area(p0));
 
-  runs::Options ro;
-  ro.checkpoint_dir = opt.checkpoint_dir;
-  ro.label = c.info.name;
-  ro.key = config::to_toml(c) + fmt::format("# runs {}\n", opt.runs);
-  ro.resume = opt.resume;
-  ro.checkpoint_interval = c.run.checkpoint_interval;
+  runs::Options ro = compare::run_options(c, opt.checkpoint_dir, opt.resume, opt.stop_at);
+  ro.key += fmt::format("# runs {}\n", opt.runs);
   ro.progress = opt.progress;
-  if (std::isfinite(opt.stop_at)) ro.stop_at = units::scale_of(c).to_particle(opt.stop_at, units::time);
-  const units::Scale u = units::scale_of(c);
-  ro.case_time = [u](double t) { return u.to_case(t, units::time); };
   runs::Run<D> run(ro, [&] { return make_member<D>(c, 0, e.sample_interval); });
 
   std::size_t first = 0;

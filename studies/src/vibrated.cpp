@@ -112,16 +112,9 @@ class VibratedRun {
   EveryKthSample<D> every_;
 
   static runs::Options run_options(const config::Case& c, const fs::path& out, const VibratedRunOptions& o) {
-    runs::Options r;
-    r.checkpoint_dir = out / "checkpoint";
-    r.label = c.info.name;
-    r.key = config::to_toml(c) + "# fields " + to_string(o.fields);
-    r.resume = true;
-    r.checkpoint_interval = c.run.checkpoint_interval;
-    const units::Scale u = units::scale_of(c);
-    if (std::isfinite(o.stop_at)) r.stop_at = u.to_particle(o.stop_at, units::time);
+    runs::Options r = compare::run_options(c, out / "checkpoint", true, o.stop_at);
+    r.key += "# fields " + to_string(o.fields);
     r.resume_hint = "run the same command again to continue";
-    r.case_time = [u](double t) { return u.to_case(t, units::time); };
     return r;
   }
 

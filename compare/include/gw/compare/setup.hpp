@@ -8,6 +8,7 @@
 #include "gw/continuum/closure.hpp"
 #include "gw/continuum/steady.hpp"
 #include "gw/particles/params.hpp"
+#include "gw/runs/run.hpp"
 
 namespace gw::compare {
 
@@ -36,6 +37,12 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
 
 /// Closure parameters (for equations of state used on the particle side too).
 continuum::ClosureParams closure_params(const config::Case& c);
+
+/// The run driver's options for a case: messages name the case and give case times, the key is the
+/// resolved case (callers append what else decides their result), checkpoints every
+/// run.checkpoint_interval wall seconds, and stop_at (case time units; NaN: never) in particle time.
+runs::Options run_options(const config::Case& c, std::filesystem::path checkpoint_dir, bool resume,
+                          double stop_at);
 
 /// Coarse-graining onto a z profile [0, z_max] (z_max in case units) with the case's kernel,
 /// converted to particle units.
