@@ -44,13 +44,7 @@ struct Reader {
   // The HDF5 layer's errors name the object; a state that cannot be read is bad input.
   template <class F>
   auto guarded(F&& f) const {
-    try {
-      return f();
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {
-      throw InputError("coarsegrain: state " + path + ": " + e.what());
-    }
+    return h5::as_input_error("coarsegrain: state " + path + ": ", f);
   }
   std::vector<hsize_t> shape(const std::string& name) const {
     return guarded([&] { return h5::dataset_shape(file, name, path + ":/" + name); });
@@ -61,7 +55,7 @@ struct Reader {
     return n;
   }
   std::vector<double> doubles(const std::string& name) const {
-    return guarded([&] { return h5::read_double_dataset(file, name, shape(name), path + ":/" + name); });
+    return guarded([&] { return h5::read_doubles(file, name, path + ":/" + name); });
   }
   /// Reads into v, which must already have the expected size.
   void doubles_into(const std::string& name, std::vector<double>& v) const {

@@ -24,18 +24,14 @@ bool Reader::has(const std::string& element) const {
 
 std::vector<hsize_t> Reader::shape(const std::string& element, std::size_t components) const {
   if (!has(element)) fail("has no " + base_ + "/" + element + "/value");
-  try {
-    const auto dims = h5::dataset_shape(file_.get(), base_ + "/" + element + "/value", at(element + "/value"));
-    if (dims.size() != 3) fail(base_ + "/" + element + "/value is not [frames][N][" + std::to_string(components) + "]");
-    if (dims[2] != components)
-      fail(base_ + "/" + element + "/value has " + std::to_string(dims[2]) + " components, expected " +
-           std::to_string(components));
-    return dims;
-  } catch (const InputError&) {
-    throw;
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  const auto dims = guarded([&] {
+    return h5::dataset_shape(file_.get(), base_ + "/" + element + "/value", at(element + "/value"));
+  });
+  if (dims.size() != 3) fail(base_ + "/" + element + "/value is not [frames][N][" + std::to_string(components) + "]");
+  if (dims[2] != components)
+    fail(base_ + "/" + element + "/value has " + std::to_string(dims[2]) + " components, expected " +
+         std::to_string(components));
+  return dims;
 }
 
 std::vector<double> Reader::frame(const std::string& element, long f, std::size_t components) const {
@@ -43,30 +39,23 @@ std::vector<double> Reader::frame(const std::string& element, long f, std::size_
   const long frames = static_cast<long>(dims[0]);
   const long k = f < 0 ? frames + f : f;
   if (k < 0 || k >= frames) fail("has " + std::to_string(frames) + " frames, no frame " + std::to_string(f));
-  try {
+  return guarded([&] {
     return h5::read_double_row(file_.get(), base_ + "/" + element + "/value", static_cast<hsize_t>(k),
                                at(element + "/value"));
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  });
 }
 
 std::vector<double> Reader::times(const std::string& element) const {
   const std::string name = base_ + "/" + element + "/time";
   if (!h5::has_link(file_.get(), name)) fail("has no " + name);
-  try {
-    return h5::read_double_dataset(file_.get(), name, h5::dataset_shape(file_.get(), name, at(element + "/time")),
-                                   at(element + "/time"));
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  return guarded([&] { return h5::read_doubles(file_.get(), name, at(element + "/time")); });
 }
 
 Box Reader::box(int dimension) const {
   const std::string name = base_ + "/box";
   if (!h5::has_link(file_.get(), name)) fail("has no " + name);
   const auto D = static_cast<std::size_t>(dimension);
-  try {
+  return guarded([&] {
     const h5::Handle g = h5::open_group(file_.get(), name, path_);
     // A [D] vector stored as an attribute (the H5MD convention) or as a dataset.
     auto vector = [&](const std::string& key) -> std::optional<std::vector<double>> {
@@ -77,7 +66,7 @@ Box Reader::box(int dimension) const {
         else if (const auto* x = std::get_if<double>(&a)) v = {*x};
         else fail(name + "@" + key + " is not a floating-point vector");
       } else if (h5::has_link(g.get(), key)) {
-        v = h5::read_double_dataset(g.get(), key, h5::dataset_shape(g.get(), key, at("box/" + key)), at("box/" + key));
+        v = h5::read_doubles(g.get(), key, at("box/" + key));
       } else {
         return std::nullopt;
       }
@@ -97,22 +86,13 @@ Box Reader::box(int dimension) const {
     b.boundary = h5::read_string_array_attribute(g.get(), "boundary", name);
     if (b.boundary.size() != D) fail(name + "@boundary must have " + std::to_string(D) + " entries");
     return b;
-  } catch (const InputError&) {
-    throw;
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  });
 }
 
 std::optional<std::vector<double>> Reader::per_particle(const std::string& name, std::size_t n) const {
   const std::string full = base_ + "/" + name;
   if (!h5::has_link(file_.get(), full)) return std::nullopt;
-  std::vector<double> v;
-  try {
-    v = h5::read_double_dataset(file_.get(), full, h5::dataset_shape(file_.get(), full, at(name)), at(name));
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  const std::vector<double> v = guarded([&] { return h5::read_doubles(file_.get(), full, at(name)); });
   if (v.size() == 1) return std::vector<double>(n, v.front());
   if (v.size() != n) fail(full + " has " + std::to_string(v.size()) + " values for " + std::to_string(n) + " particles");
   return v;
@@ -123,13 +103,7 @@ std::vector<double> Reader::observable(const std::string& name, std::size_t fram
   if (!h5::has_link(file_.get(), "/observables") || !h5::has_link(file_.get(), "/observables/" + name) ||
       !h5::has_link(file_.get(), full))
     return {};
-  std::vector<double> v;
-  try {
-    v = h5::read_double_dataset(file_.get(), full, h5::dataset_shape(file_.get(), full, path_ + ":" + full),
-                                path_ + ":" + full);
-  } catch (const Error& e) {
-    fail(e.what());
-  }
+  const std::vector<double> v = guarded([&] { return h5::read_doubles(file_.get(), full, path_ + ":" + full); });
   if (v.size() != frames) fail(full + " must have one value per frame (" + std::to_string(frames) + ")");
   return v;
 }

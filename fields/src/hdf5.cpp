@@ -529,6 +529,10 @@ std::vector<std::int64_t> read_int_dataset(hid_t parent, const std::string& name
                                     "integer");
 }
 
+std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& where) {
+  return read_double_dataset(parent, name, dataset_shape(parent, name, where), where);
+}
+
 void write_bytes(hid_t parent, const std::string& name, const void* data, std::size_t n) {
   write_dataset_raw(parent, name, H5T_NATIVE_UINT8, H5T_NATIVE_UINT8, data, {static_cast<hsize_t>(n)});
 }

@@ -48,19 +48,12 @@ void write_bytes(hid_t file, const std::string& name, const void* data, std::siz
 }
 
 std::size_t bytes_of(hid_t file, const std::string& name) {
-  try {
-    return h5::byte_count(file, name, "/" + name);
-  } catch (const Error& e) {
-    throw InputError(std::string("particles: checkpoint: ") + e.what());
-  }
+  return h5::as_input_error("particles: checkpoint: ", [&] { return h5::byte_count(file, name, "/" + name); });
 }
 
 void read_bytes(hid_t file, const std::string& name, void* data, std::size_t n) {
-  try {
-    h5::read_bytes(file, name, data, n, "/" + name);
-  } catch (const Error& e) {
-    throw InputError(std::string("particles: checkpoint dataset has the wrong size or cannot be read: ") + e.what());
-  }
+  h5::as_input_error("particles: checkpoint dataset has the wrong size or cannot be read: ",
+                     [&] { h5::read_bytes(file, name, data, n, "/" + name); });
 }
 
 template <class Array>

@@ -99,7 +99,7 @@ void load_ensemble(const fs::path& path, std::size_t finished, LfoEnsemble& e, l
       const auto g = h5::open_group(runs.get(), std::to_string(r), where);
       const std::string at = where + ":/runs/" + std::to_string(r);
       lfo::Series z;
-      z.value = h5::read_double_dataset(g.get(), "z_cm", h5::dataset_shape(g.get(), "z_cm", at), at);
+      z.value = h5::read_doubles(g.get(), "z_cm", at);
       z.dt = std::get<double>(h5::read_metadata_attribute(g.get(), "dt", at));
       z.t0 = std::get<double>(h5::read_metadata_attribute(g.get(), "t0", at));
       e.runs.push_back(std::move(z));
@@ -110,7 +110,7 @@ void load_ensemble(const fs::path& path, std::size_t finished, LfoEnsemble& e, l
     const auto p = h5::open_group(file.get(), "profile", where);
     const std::string at = where + ":/profile";
     lfo::CentredProfile::State st;
-    st.counts = h5::read_double_dataset(p.get(), "counts", h5::dataset_shape(p.get(), "counts", at), at);
+    st.counts = h5::read_doubles(p.get(), "counts", at);
     st.snapshots = h5::read_uint64_attribute(p.get(), "snapshots", at);
     st.particles = std::get<double>(h5::read_metadata_attribute(p.get(), "particles", at));
     st.outside = std::get<double>(h5::read_metadata_attribute(p.get(), "outside", at));

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gw/fields/hdf5.hpp"
@@ -49,6 +50,11 @@ class Reader {
   h5::SilenceErrors quiet_;  // our messages name the object; HDF5's stack would bury them
   h5::Handle file_;
   [[noreturn]] void fail(const std::string& what) const;
+  /// f(), with the HDF5 layer's errors as InputError "<path>: <message>".
+  template <class F>
+  auto guarded(F&& f) const {
+    return h5::as_input_error(path_ + ": ", std::forward<F>(f));
+  }
   std::string at(const std::string& name) const { return path_ + ":" + base_ + "/" + name; }
 };
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "gw/common/error.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::fields::h5 {
@@ -50,6 +51,19 @@ class SilenceErrors {
 /// Innermost description on the current HDF5 error stack ("" if empty; for a failed system call
 /// the system's message). Call right after the failing HDF5 call: every API call clears the stack.
 std::string last_error();
+
+/// Runs f() for a reader: a file that cannot be read is bad input, so a gw::Error of this layer
+/// becomes gw::InputError("<prefix><message>"); an InputError passes unchanged.
+template <class F>
+auto as_input_error(const std::string& prefix, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(prefix + e.what());
+  }
+}
 
 /// Throws gw::Error("<what>: <last_error()>") when id/status is negative; returns id otherwise.
 hid_t check(hid_t id, const std::string& what);
@@ -111,6 +125,8 @@ void write_bytes(hid_t parent, const std::string& name, const void* data, std::s
 std::size_t byte_count(hid_t parent, const std::string& name, const std::string& where);
 /// Reads a byte dataset of exactly `n` bytes into `data`; throws naming both sizes otherwise.
 void read_bytes(hid_t parent, const std::string& name, void* data, std::size_t n, const std::string& where);
+/// A float dataset of whatever shape, flattened.
+std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& where);
 /// Row `row` of a float dataset of shape [rows][...] (e.g. one frame of a trajectory), flattened.
 std::vector<double> read_double_row(hid_t parent, const std::string& name, hsize_t row, const std::string& where);
 /// Shape of a dataset (throws if `name` is not a dataset).
