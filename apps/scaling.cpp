@@ -16,6 +16,7 @@
 #include "gw/common/atomic_file.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/output_lock.hpp"
+#include "gw/common/provenance.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/fields/field_set.hpp"
 #include "gw/runs/members.hpp"
@@ -35,9 +36,14 @@ int main(int argc, char** argv) {
   std::string d_list = "1,1/2,1/4", study_name, member_case, member_output, s_list, container = "auto";
   std::string member_fields = "z";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int seeds = 1;
   bool dry_run = false;
   app.add_option("--d", d_list, "particle diameters in units of the reference diameter, e.g. 1,1/2,1/4");
   app.add_option("--jobs", jobs, "member runs at once (default: number of cores)")->check(gw::config::positive_number());
+  app.add_option("--seeds", seeds,
+                 "independent runs of every system, seeds run.seed .. run.seed + K - 1; the report's errors are then "
+                 "the seed-to-seed standard errors (default 1)")
+      ->check(gw::config::positive_number());
   app.add_option("--study", study_name, "study name (output subdirectory); default <case>-scaling");
   app.add_flag("--dry-run", dry_run, "print the table and write the member cases, run nothing");
   app.add_option("--member", member_case, "internal: run one member case file (worker process)");
@@ -61,10 +67,12 @@ int main(int argc, char** argv) {
     const auto ds = gw::studies::scaling::parse_d_list(d_list);
     const std::string name = gw::studies::study_name(reference, study_name);
     gw::studies::PlanOptions po;
+    po.seeds = static_cast<std::size_t>(seeds);
     if (!s_list.empty()) po.strengths = gw::studies::parse_strength_list(s_list, "--S");
     // The table's first line says which container was chosen.
     po.container = gw::studies::choose_container(reference, po.strengths, container);
-    const auto plan = gw::studies::make_plan(reference, ds, common.output, name, po);
+    auto plan = gw::studies::make_plan(reference, ds, common.output, name, po);
+    plan.command_line = gw::join_command_line(argc, argv);
     gw::ensure_writable_directory(plan.dir);
     const gw::OutputLock lock(plan.dir);  // one study per directory (members lock their own)
     std::cout << gw::studies::table(plan) << std::flush;

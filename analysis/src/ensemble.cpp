@@ -15,8 +15,7 @@ namespace {
 /// Student's t quantile with R - 1 degrees of freedom at the two-sided Gaussian probability of
 /// `sigmas` standard deviations.
 double t_bound(std::size_t runs, double sigmas) {
-  const double tail = gsl_cdf_ugaussian_Q(sigmas);
-  return gsl_cdf_tdist_Qinv(tail, static_cast<double>(runs - 1));
+  return student_t_quantile(gsl_cdf_ugaussian_Q(sigmas), static_cast<double>(runs - 1));
 }
 
 /// The pooled ratio over `cells` from the runs with use[r] set.

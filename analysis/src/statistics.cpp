@@ -1,7 +1,8 @@
-// Means, standard errors, tau_int (FFTW), block lengths, block averages and the jackknife.
+// Means, standard errors, t quantiles (GSL), tau_int (FFTW), block lengths, block averages and the jackknife.
 #include "gw/analysis/statistics.hpp"
 
 #include <fftw3.h>
+#include <gsl/gsl_cdf.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,8 @@ double mean(const std::vector<double>& x) {
   for (double v : x) s += v;
   return x.empty() ? 0.0 : s / static_cast<double>(x.size());
 }
+
+double student_t_quantile(double upper_tail, double dof) { return gsl_cdf_tdist_Qinv(upper_tail, dof); }
 
 double standard_error(const std::vector<double>& x) {
   if (x.size() < 2) return std::numeric_limits<double>::quiet_NaN();

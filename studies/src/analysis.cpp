@@ -6,11 +6,13 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "gw/analysis/statistics.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 #include "gw/compare/setup.hpp"
@@ -29,6 +31,55 @@ double relative_l2(const std::vector<double>& a, const std::vector<double>& b, c
     den += b[i] * b[i];
   }
   return den > 0 ? std::sqrt(num / den) : std::numeric_limits<double>::quiet_NaN();
+}
+
+Deviation relative_deviation(const Profile& a, const Profile& b, const std::vector<bool>& mask) {
+  const auto used = [&](std::size_t i) {
+    return i < mask.size() && mask[i] && std::isfinite(a.value[i]) && std::isfinite(b.value[i]);
+  };
+  const std::size_t n = std::min(a.value.size(), b.value.size());
+  double S2 = 0, B2 = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (used(i)) {
+      S2 += (a.value[i] - b.value[i]) * (a.value[i] - b.value[i]);
+      B2 += b.value[i] * b.value[i];
+    }
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(B2 > 0)) return {nan, nan};
+  const double S = std::sqrt(S2), B = std::sqrt(B2), D = S / B;
+  if (S == 0) return {0.0, 0.0};  // a profile against itself
+  // D = S / B: dD/da_i = (a_i - b_i) / (S B), dD/db_i = -(a_i - b_i) / (S B) - D b_i / B^2.
+  double var = 0;
+  const auto err = [](const Profile& p, std::size_t i) { return i < p.error.size() ? p.error[i] : 0.0; };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!used(i)) continue;
+    const double da = (a.value[i] - b.value[i]) / (S * B), db = -da - D * b.value[i] / B2;
+    const double ea = err(a, i), eb = err(b, i);
+    if (!std::isfinite(ea) || !std::isfinite(eb)) return {D, nan};
+    var += da * da * ea * ea + db * db * eb * eb;
+  }
+  return {D, std::sqrt(var)};
+}
+
+Profile seed_mean(const std::vector<Profile>& runs) {
+  if (runs.empty()) return {};
+  if (runs.size() == 1) return runs.front();
+  const std::size_t n = runs.front().value.size();
+  Profile out;
+  out.value.assign(n, std::numeric_limits<double>::quiet_NaN());
+  out.error = out.value;
+  std::vector<double> x(runs.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    bool finite = true;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      x[k] = i < runs[k].value.size() ? runs[k].value[i] : std::numeric_limits<double>::quiet_NaN();
+      finite = finite && std::isfinite(x[k]);
+    }
+    if (!finite) continue;
+    out.value[i] = analysis::mean(x);
+    out.error[i] = analysis::standard_error(x);
+  }
+  return out;
 }
 
 std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& phi, double wall_layer,
@@ -70,7 +121,7 @@ std::vector<double> per_mass(std::vector<double> T, double m) {
 
 /// Relative L2 norm of the standard errors against the values: the statistical size of a
 /// deviation between two profiles (about sqrt(2) times this for two independent runs).
-double relative_error_norm(const fields::Field& f, const std::vector<bool>& mask) {
+double relative_error_norm(const Profile& f, const std::vector<bool>& mask) {
   double num = 0, den = 0;
   for (std::size_t i = 0; i < f.value.size(); ++i) {
     if (!mask[i] || f.error.empty() || !std::isfinite(f.error[i])) continue;
@@ -87,9 +138,14 @@ void check_common_grid(const fields::Grid& a, const fields::Grid& b, const std::
   if (!same) throw Error("scaling: " + what + " is not on the study's common grid");
 }
 
+/// What a thermal member's own report says of its run: cost, and its window's statistics.
 struct RunInfo {
   std::uint64_t events = 0;
   double wall_seconds = 0;
+  double tau_int = 0;     // samples
+  std::int64_t blocks = 0;
+  bool blocks_adequate = true;
+  std::vector<std::string> flagged;  // the stationarity tests that failed, described
 };
 
 RunInfo read_run_info(const fs::path& report_json) {
@@ -97,7 +153,20 @@ RunInfo read_run_info(const fs::path& report_json) {
   if (!in) return {};
   const auto j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.contains("run")) return {};
-  return {j["run"].value("events", std::uint64_t{0}), j["run"].value("wall_seconds", 0.0)};
+  RunInfo info;
+  info.events = j["run"].value("events", std::uint64_t{0});
+  info.wall_seconds = j["run"].value("wall_seconds", 0.0);
+  if (const auto s = j.find("stationarity"); s != j.end() && s->is_object()) {
+    info.tau_int = s->value("tau_int_samples", 0.0);
+    info.blocks = s->value("blocks", std::int64_t{0});
+    info.blocks_adequate = s->value("blocks_adequate", true);
+    for (const auto& t : s->value("tests", nlohmann::json::array()))
+      if (t.value("flagged", false))
+        info.flagged.push_back(fmt::format("{} {}: halves rms {:.2f} s.e. (limit {:.2f}), drift {:+.1f}",
+                                           t.value("field", ""), t.value("region", ""), t.value("rms_z", 0.0),
+                                           t.value("rms_limit", 0.0), t.value("drift_z", 0.0)));
+  }
+  return info;
 }
 
 nlohmann::json read_member_json(const Member& m) {
@@ -110,6 +179,92 @@ nlohmann::json read_member_json(const Member& m) {
 
 }  // namespace
 
+namespace {
+
+Provenance study_provenance(const Plan& plan) {
+  Provenance p = make_provenance("study", "scaling");
+  p.case_name = plan.reference.info.name;
+  p.case_toml = config::to_toml(plan.reference);
+  p.seed = plan.reference.run.seed;
+  p.command_line = plan.command_line;
+  return p;
+}
+
+/// The members of each system: consecutive runs of one group, [begin, end) into plan.members.
+std::vector<std::pair<std::size_t, std::size_t>> groups_of(const Plan& plan) {
+  std::vector<std::pair<std::size_t, std::size_t>> g;
+  for (std::size_t k = 0; k < plan.members.size(); ++k)
+    if (g.empty() || plan.members[k].group != plan.members[g.back().first].group)
+      g.push_back({k, k + 1});
+    else
+      g.back().second = k + 1;
+  return g;
+}
+
+void require_done(const Member& m) {
+  if (!member_done(m)) throw Error("scaling: member " + m.label + " has no complete run in " + m.output_dir.string());
+}
+
+Profile profile_of(const fields::Field& f, double scale) {
+  Profile p{f.value, f.error};
+  for (double& v : p.value) v *= scale;
+  for (double& e : p.error) e *= scale;
+  return p;
+}
+
+/// Mean and error of one number over the seeds: the seed-to-seed standard error, or `single`
+/// (the run's own error; none, NaN, by default) for one seed.
+std::pair<double, double> over_seeds(const std::vector<double>& x,
+                                     double single = std::numeric_limits<double>::quiet_NaN()) {
+  if (x.size() == 1) return {x.front(), single};
+  return {analysis::mean(x), analysis::standard_error(x)};
+}
+
+/// The top of the highest cell in `mask`: study profiles are drawn up to there, as far as the
+/// deviations reach (the nearly empty top carries no information). 0 when no cell is in it.
+double bed_top(const fields::Grid& grid, const std::vector<bool>& mask) {
+  double top = 0;
+  for (std::size_t i = 0; i < mask.size() && i + 1 < grid.z_edges.size(); ++i)
+    if (mask[i]) top = grid.z_edges[i + 1];
+  return top;
+}
+
+/// One system of a thermal study: its seeds' profiles averaged, in k_B T / m for the temperature.
+struct SystemProfiles {
+  Profile phi, T;
+  std::vector<double> total_dissipation, total_temperature;
+};
+
+SystemProfiles system_profiles(const std::vector<fields::FieldSet>& runs, double mass) {
+  SystemProfiles sp;
+  std::vector<Profile> phi, T;
+  for (const auto& fs : runs) {
+    phi.push_back(profile_of(fs.at(fields::names::packing_fraction), 1.0));
+    T.push_back(profile_of(fs.at(fields::names::temperature), 1.0 / mass));
+    sp.total_dissipation.push_back(total_dissipation(fs));
+    sp.total_temperature.push_back(total_temperature_per_mass(fs, mass));
+  }
+  sp.phi = seed_mean(phi);
+  sp.T = seed_mean(T);
+  return sp;
+}
+
+/// A weighted power-law fit of the deviations over d; unweighted when some deviation has no
+/// usable error (the fit then has no chi^2).
+std::optional<analysis::PowerLawFit> convergence_fit(const std::vector<double>& d, const std::vector<double>& y,
+                                                     const std::vector<double>& e) {
+  if (d.size() < 2) return std::nullopt;
+  const bool weighted = std::all_of(e.begin(), e.end(), [](double v) { return std::isfinite(v) && v > 0; });
+  try {
+    return weighted ? analysis::fit_power_law(d, y, e) : analysis::fit_power_law(d, y);
+  } catch (const Error& ex) {
+    log::warn("scaling: no convergence fit: {}", ex.what());
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
 StudyReport analyse(const Plan& plan) {
   if (plan.members.empty()) throw Error("scaling: empty study");
   if (plan.vibrated()) throw Error("scaling: a vibrated study is analysed by analyse_vibrated");
@@ -117,79 +272,93 @@ StudyReport analyse(const Plan& plan) {
   rep.name = plan.name;
   rep.reference_case = plan.reference.info.name;
   rep.closure = plan.reference.continuum.closures.front();
+  rep.seeds = plan.seeds;
+  rep.provenance = study_provenance(plan);
 
-  std::vector<fields::FieldSet> sets;
-  for (const auto& m : plan.members) {
-    if (!member_done(m)) throw Error("scaling: member " + m.label + " has no complete run in " + m.output_dir.string());
-    sets.push_back(fields::read((m.output_dir / "particles.h5").string()));
+  const auto groups = groups_of(plan);
+  std::optional<fields::Grid> grid;
+  std::vector<SystemProfiles> systems;
+  for (const auto& [b, e] : groups) {
+    std::vector<fields::FieldSet> runs;
+    for (std::size_t k = b; k < e; ++k) {
+      require_done(plan.members[k]);
+      runs.push_back(fields::read((plan.members[k].output_dir / "particles.h5").string()));
+      if (grid)
+        check_common_grid(runs.back().grid, *grid, plan.members[k].label);
+      else
+        grid = runs.back().grid;
+    }
+    systems.push_back(system_profiles(runs, plan.members[b].resolved.system.mass));
   }
-  const fields::Grid& grid = sets.front().grid;
-  for (std::size_t k = 1; k < sets.size(); ++k) check_common_grid(sets[k].grid, grid, plan.members[k].label);
 
   // The continuum once, for the reference, on the common grid (reference units).
   const auto sol = continuum::solve_steady(compare::steady_params(plan.reference, rep.closure));
-  const fields::FieldSet cont = sol.fields(grid);
-  const auto& phi_c = cont.at(fields::names::packing_fraction).value;
-  const auto T_c = per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass);
+  const fields::FieldSet cont = sol.fields(*grid);
+  const Profile phi_c{cont.at(fields::names::packing_fraction).value, {}};
+  const Profile T_c{per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass), {}};
   rep.continuum_total_temperature = total_temperature_per_mass(cont, plan.reference.system.mass);
 
   const double wall = plan.reference.check.wall_layer, min_phi = plan.reference.check.min_packing;
-  const auto mask_c = bed_mask(grid, phi_c, wall, min_phi);
-  // The finest member: smallest d.
+  const auto mask_c = bed_mask(*grid, phi_c.value, wall, min_phi);
+  // The finest system: smallest d.
   std::size_t finest = 0;
-  for (std::size_t k = 1; k < plan.members.size(); ++k)
-    if (plan.members[k].system.d < plan.members[finest].system.d) finest = k;
-  const double m_f = plan.members[finest].resolved.system.mass;
-  const auto& phi_f = sets[finest].at(fields::names::packing_fraction).value;
-  const auto T_f = per_mass(sets[finest].at(fields::names::temperature).value, m_f);
-  const auto mask_f = bed_mask(grid, phi_f, wall, min_phi);
+  for (std::size_t g = 1; g < groups.size(); ++g)
+    if (plan.members[groups[g].first].system.d < plan.members[groups[finest].first].system.d) finest = g;
+  const SystemProfiles& f = systems[finest];
+  const auto mask_f = bed_mask(*grid, f.phi.value, wall, min_phi);
 
-  std::vector<std::vector<double>> phi_cols, T_cols;
+  std::vector<Profile> phi_cols, T_cols;
   std::vector<std::string> labels;
-  for (std::size_t k = 0; k < plan.members.size(); ++k) {
-    const auto& m = plan.members[k];
-    const double mass = m.resolved.system.mass;
-    const auto& phi = sets[k].at(fields::names::packing_fraction).value;
-    const auto T = per_mass(sets[k].at(fields::names::temperature).value, mass);
+  std::vector<double> d, dphi, dphi_e, dT, dT_e;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const auto& m = plan.members[groups[g].first];
+    const SystemProfiles& sp = systems[g];
     MemberResult r;
     r.d = m.system.d;
     r.N = m.system.N;
     r.r = m.system.r;
-    r.mass = mass;
-    r.phi_vs_continuum = relative_l2(phi, phi_c, mask_c);
-    r.T_vs_continuum = relative_l2(T, T_c, mask_c);
-    r.phi_vs_finest = relative_l2(phi, phi_f, mask_f);
-    r.T_vs_finest = relative_l2(T, T_f, mask_f);
-    r.phi_error = relative_error_norm(sets[k].at(fields::names::packing_fraction), mask_c);
-    r.total_dissipation = total_dissipation(sets[k]);
-    r.total_temperature = total_temperature_per_mass(sets[k], mass);
-    const RunInfo info = read_run_info(m.output_dir / "report.json");
-    r.events = info.events;
-    r.wall_seconds = info.wall_seconds;
+    r.mass = m.resolved.system.mass;
+    r.seeds = groups[g].second - groups[g].first;
+    const Deviation pc = relative_deviation(sp.phi, phi_c, mask_c), tc = relative_deviation(sp.T, T_c, mask_c);
+    const Deviation pf = g == finest ? Deviation{} : relative_deviation(sp.phi, f.phi, mask_f);
+    const Deviation tf = g == finest ? Deviation{} : relative_deviation(sp.T, f.T, mask_f);
+    std::tie(r.phi_vs_continuum, r.phi_vs_continuum_error) = std::pair{pc.value, pc.error};
+    std::tie(r.T_vs_continuum, r.T_vs_continuum_error) = std::pair{tc.value, tc.error};
+    std::tie(r.phi_vs_finest, r.phi_vs_finest_error) = std::pair{pf.value, pf.error};
+    std::tie(r.T_vs_finest, r.T_vs_finest_error) = std::pair{tf.value, tf.error};
+    r.phi_error = relative_error_norm(sp.phi, mask_c);
+    std::tie(r.total_dissipation, r.total_dissipation_error) = over_seeds(sp.total_dissipation);
+    std::tie(r.total_temperature, r.total_temperature_error) = over_seeds(sp.total_temperature);
+    for (std::size_t k = groups[g].first; k < groups[g].second; ++k) {
+      const RunInfo info = read_run_info(plan.members[k].output_dir / "report.json");
+      r.events += info.events;
+      r.wall_seconds += info.wall_seconds;
+      r.tau_int = std::max(r.tau_int, info.tau_int);
+      r.blocks = k == groups[g].first ? info.blocks : std::min(r.blocks, info.blocks);
+      r.blocks_adequate = r.blocks_adequate && info.blocks_adequate;
+      for (const auto& test : info.flagged) {
+        r.stationarity_flags.push_back(plan.members[k].label + ": " + test);
+        log::warn("scaling: {}: not stationary: {}", plan.members[k].label, test);
+      }
+    }
     rep.members.push_back(r);
-    phi_cols.push_back(phi);
-    T_cols.push_back(T);
+    d.push_back(r.d);
+    dphi.push_back(r.phi_vs_continuum);
+    dphi_e.push_back(r.phi_vs_continuum_error);
+    dT.push_back(r.T_vs_continuum);
+    dT_e.push_back(r.T_vs_continuum_error);
+    phi_cols.push_back(sp.phi);
+    T_cols.push_back(sp.T);
     labels.push_back(fmt::format("d = {:.6g} (N = {})", m.system.d, m.system.N));
   }
-  if (rep.members.size() >= 2) {
-    std::vector<double> d, dphi, dT;
-    for (const auto& r : rep.members) {
-      d.push_back(r.d);
-      dphi.push_back(r.phi_vs_continuum);
-      dT.push_back(r.T_vs_continuum);
-    }
-    try {
-      rep.phi_convergence = analysis::fit_power_law(d, dphi);
-      rep.T_convergence = analysis::fit_power_law(d, dT);
-    } catch (const Error& e) {
-      log::warn("scaling: no convergence fit: {}", e.what());
-    }
-  }
+  rep.phi_convergence = convergence_fit(d, dphi, dphi_e);
+  rep.T_convergence = convergence_fit(d, dT, dT_e);
   phi_cols.push_back(phi_c);
   T_cols.push_back(T_c);
 
   write_report(plan.dir, rep, [&] {
-    auto plots = write_study_plots(plan.dir, plan.name, labels, grid.z_centres(), phi_cols, T_cols, rep.closure);
+    StudyPlot sp{plan.name, labels, grid->z_centres(), bed_top(*grid, mask_c), phi_cols, T_cols, rep.closure};
+    auto plots = write_study_plots(plan.dir, sp);
     for (auto& p : write_totals_plot(plan.dir, plan.name, rep.members, rep.continuum_total_temperature))
       plots.push_back(std::move(p));
     return plots;
@@ -205,59 +374,91 @@ VibratedReport analyse_vibrated(const Plan& plan) {
   rep.reference_case = plan.reference.info.name;
   rep.container = scaling::to_string(plan.container);
   rep.min_packing = plan.reference.check.min_packing;
-  std::vector<std::vector<double>> phi_cols, T_cols;
+  rep.seeds = plan.seeds;
+  rep.provenance = study_provenance(plan);
+  std::vector<Profile> phi_cols, T_cols;
   std::vector<std::string> labels;
-  std::vector<double> z;
   std::optional<fields::Grid> z_grid;
-  for (const auto& m : plan.members) {
-    if (!member_done(m)) throw Error("scaling: member " + m.label + " has no complete run in " + m.output_dir.string());
-    const auto j = read_member_json(m);
+  std::vector<bool> z_mask;
+  for (const auto& [b, e] : groups_of(plan)) {
+    const Member& first = plan.members[b];
     VibratedMemberResult r;
-    r.label = m.label;
-    r.d = m.system.d;
-    r.S = m.strength;
-    r.N = m.system.N;
-    r.r = m.system.r;
-    r.mass = m.resolved.system.mass;
-    r.A_f = m.system.A_f;
-    r.w_f = m.system.w_f;
-    r.a0 = j.at("a0").get<double>();
-    r.a0_error = j.at("a0_error").get<double>();
-    r.w0 = j.at("w0").get<double>();
-    r.w0_error = j.at("w0_error").get<double>();
-    r.I0 = j.at("I0").get<double>();
-    r.w0_resolved = j.value("w0_resolved", true);
-    r.a0_whole = j.value("a0_whole", r.a0);
-    r.drift_z = j.value("drift_z", 0.0);
-    r.stationary = j.value("stationary", true);
-    if (!r.stationary)
-      log::warn("scaling: {}: z_cm drifts (the halves' means {:.1f} standard errors apart): a0 is the blocks' own "
-                "std ({:.4g}; the whole series' is {:.4g})",
-                m.label, r.drift_z, r.a0, r.a0_whole);
-    r.events = j.at("events").get<std::uint64_t>();
-    r.cpu_seconds = j.at("cpu_seconds").get<double>();
-    r.events_per_cpu_second = j.at("events_per_cpu_second").get<double>();
-    const double periods = (m.resolved.run.equilibration + m.resolved.run.duration) * r.w_f / (2 * std::numbers::pi);
-    r.periods_per_cpu_second = r.cpu_seconds > 0 ? periods / r.cpu_seconds : 0.0;
-    const auto f = fields::read((m.output_dir / "fields.h5").string());
-    if (f.grid.dimension() == 2) {
-      const auto ci = analysis::convection_intensity(f, rep.min_packing);
-      r.has_C = true;
-      r.C = ci.C;
-      r.C_error = ci.error;
-      r.C_z = ci.z;
-    } else {
-      if (z_grid) {
-        check_common_grid(f.grid, *z_grid, m.label);
-      } else {
-        z_grid = f.grid;
+    r.label = first.group;
+    r.seeds = e - b;
+    r.d = first.system.d;
+    r.S = first.strength;
+    r.N = first.system.N;
+    r.r = first.system.r;
+    r.mass = first.resolved.system.mass;
+    r.A_f = first.system.A_f;
+    r.w_f = first.system.w_f;
+    std::vector<double> a0, a0_e, a0_whole, w0, w0_e, w0_edge, w0_edge_e, I0, C, C_e, Tt;
+    std::vector<Profile> phi, T;
+    double periods = 0;
+    r.drifting = 0;
+    for (std::size_t k = b; k < e; ++k) {
+      const Member& m = plan.members[k];
+      require_done(m);
+      const auto j = read_member_json(m);
+      a0.push_back(j.at("a0").get<double>());
+      a0_e.push_back(j.at("a0_error").get<double>());
+      a0_whole.push_back(j.value("a0_whole", a0.back()));
+      I0.push_back(j.at("I0").get<double>());
+      w0_edge.push_back(j.at("w0").get<double>());
+      w0_edge_e.push_back(j.at("w0_error").get<double>());
+      if (j.value("w0_resolved", true)) {
+        w0.push_back(w0_edge.back());
+        w0_e.push_back(w0_edge_e.back());
       }
-      r.total_temperature = total_temperature_per_mass(f, r.mass);
-      phi_cols.push_back(f.at(fields::names::packing_fraction).value);
-      T_cols.push_back(per_mass(f.at(fields::names::temperature).value, r.mass));
-      labels.push_back(fmt::format("d = {:.6g} (N = {})", r.d, r.N));
-      z = f.grid.z_centres();
+      const double drift = j.value("drift_z", 0.0);
+      if (std::abs(drift) > std::abs(r.drift_z)) r.drift_z = drift;
+      if (!j.value("stationary", true)) {
+        ++r.drifting;
+        log::warn("scaling: {}: z_cm drifts (the halves' means {:.1f} standard errors apart): a0 is the blocks' own "
+                  "std ({:.4g}; the whole series' is {:.4g})",
+                  m.label, drift, a0.back(), a0_whole.back());
+      }
+      r.events += j.at("events").get<std::uint64_t>();
+      r.cpu_seconds += j.at("cpu_seconds").get<double>();
+      periods += (m.resolved.run.equilibration + m.resolved.run.duration) * r.w_f / (2 * std::numbers::pi);
+      const auto f = fields::read((m.output_dir / "fields.h5").string());
+      if (f.grid.dimension() == 2) {
+        const auto ci = analysis::convection_intensity(f, rep.min_packing);
+        r.has_C = true;
+        C.push_back(ci.C);
+        C_e.push_back(ci.error);
+        r.C_z = ci.z;
+      } else {
+        if (z_grid)
+          check_common_grid(f.grid, *z_grid, m.label);
+        else
+          z_grid = f.grid;
+        Tt.push_back(total_temperature_per_mass(f, r.mass));
+        phi.push_back(profile_of(f.at(fields::names::packing_fraction), 1.0));
+        T.push_back(profile_of(f.at(fields::names::temperature), 1.0 / r.mass));
+      }
     }
+    std::tie(r.a0, r.a0_error) = over_seeds(a0, a0_e.front());
+    double block2 = 0;
+    for (double x : a0_e) block2 += x * x;
+    r.a0_block_error = std::sqrt(block2) / static_cast<double>(a0_e.size());
+    r.a0_whole = analysis::mean(a0_whole);
+    r.I0 = analysis::mean(I0);
+    r.w0_seeds = w0.size();
+    r.w0_resolved = !w0.empty();
+    // Every seed's peak on the edge: the edge value is a bound, shown as such and never fitted.
+    std::tie(r.w0, r.w0_error) = r.w0_resolved ? over_seeds(w0, w0_e.front()) : over_seeds(w0_edge, w0_edge_e.front());
+    r.stationary = r.drifting == 0;
+    if (r.has_C) std::tie(r.C, r.C_error) = over_seeds(C, C_e.front());
+    if (!Tt.empty()) {
+      std::tie(r.total_temperature, r.total_temperature_error) = over_seeds(Tt);
+      phi_cols.push_back(seed_mean(phi));
+      T_cols.push_back(seed_mean(T));
+      labels.push_back(fmt::format("d = {:.6g} (N = {})", r.d, r.N));
+      if (z_mask.empty()) z_mask = bed_mask(*z_grid, phi_cols.back().value, 0.0, rep.min_packing);
+    }
+    r.events_per_cpu_second = r.cpu_seconds > 0 ? static_cast<double>(r.events) / r.cpu_seconds : 0.0;
+    r.periods_per_cpu_second = r.cpu_seconds > 0 ? periods / r.cpu_seconds : 0.0;
     rep.members.push_back(r);
   }
   // Fig. 5.4 fits over d at the first strength.
@@ -302,9 +503,10 @@ VibratedReport analyse_vibrated(const Plan& plan) {
   }
   write_report(plan.dir, rep, [&] {
     auto plots = write_lfo_scaling_plot(plan.dir, rep);
-    if (!labels.empty())
-      for (auto& p : write_study_plots(plan.dir, plan.name, labels, z, phi_cols, T_cols, ""))
-        plots.push_back(std::move(p));
+    if (!labels.empty()) {
+      StudyPlot sp{plan.name, labels, z_grid->z_centres(), bed_top(*z_grid, z_mask), phi_cols, T_cols, ""};
+      for (auto& p : write_study_plots(plan.dir, sp)) plots.push_back(std::move(p));
+    }
     if (!ds.empty())
       for (auto& p : write_convection_plot(plan.dir, rep)) plots.push_back(std::move(p));
     return plots;

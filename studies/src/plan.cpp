@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <exception>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -240,6 +242,11 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
                                  "(the common grid; there is no continuum height rule for a vibrated bed)",
                                  reference.info.name));
   p.strengths = options.strengths;
+  if (options.seeds < 1) throw InputError("--seeds 0: a study needs at least one run per system");
+  if (reference.run.seed > std::numeric_limits<std::uint64_t>::max() - (options.seeds - 1))
+    throw InputError(fmt::format("--seeds {}: the seeds run.seed + k = {} + k overflow", options.seeds,
+                                 reference.run.seed));
+  p.seeds = options.seeds;
   p.z_max = common_height(reference);
   p.reference.coarsegrain.z_max = p.z_max;
   std::vector<double> strengths = options.strengths;
@@ -248,16 +255,22 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
     const config::Case ref_S = options.strengths.empty() ? p.reference : at_strength(p.reference, S);
     const auto family = sc::equivalent_systems(system_of(ref_S, options.container), ds);
     for (const auto& s : family) {
-      Member m;
-      m.label = options.strengths.empty() ? label_of(s.d) : strength_label(S) + "-" + label_of(s.d);
-      m.system = s;
-      m.vibrated = vibrated;
-      m.fields = options.container == sc::Container::wide ? "xz" : "z";
-      m.strength = vibrated ? ref_S.drive.strength : 0.0;
-      m.resolved = case_of(ref_S, s, reference.info.name + "-" + m.label);
-      m.case_file = p.dir / "cases" / (m.label + ".toml");
-      m.output_dir = p.dir / "runs" / m.label;
-      p.members.push_back(std::move(m));
+      for (std::size_t k = 0; k < options.seeds; ++k) {
+        Member m;
+        m.group = options.strengths.empty() ? label_of(s.d) : strength_label(S) + "-" + label_of(s.d);
+        config::Case ref_k = ref_S;
+        ref_k.run.seed += k;
+        // One run per system keeps the plain name (and the outputs of studies made before seeds).
+        m.label = options.seeds == 1 ? m.group : fmt::format("{}-seed-{}", m.group, ref_k.run.seed);
+        m.system = s;
+        m.vibrated = vibrated;
+        m.fields = options.container == sc::Container::wide ? "xz" : "z";
+        m.strength = vibrated ? ref_S.drive.strength : 0.0;
+        m.resolved = case_of(ref_k, s, reference.info.name + "-" + m.label);
+        m.case_file = p.dir / "cases" / (m.label + ".toml");
+        m.output_dir = p.dir / "runs" / m.label;
+        p.members.push_back(std::move(m));
+      }
     }
   }
   return p;
@@ -265,8 +278,12 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
 
 std::string table(const Plan& plan) {
   std::vector<sc::System> family;
-  for (const auto& m : plan.members) family.push_back(m.system);
-  return sc::format_table(plan.reference_system, family);
+  for (std::size_t k = 0; k < plan.members.size(); k += plan.seeds) family.push_back(plan.members[k].system);
+  std::string t = sc::format_table(plan.reference_system, family);
+  if (plan.seeds > 1)
+    t += fmt::format("every system runs {} times, seeds {} .. {}; errors are the seed-to-seed standard errors\n",
+                     plan.seeds, plan.reference.run.seed, plan.reference.run.seed + plan.seeds - 1);
+  return t;
 }
 
 void write_cases(const Plan& plan) {

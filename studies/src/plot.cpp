@@ -15,12 +15,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// One table per field: z, then one column per member, then the continuum.
-std::string plot_table(const std::vector<double>& z, const std::vector<std::vector<double>>& cols) {
+/// One table per field: z, then value and error of every profile (NaN where there is no error).
+std::string plot_table(const std::vector<double>& z, const std::vector<Profile>& cols) {
   std::ostringstream o;
   for (std::size_t i = 0; i < z.size(); ++i) {
     o << fmt::format("{:.9g}", z[i]);
-    for (const auto& c : cols) o << fmt::format(" {:.9g}", i < c.size() ? c[i] : NAN);
+    for (const auto& c : cols)
+      o << fmt::format(" {:.9g} {:.9g}", i < c.value.size() ? c.value[i] : NAN, i < c.error.size() ? c.error[i] : NAN);
     o << '\n';
   }
   return o.str();
@@ -49,27 +50,29 @@ std::vector<fs::path> write_totals_plot(const fs::path& dir, const std::string& 
   return compare::run_gnuplot(dir, "totals", "1500,500", s.str());
 }
 
-std::vector<fs::path> write_study_plots(const fs::path& dir, const std::string& title,
-                                        const std::vector<std::string>& labels, const std::vector<double>& z,
-                                        const std::vector<std::vector<double>>& phi,
-                                        const std::vector<std::vector<double>>& T, const std::string& closure) {
+std::vector<fs::path> write_study_plots(const fs::path& dir, const StudyPlot& p) {
   const fs::path work = dir / "plot-data";
   fs::create_directories(work);
-  write_text_atomically(work / "packing_fraction.dat", plot_table(z, phi));
-  write_text_atomically(work / "temperature_per_mass.dat", plot_table(z, T));
+  write_text_atomically(work / "packing_fraction.dat", plot_table(p.z, p.phi));
+  write_text_atomically(work / "temperature_per_mass.dat", plot_table(p.z, p.T));
   std::ostringstream s;
-  s << "set multiplot layout 1,2 title '" << title << "'\nset key top right\nset xlabel 'z / d_ref'\n";
+  s << "set multiplot layout 1,2 title '" << p.title << "'\nset key top right\nset xlabel 'z / d_ref'\n"
+    << "set style fill transparent solid 0.25 noborder\n";
+  if (p.z_top > 0) s << fmt::format("set xrange [0:{:.9g}]\n", p.z_top);
   const std::tuple<const char*, const char*, const char*> panels[] = {
       {"packing_fraction.dat", "packing fraction", "packing fraction (dimensionless)"},
       {"temperature_per_mass.dat", "k_B T / m", "k_B T / m [g d_ref]"}};
   for (const auto& [file, panel_title, ylabel] : panels) {
-    s << "set title '" << panel_title << "'\nset ylabel '" << ylabel << "'\nplot ";
-    for (std::size_t k = 0; k < labels.size(); ++k)
-      s << fmt::format("{}'{}' using 1:{} with linespoints pt 7 ps 0.5 title '{}'", k ? ", " : "", file, 2 + k,
-                       labels[k]);
-    if (!closure.empty())
+    s << "set title '" << panel_title << " (bands: standard errors)'\nset ylabel '" << ylabel << "'\nplot ";
+    for (std::size_t k = 0; k < p.labels.size(); ++k) {
+      const std::size_t v = 2 + 2 * k, e = v + 1;
+      s << fmt::format("{}'{}' using 1:(${}-${}):(${}+${}) with filledcurves lc {} notitle, "
+                       "'{}' using 1:{} with linespoints pt 7 ps 0.5 lc {} title '{}'",
+                       k ? ", " : "", file, v, e, v, e, k + 1, file, v, k + 1, p.labels[k]);
+    }
+    if (!p.closure.empty())
       s << fmt::format(", '{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'", file,
-                       2 + labels.size(), closure);
+                       2 + 2 * p.labels.size(), p.closure);
     s << "\n";
   }
   s << "unset multiplot\n";

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "gw/studies/analysis.hpp"
 #include "gw/studies/report.hpp"
 
 namespace gw::studies {
@@ -13,14 +14,19 @@ namespace gw::studies {
 std::vector<std::filesystem::path> write_totals_plot(const std::filesystem::path& dir, const std::string& title,
                                                      const std::vector<MemberResult>& members, double continuum_T);
 
-/// Packing fraction and k_B T / m against z for every member (`labels`, one column each of `phi`
-/// and `T`), with the continuum as the last column when `closure` is not empty: profiles.{png,svg}.
-std::vector<std::filesystem::path> write_study_plots(const std::filesystem::path& dir, const std::string& title,
-                                                     const std::vector<std::string>& labels,
-                                                     const std::vector<double>& z,
-                                                     const std::vector<std::vector<double>>& phi,
-                                                     const std::vector<std::vector<double>>& T,
-                                                     const std::string& closure);
+/// The profiles of a study: one packing fraction and one k_B T / m per system (`labels`), each
+/// with its errors, and the continuum after them when `closure` is not empty.
+struct StudyPlot {
+  std::string title;
+  std::vector<std::string> labels;
+  std::vector<double> z;  // cell centres
+  double z_top = 0.0;     // the plot ends here (the top of the bed); <= 0: the whole grid
+  std::vector<Profile> phi, T;
+  std::string closure;
+};
+
+/// Packing fraction and k_B T / m against z, each system with its error band: profiles.{png,svg}.
+std::vector<std::filesystem::path> write_study_plots(const std::filesystem::path& dir, const StudyPlot& p);
 
 /// Thesis Fig. 5.4: a0 and w0 against d with their errors and the power-law fits: lfo.{png,svg}.
 std::vector<std::filesystem::path> write_lfo_scaling_plot(const std::filesystem::path& dir, const VibratedReport& r);

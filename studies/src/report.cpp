@@ -18,6 +18,15 @@ namespace {
 
 std::string json_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "n/a"; }
 
+/// "0.0312 ± 0.0021", or the value alone when it has no error.
+std::string pm(double v, double e) { return std::isfinite(e) ? json_num(v) + " ± " + fmt::format("{:.2g}", e) : json_num(v); }
+
+/// Where the errors of a report come from.
+std::string error_source(std::size_t seeds, const char* single) {
+  return seeds > 1 ? fmt::format("seed-to-seed standard errors of {} independent runs per system", seeds)
+                   : std::string(single);
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json fit_json(const std::optional<analysis::PowerLawFit>& f) {
@@ -36,6 +45,18 @@ nlohmann::json wfit_json(const std::optional<analysis::PowerLawFit>& f) {
   j["chi2_per_dof"] = jnum(f->chi2_per_dof);
   j["scaled_error"] = jnum(f->scaled_error);
   return j;
+}
+
+nlohmann::json provenance_json(const Provenance& p) {
+  return {{"program", p.program},   {"version", p.version},        {"git_commit", p.git_commit},
+          {"created", p.created},   {"seed", p.seed},              {"command_line", p.command_line},
+          {"case", p.case_name},    {"case_toml", p.case_toml}};
+}
+
+void provenance_markdown(std::ostringstream& o, const Provenance& p) {
+  o << fmt::format("\n## Provenance\n\n- program: {} {} (commit {})\n- created: {}\n- base seed: {}\n- command: `{}`\n\n",
+                   p.program, p.version, p.git_commit, p.created, p.seed, p.command_line);
+  o << "Reference case (resolved):\n\n```toml\n" << p.case_toml << "\n```\n";
 }
 
 template <class Report>
@@ -73,22 +94,38 @@ std::string to_json(const StudyReport& r) {
                             {"N", m.N},
                             {"r", m.r},
                             {"mass", m.mass},
+                            {"seeds", m.seeds},
                             {"packing_fraction_vs_continuum", jnum(m.phi_vs_continuum)},
+                            {"packing_fraction_vs_continuum_error", jnum(m.phi_vs_continuum_error)},
                             {"temperature_vs_continuum", jnum(m.T_vs_continuum)},
+                            {"temperature_vs_continuum_error", jnum(m.T_vs_continuum_error)},
                             {"packing_fraction_vs_finest", jnum(m.phi_vs_finest)},
+                            {"packing_fraction_vs_finest_error", jnum(m.phi_vs_finest_error)},
                             {"temperature_vs_finest", jnum(m.T_vs_finest)},
+                            {"temperature_vs_finest_error", jnum(m.T_vs_finest_error)},
                             {"packing_fraction_relative_error", jnum(m.phi_error)},
                             {"total_dissipation", jnum(m.total_dissipation)},
+                            {"total_dissipation_error", jnum(m.total_dissipation_error)},
                             {"total_dissipation_over_d", jnum(m.total_dissipation / m.d)},
                             {"total_temperature_per_mass", jnum(m.total_temperature)},
+                            {"total_temperature_per_mass_error", jnum(m.total_temperature_error)},
                             {"events", m.events},
-                            {"wall_seconds", m.wall_seconds}});
+                            {"wall_seconds", m.wall_seconds},
+                            {"tau_int_samples", m.tau_int},
+                            {"blocks", m.blocks},
+                            {"blocks_adequate", m.blocks_adequate},
+                            {"stationary", m.stationarity_flags.empty()},
+                            {"stationarity_flags", m.stationarity_flags}});
   }
-  j["convergence"] = {{"packing_fraction", fit_json(r.phi_convergence)},
-                      {"temperature", fit_json(r.T_convergence)}};
+  j["seeds"] = r.seeds;
+  j["errors"] = error_source(r.seeds, "block errors of one run per system") +
+                "; deviations' errors propagated to first order";
+  j["convergence"] = {{"packing_fraction", wfit_json(r.phi_convergence)},
+                      {"temperature", wfit_json(r.T_convergence)}};
   j["continuum_total_temperature_per_mass"] = jnum(r.continuum_total_temperature);
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  j["provenance"] = provenance_json(r.provenance);
   return j.dump(2) + "\n";
 }
 
@@ -96,28 +133,45 @@ std::string to_markdown(const StudyReport& r) {
   std::ostringstream o;
   o << "# Scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, continuum closure `"
     << r.closure << "`. Reference units (d_ref, m_ref, g). Deviations: relative L2 over the bed "
-    << "(above the wall layer, packing >= min_packing), k_B T / m for the temperature.\n\n";
-  if (!r.members.empty()) {
-    const auto finest = std::min_element(r.members.begin(), r.members.end(),
-                                         [](const auto& a, const auto& b) { return a.d < b.d; });
+    << "(above the wall layer, packing >= min_packing), k_B T / m for the temperature. Errors: "
+    << error_source(r.seeds, "the block errors of one run per system") << "; a deviation's error is propagated "
+    << "from the profiles' errors to first order.\n\n";
+  const auto finest = std::min_element(r.members.begin(), r.members.end(),
+                                       [](const auto& a, const auto& b) { return a.d < b.d; });
+  if (finest != r.members.end())
     o << fmt::format("**At the finest size, d = {:.6g} (N = {}): the particles deviate from the continuum by {} in "
                      "the packing fraction and {} in the temperature (relative L2).**\n\n",
-                     finest->d, finest->N, json_num(finest->phi_vs_continuum), json_num(finest->T_vs_continuum));
-  }
-  o << "| d | N | r | phi vs continuum | T/m vs continuum | phi vs finest | T/m vs finest | phi s.e. (rel.) | "
+                     finest->d, finest->N, pm(finest->phi_vs_continuum, finest->phi_vs_continuum_error),
+                     pm(finest->T_vs_continuum, finest->T_vs_continuum_error));
+  o << "| d | N | r | seeds | phi vs continuum | T/m vs continuum | phi vs finest | T/m vs finest | phi s.e. (rel.) | "
        "I_d / d | k_B T_t / m | events | wall s |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : r.members) {
-    o << fmt::format("| {:.6g} | {} | {:.6g} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", m.d, m.N, m.r,
-                     json_num(m.phi_vs_continuum), json_num(m.T_vs_continuum), json_num(m.phi_vs_finest),
-                     json_num(m.T_vs_finest), json_num(m.phi_error), json_num(m.total_dissipation / m.d),
-                     json_num(m.total_temperature), m.events, m.wall_seconds);
+    const bool is_finest = &m == &*finest;
+    o << fmt::format("| {:.6g} | {} | {:.6g} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", m.d, m.N,
+                     m.r, m.seeds, pm(m.phi_vs_continuum, m.phi_vs_continuum_error),
+                     pm(m.T_vs_continuum, m.T_vs_continuum_error),
+                     is_finest ? std::string("(finest)") : pm(m.phi_vs_finest, m.phi_vs_finest_error),
+                     is_finest ? std::string("(finest)") : pm(m.T_vs_finest, m.T_vs_finest_error), json_num(m.phi_error),
+                     pm(m.total_dissipation / m.d, m.total_dissipation_error / m.d),
+                     pm(m.total_temperature, m.total_temperature_error), m.events, m.wall_seconds);
   }
   o << fmt::format("\nContinuum k_B T_t / m = {}.\n", json_num(r.continuum_total_temperature));
+  o << "\n| d | tau_int (samples) | blocks | blocks >= 10 tau_int | stationary |\n|---|---|---|---|---|\n";
+  for (const auto& m : r.members)
+    o << fmt::format("| {:.6g} | {:.3g} | {} | {} | {} |\n", m.d, m.tau_int, m.blocks, m.blocks_adequate ? "yes" : "**no**",
+                     m.stationarity_flags.empty() ? "yes" : fmt::format("**no** ({} tests)", m.stationarity_flags.size()));
+  for (const auto& m : r.members)
+    for (const auto& f : m.stationarity_flags) o << "- **not stationary**: " << f << "\n";
   auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
     if (!f) return;
-    o << fmt::format("\nConvergence of {} to the continuum: deviation = {} d^({} ± {}) ({} points).\n", what,
-                     json_num(f->prefactor), json_num(f->exponent), json_num(f->exponent_error), f->points);
+    o << fmt::format("\nConvergence of {} to the continuum: deviation = {} d^({} ± {}) ({} fit of {} sizes{}).\n",
+                     what, json_num(f->prefactor), json_num(f->exponent),
+                     json_num(f->weighted ? f->scaled_error : f->exponent_error), f->weighted ? "weighted" : "unweighted",
+                     f->points,
+                     f->weighted ? fmt::format(", chi2/dof = {}; error scaled by sqrt(max(1, chi2/dof))",
+                                               json_num(f->chi2_per_dof))
+                                 : std::string(", the deviations have no errors"));
     // A negative exponent is no convergence: say so rather than let the word stand.
     if (f->exponent < 0)
       o << fmt::format("The exponent is negative: the deviation of {} grows as d shrinks, so the particles do not "
@@ -127,6 +181,7 @@ std::string to_markdown(const StudyReport& r) {
   fit_line("the packing fraction", r.phi_convergence);
   fit_line("k_B T / m", r.T_convergence);
   if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n\n![totals vs d](totals.png)\n";
+  provenance_markdown(o, r.provenance);
   return o.str();
 }
 
@@ -145,9 +200,12 @@ std::string to_json(const VibratedReport& r) {
       {"C", "eq. (5.39) of the time-averaged x-z map v_z, rows with packing >= min_packing in every cell"},
       {"S_star", "first upward crossing of the midpoint between min and max C(S), linear interpolation"}};
   j["min_packing"] = r.min_packing;
+  j["seeds"] = r.seeds;
+  j["errors"] = error_source(r.seeds, "block standard errors of one run per system");
   j["members"] = nlohmann::json::array();
   for (const auto& m : r.members) {
     nlohmann::json e = {{"label", m.label},
+                        {"seeds", m.seeds},
                         {"d", m.d},
                         {"S", m.S},
                         {"N", m.N},
@@ -157,12 +215,15 @@ std::string to_json(const VibratedReport& r) {
                         {"w_f", m.w_f},
                         {"a0", jnum(m.a0)},
                         {"a0_error", jnum(m.a0_error)},
+                        {"a0_block_error", jnum(m.a0_block_error)},
                         {"w0", jnum(m.w0)},
                         {"w0_error", jnum(m.w0_error)},
+                        {"w0_seeds", m.w0_seeds},
                         {"I0", jnum(m.I0)},
                         {"w0_resolved", m.w0_resolved},
                         {"a0_whole", jnum(m.a0_whole)},
                         {"drift_z", jnum(m.drift_z)},
+                        {"drifting_seeds", m.drifting},
                         {"stationary", m.stationary},
                         {"events", m.events},
                         {"cpu_seconds", m.cpu_seconds},
@@ -174,6 +235,7 @@ std::string to_json(const VibratedReport& r) {
       e["C_row_z"] = m.C_z;
     } else {
       e["total_temperature_per_mass"] = jnum(m.total_temperature);
+      e["total_temperature_per_mass_error"] = jnum(m.total_temperature_error);
     }
     j["members"].push_back(e);
   }
@@ -187,6 +249,7 @@ std::string to_json(const VibratedReport& r) {
                            {"threshold_C", jnum(o.onset.threshold)}});
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
+  j["provenance"] = provenance_json(r.provenance);
   return j.dump(2) + "\n";
 }
 
@@ -200,16 +263,25 @@ std::string to_markdown(const VibratedReport& r) {
     << "v_z map (rows with packing >= " << r.min_packing << "). Definitions: docs/scaling.md, \"Vibrated studies\". "
     << "\"(edge)\": the spectral peak sits on the edge of the search range (run too short to resolve the LFO; w0 is "
     << "not measured and enters neither fit nor plot). \"(drift)\": the two halves of the z_cm series differ in "
-    << "their mean by more than 3 standard errors (the bed was still settling).\n\n";
-  o << "| member | d | S | N | r | w_f | a0 | w0 | I0 | C | k_B T_t / m | events | CPU s | events / CPU s | "
-       "periods / CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    << "their mean by more than 3 standard errors (the bed was still settling). Errors: "
+    << error_source(r.seeds, "block standard errors of one run per system")
+    << (r.seeds > 1 ? "; \"a0 block s.e.\" is what the seeds' own block errors give for their mean, for comparison; "
+                      "\"(edge k)\" / \"(drift k)\": k of the seeds"
+                    : "")
+    << ".\n\n";
+  o << "| member | seeds | d | S | N | r | w_f | a0 | a0 block s.e. | w0 | I0 | C | k_B T_t / m | events | CPU s | "
+       "events / CPU s | periods / CPU s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : r.members) {
-    o << fmt::format("| {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {} ± {} | {} ± {} | {} | {} | {} | {} | {:.1f} | "
-                     "{:.3g} | {:.3g} |\n",
-                     m.label, m.d, m.S, m.N, m.r, m.w_f, json_num(m.a0), json_num(m.a0_error) + (m.stationary ? "" : " (drift)"),
-                     json_num(m.w0) + (m.w0_resolved ? "" : " (edge)"), json_num(m.w0_error), json_num(m.I0),
-                     m.has_C ? json_num(m.C) + " ± " + json_num(m.C_error) : std::string("-"),
-                     m.has_C ? std::string("-") : json_num(m.total_temperature), m.events, m.cpu_seconds,
+    const auto of_seeds = [&](const char* what, std::size_t k) {
+      if (k == 0) return std::string();
+      return r.seeds > 1 ? fmt::format(" ({} {})", what, k) : fmt::format(" ({})", what);
+    };
+    o << fmt::format("| {} | {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {}{} | {} | {}{} | {} | {} | {} | {} | "
+                     "{:.1f} | {:.3g} | {:.3g} |\n",
+                     m.label, m.seeds, m.d, m.S, m.N, m.r, m.w_f, pm(m.a0, m.a0_error), of_seeds("drift", m.drifting),
+                     json_num(m.a0_block_error), pm(m.w0, m.w0_error), of_seeds("edge", m.seeds - m.w0_seeds),
+                     json_num(m.I0), m.has_C ? pm(m.C, m.C_error) : std::string("-"),
+                     m.has_C ? std::string("-") : pm(m.total_temperature, m.total_temperature_error), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);
   }
   auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
@@ -231,6 +303,7 @@ std::string to_markdown(const VibratedReport& r) {
   }
   for (const auto& p : r.plots)
     if (p.extension() == ".png") o << "\n![" << p.stem().string() << "](" << p.filename().string() << ")\n";
+  provenance_markdown(o, r.provenance);
   return o.str();
 }
 

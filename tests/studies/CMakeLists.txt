@@ -6,3 +6,6 @@ add_dependencies(test_study_validation scaling)
 gw_add_gtest(test_study_long LABEL long PREFIX long. TIMEOUT 7200 SOURCES test_study.cpp LIBS gw_studies)
 target_compile_definitions(test_study_long PRIVATE GW_STUDY_LONG=1)
 add_dependencies(test_study_long scaling)
+gw_add_gtest(test_study_reference LABEL long PREFIX long. TIMEOUT 7200 SOURCES test_study_reference.cpp
+  LIBS gw_studies gw_analysis nlohmann_json::nlohmann_json fmt::fmt)
+add_dependencies(test_study_reference scaling)

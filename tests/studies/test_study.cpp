@@ -272,6 +272,76 @@ TEST(StudyAnalysis, RelativeL2MaskAndTotals) {
   EXPECT_DOUBLE_EQ(st::total_temperature_per_mass(fs, 2.0), (2 + 2 + 10) / 4.0 / 2.0);
 }
 
+// The deviation's error is the first-order propagation of both profiles' errors: against finite
+// differences of relative_l2 for every cell of both profiles.
+TEST(StudyAnalysis, DeviationErrorIsTheLinearPropagation) {
+  const std::vector<bool> mask{true, true, true, false};
+  const st::Profile exact{{3.0, 0.0, 4.0, 9.0}, {}};
+  // Against an exact profile only a's errors count: a - b = (1, 0, 0), |b| = 5 -> D = 1/5,
+  // dD/da = (1/5, 0, 0), so the error is 0.5 / 5.
+  const auto d1 = st::relative_deviation({{4.0, 0.0, 4.0, 5.0}, {0.5, 0.2, 0.1, 7.0}}, exact, mask);
+  EXPECT_DOUBLE_EQ(d1.value, 0.2);
+  EXPECT_NEAR(d1.error, 0.1, 1e-15);
+  const st::Profile a{{1.3, 0.8, 2.5, 1.0}, {0.05, 0.02, 0.04, 1.0}}, b{{1.1, 0.9, 2.2, 1.0}, {0.03, 0.01, 0.06, 1.0}};
+  const auto d = st::relative_deviation(a, b, mask);
+  double var = 0;
+  for (const auto* p : {&a, &b})
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double h = 1e-6;
+      auto up = a, dn = a, bu = b, bd = b;
+      (p == &a ? up : bu).value[i] += h;
+      (p == &a ? dn : bd).value[i] -= h;
+      const double g = (st::relative_l2(up.value, bu.value, mask) - st::relative_l2(dn.value, bd.value, mask)) / (2 * h);
+      var += g * g * p->error[i] * p->error[i];
+    }
+  EXPECT_DOUBLE_EQ(d.value, st::relative_l2(a.value, b.value, mask));
+  EXPECT_NEAR(d.error, std::sqrt(var), 1e-8 * std::sqrt(var));
+  EXPECT_EQ(st::relative_deviation(a, a, mask).error, 0.0) << "a profile against itself";
+  EXPECT_TRUE(std::isnan(st::relative_deviation(a, {{0, 0, 0, 0}, {}}, mask).value)) << "no reference norm";
+}
+
+// Seeds are averaged cell by cell with the seed-to-seed standard error; one seed keeps its errors.
+TEST(StudyAnalysis, SeedMeanGivesTheSeedToSeedStandardError) {
+  const st::Profile one{{1.0, 2.0}, {0.1, 0.2}};
+  const auto m1 = st::seed_mean({one});
+  EXPECT_EQ(m1.value, one.value);
+  EXPECT_EQ(m1.error, one.error);
+  const auto m = st::seed_mean({{{1.0, 2.0, 1.0}, {}}, {{3.0, 2.0, NAN}, {}}, {{5.0, 2.0, 1.0}, {}}});
+  EXPECT_DOUBLE_EQ(m.value[0], 3.0);
+  EXPECT_DOUBLE_EQ(m.error[0], 2.0 / std::sqrt(3.0));  // sample std 2 over sqrt(3)
+  EXPECT_DOUBLE_EQ(m.value[1], 2.0);
+  EXPECT_EQ(m.error[1], 0.0);
+  EXPECT_TRUE(std::isnan(m.value[2]) && std::isnan(m.error[2])) << "a cell empty in one seed";
+}
+
+// --seeds K: K consecutive members per system, seeds run.seed + k, one table row per system.
+TEST(StudyPlan, SeedsMakeConsecutiveMembersOfOneGroup) {
+  const auto ref = config::load_case("column-quasielastic", {"run.seed=7"});
+  st::PlanOptions po;
+  po.seeds = 3;
+  const auto plan = st::make_plan(ref, sc::parse_d_list("1,1/2"), scratch("seeds"), "s", po);
+  ASSERT_EQ(plan.members.size(), 6u);
+  EXPECT_EQ(plan.seeds, 3u);
+  const char* labels[] = {"d-1-seed-7", "d-1-seed-8", "d-1-seed-9", "d-0.5-seed-7", "d-0.5-seed-8", "d-0.5-seed-9"};
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(plan.members[k].label, labels[k]);
+    EXPECT_EQ(plan.members[k].group, k < 3 ? "d-1" : "d-0.5");
+    EXPECT_EQ(plan.members[k].resolved.run.seed, 7 + k % 3);
+    EXPECT_EQ(plan.members[k].system.d, k < 3 ? 1.0 : 0.5);
+  }
+  const std::string t = st::table(plan);
+  EXPECT_NE(t.find("every system runs 3 times, seeds 7 .. 9"), std::string::npos) << t;
+  const auto single = st::make_plan(ref, sc::parse_d_list("1,1/2"), scratch("seeds1"), "s");
+  ASSERT_EQ(single.members.size(), 2u);
+  EXPECT_EQ(single.members[0].label, "d-1") << "one seed keeps the plain names";
+  po.seeds = 0;
+  EXPECT_THROW(st::make_plan(ref, {1.0}, scratch("seeds0"), "s", po), InputError);
+  po.seeds = 2;
+  EXPECT_THROW(st::make_plan(config::load_case("column-quasielastic", {"run.seed=18446744073709551615"}), {1.0},
+                             scratch("seedswrap"), "s", po),
+               InputError);
+}
+
 #endif
 
 #if defined(GW_STUDY_VALIDATION) || defined(GW_STUDY_LONG)

@@ -17,6 +17,10 @@ double mean(const std::vector<double>& x);
 /// sqrt(n). NaN for fewer than two values.
 double standard_error(const std::vector<double>& x);
 
+/// Student's t quantile: the t with probability `upper_tail` above it for `dof` degrees of
+/// freedom (GSL's gsl_cdf_tdist_Qinv).
+double student_t_quantile(double upper_tail, double dof);
+
 /// Integrated autocorrelation time (in samples) of a series, tau = 1/2 + sum_t rho(t), with
 /// Sokal's automatic window (smallest M with M >= 5 tau(M), M <= N/2). The autocovariance comes
 /// from an FFT of the zero-padded series, O(N log N). Returns 0.5 for white noise (up to noise)

@@ -13,6 +13,25 @@ namespace gw::studies {
 /// ||a - b||_2 / ||b||_2 over the cells where mask is true (NaN cells excluded).
 double relative_l2(const std::vector<double>& a, const std::vector<double>& b, const std::vector<bool>& mask);
 
+/// A profile on a grid with its standard errors (errors empty: exact, as the continuum's).
+struct Profile {
+  std::vector<double> value, error;
+};
+
+/// A relative L2 deviation with its first-order error.
+struct Deviation {
+  double value = 0.0, error = 0.0;
+};
+
+/// relative_l2(a.value, b.value, mask) with its error propagated to first order from the errors
+/// of both profiles (cells independent). Near the noise floor (a and b equal within their
+/// errors) the deviation is biased upward and the linear error is only a rough guide.
+Deviation relative_deviation(const Profile& a, const Profile& b, const std::vector<bool>& mask);
+
+/// The mean of independent runs' profiles, cell by cell, with the seed-to-seed standard error
+/// (two or more runs) or the single run's own error. A cell that is not finite in some run is NaN.
+Profile seed_mean(const std::vector<Profile>& runs);
+
 /// Cells of the bed: centre at or above wall_layer and reference packing >= min_packing.
 std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& reference_packing,
                            double wall_layer, double min_packing);
@@ -23,12 +42,13 @@ std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& 
 double total_dissipation(const fields::FieldSet& fs);
 double total_temperature_per_mass(const fields::FieldSet& fs, double mass);
 
-/// Reads every member's particle field file (checks the common grid), solves the continuum once
-/// for the reference (first closure), computes the report and writes report.json, report.md and
+/// Reads every member's particle field file (checks the common grid), averages the seeds of each
+/// system, solves the continuum once for the reference (first closure), computes the report and writes report.json, report.md and
 /// profiles.{png,svg} (if gnuplot is there) into the study directory.
 StudyReport analyse(const Plan& plan);
 
-/// Reads every vibrated member (member.json, fields.h5), computes a0, w0 (with the power-law fits
+/// Reads every vibrated member (member.json, fields.h5), averages the seeds of each system,
+/// computes a0, w0 (with the power-law fits
 /// over d when there are >= 2 sizes), C for x-z members and S* per d (>= 2 strengths), and writes
 /// report.json, report.md and the plots: lfo.{png,svg} (a0 and w0 vs d), profiles.{png,svg}
 /// (z members), convection.{png,svg} (C vs S per d, S* vs d).

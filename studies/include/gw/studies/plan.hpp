@@ -7,6 +7,7 @@
 // This header: the members and their cases (the plan). The member processes are in
 // gw/studies/workers.hpp, the report data in gw/studies/analysis.hpp, its files in
 // gw/studies/report.hpp.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -44,7 +45,8 @@ config::Case case_of(const config::Case& reference, const scaling::System& s, co
 // ---- The plan -----------------------------------------------------------------------------
 
 struct Member {
-  std::string label;  // e.g. "d-0.25"; "S-20-d-0.25" in a study over S
+  std::string label;  // e.g. "d-0.25"; "S-20-d-0.25" in a study over S; "d-0.25-seed-3" with seeds
+  std::string group;  // the label without the seed: the members of one system, analysed together
   scaling::System system;
   bool vibrated = false;    // runs run_vibrated_member (gw/studies/vibrated.hpp), not run_case
   std::string fields = "z"; // vibrated: "z" (column profiles) or "xz" (wide-box maps)
@@ -63,6 +65,8 @@ struct Plan {
   double z_max = 0.0;             // common grid [0, z_max] in bins of reference.coarsegrain.bin_width
   scaling::Container container = scaling::Container::column;
   std::vector<double> strengths;  // vibrated studies over S (empty: the reference's S only)
+  std::size_t seeds = 1;          // independent runs per system (seeds run.seed .. run.seed + seeds - 1)
+  std::string command_line;       // the command that made the study, for the reports' provenance
   bool vibrated() const { return reference.drive.type == config::DriveType::vibration; }
 };
 
@@ -72,6 +76,9 @@ struct PlanOptions {
   /// Vibrated only: shaking strengths S (thesis Fig. 5.5); each gives one family over d with
   /// drive.amplitude kept and drive.frequency = sqrt(S g d) / A. Empty: the reference's S.
   std::vector<double> strengths;
+  /// Independent runs of every system, seeds run.seed + k (`scaling --seeds K`): the report's
+  /// errors are then the seed-to-seed standard errors. 1: one run each, named without the seed.
+  std::size_t seeds = 1;
 };
 
 /// The container of a study from `choice` (`scaling --container`): "column", "wide", or "auto":
@@ -87,7 +94,9 @@ std::string study_name(const config::Case& reference, const std::string& given);
 
 /// Builds the family for diameters `ds` (units of the reference diameter), fixes the common grid
 /// height (the reference's z_max, else from its continuum solution like `compare`) and names
-/// every member. Throws gw::InputError for invalid d (the generator's message).
+/// every member; the seeds of one system are consecutive members of one group. Throws
+/// gw::InputError for invalid d (the generator's message), or naming --seeds for 0 seeds or
+/// seeds that would wrap.
 Plan make_plan(const config::Case& reference, const std::vector<double>& ds, const std::filesystem::path& output,
                const std::string& name, const PlanOptions& options = {});
 
@@ -95,7 +104,8 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
 /// gw::InputError naming `what` for an empty list, a bad token, a non-positive or repeated value.
 std::vector<double> parse_strength_list(std::string_view list, const std::string& what = "--S");
 
-/// The generator's table (every parameter, N, cost) for the plan.
+/// The generator's table (every parameter, N, cost) for the plan: one row per system, and a line
+/// with the seeds when there are several.
 std::string table(const Plan& plan);
 
 /// Writes every member's resolved case (config::to_toml, full precision) into <study>/cases/.

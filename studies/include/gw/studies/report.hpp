@@ -1,6 +1,7 @@
 #pragma once
 // The reports of a study: what analyse and analyse_vibrated (gw/studies/analysis.hpp) compute,
 // and its files (report.json, report.md).
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -10,53 +11,75 @@
 
 #include "gw/analysis/convection.hpp"
 #include "gw/analysis/fit.hpp"
+#include "gw/common/provenance.hpp"
 
 namespace gw::studies {
 
 // ---- Thermal-wall studies ---------------------------------------------------------------------
 
+/// One system of a thermal study, over its seeds: profiles averaged over the seeds, errors the
+/// seed-to-seed standard errors (seeds >= 2) or the run's own block errors (one seed). Every
+/// *_error of a deviation is propagated from the profiles' errors to first order.
 struct MemberResult {
   double d = 0.0;
   std::int64_t N = 0;
   double r = 0.0;
   double mass = 0.0;
-  double phi_vs_continuum = 0.0;  // relative L2 of packing fraction, bed without wall layer
-  double T_vs_continuum = 0.0;    // same for k_B T / m
-  double phi_vs_finest = 0.0;     // against the smallest d of the study (0 for itself)
-  double T_vs_finest = 0.0;
+  std::size_t seeds = 1;
+  double phi_vs_continuum = 0.0, phi_vs_continuum_error = 0.0;  // relative L2 of packing fraction, bed without wall layer
+  double T_vs_continuum = 0.0, T_vs_continuum_error = 0.0;      // same for k_B T / m
+  double phi_vs_finest = 0.0, phi_vs_finest_error = 0.0;        // against the smallest d of the study (0 for itself)
+  double T_vs_finest = 0.0, T_vs_finest_error = 0.0;
   double phi_error = 0.0;         // relative L2 norm of the standard errors (statistical size)
-  double total_dissipation = 0.0; // I_d
-  double total_temperature = 0.0; // k_B T_t / m
-  std::uint64_t events = 0;
-  double wall_seconds = 0.0;
+  double total_dissipation = 0.0, total_dissipation_error = 0.0;  // I_d
+  double total_temperature = 0.0, total_temperature_error = 0.0;  // k_B T_t / m
+  std::uint64_t events = 0;       // summed over the seeds
+  double wall_seconds = 0.0;      // summed over the seeds
+  // The runs' averaging windows (their own reports' "stationarity"): the longest tau_int
+  // (samples), the fewest blocks, whether every run's blocks were >= 10 tau_int, and every failed
+  // first-half/second-half test as "<member>: <field> <region>: ...".
+  double tau_int = 0.0;
+  std::int64_t blocks = 0;
+  bool blocks_adequate = true;
+  std::vector<std::string> stationarity_flags;
 };
 
 struct StudyReport {
   std::string name, reference_case, closure;
   std::vector<MemberResult> members;
-  std::optional<analysis::PowerLawFit> phi_convergence, T_convergence;  // deviation from continuum vs d (unweighted)
+  std::size_t seeds = 1;  // runs per system
+  /// Deviation from the continuum vs d, weighted by the deviations' errors (unweighted when a
+  /// deviation has no usable error).
+  std::optional<analysis::PowerLawFit> phi_convergence, T_convergence;
   double continuum_total_temperature = 0.0;
   std::vector<std::filesystem::path> plots;
+  Provenance provenance;  // the study's reference case, base seed, program and command
 };
 
 // ---- Vibrated studies (docs/scaling.md "Vibrated studies") ----------------------------------------
 
+/// One system of a vibrated study over its seeds: means over the seeds; errors the seed-to-seed
+/// standard errors (seeds >= 2) or the run's block errors (one seed).
 struct VibratedMemberResult {
-  std::string label;
+  std::string label;                // the group: d-0.5, S-20-d-0.5
+  std::size_t seeds = 1;
   double d = 0.0, S = 0.0;
   std::int64_t N = 0;
   double r = 0.0, mass = 0.0, A_f = 0.0, w_f = 0.0;  // reference units
-  double a0 = 0.0, a0_error = 0.0;  // LFO amplitude std(z_cm) [d_ref], block error
-  double w0 = 0.0, w0_error = 0.0;  // LFO angular frequency [sqrt(g/d_ref)], block error
+  double a0 = 0.0, a0_error = 0.0;  // LFO amplitude std(z_cm) [d_ref]
+  double a0_block_error = 0.0;      // the block errors of the seeds combined: sqrt(sum e^2) / seeds
+  double w0 = 0.0, w0_error = 0.0;  // LFO angular frequency [sqrt(g/d_ref)], over the resolved seeds
   double I0 = 0.0;
-  bool w0_resolved = true;          // false: the spectral peak sits on the edge of the search range
+  std::size_t w0_seeds = 1;         // seeds whose spectral peak is resolved
+  bool w0_resolved = true;          // false: no seed's peak is off the edge of the search range
   double a0_whole = 0.0;            // std(z_cm) of the whole series (a0 is the blocks' own, averaged)
-  double drift_z = 0.0;             // halves of the series' mean z_cm apart, in standard errors
-  bool stationary = true;           // |drift_z| <= 3
+  double drift_z = 0.0;             // halves of the series' mean z_cm apart, in standard errors (largest |.| of the seeds)
+  std::size_t drifting = 0;         // seeds with |drift_z| > 3
+  bool stationary = true;           // no seed drifts
   bool has_C = false;               // x-z members: convection intensity (eq. 5.39) [sqrt(g d_ref)]
   double C = 0.0, C_error = 0.0, C_z = 0.0;
-  double total_temperature = 0.0;   // z members: k_B T_t / m (Fig. 5.3b)
-  std::uint64_t events = 0;
+  double total_temperature = 0.0, total_temperature_error = 0.0;  // z members: k_B T_t / m (Fig. 5.3b)
+  std::uint64_t events = 0;         // summed over the seeds, as the CPU seconds
   double cpu_seconds = 0.0, events_per_cpu_second = 0.0;
   double periods_per_cpu_second = 0.0;  // drive periods of S_d simulated per CPU second
 };
@@ -68,11 +91,13 @@ struct OnsetResult {
 
 struct VibratedReport {
   std::string name, reference_case, container;
+  std::size_t seeds = 1;  // runs per system
   std::vector<VibratedMemberResult> members;  // plan order
   std::optional<analysis::PowerLawFit> a0_fit, w0_fit;  // weighted, over d, at each d the first S (column studies)
   std::vector<OnsetResult> onsets;                      // S* per d (studies over several S)
   double min_packing = 0.0;                             // rows used for C
   std::vector<std::filesystem::path> plots;
+  Provenance provenance;
 };
 
 // ---- Files ------------------------------------------------------------------------------------
