@@ -737,6 +737,20 @@ std::optional<std::pair<fields::FieldSet, fields::FieldSet>> CoarseGrainer<D>::h
 }
 
 template <int D>
+std::vector<fields::FieldSet> CoarseGrainer<D>::block_results(const Provenance& provenance,
+                                                              const EquationOfState* eos) const {
+  if (!all_ || all_->samples() == 0) throw Error("coarsegrain: no samples taken");
+  analysis::BlockInfo info;
+  const std::vector<detail::Block> blocks = all_->blocks(opt_, info);
+  std::vector<fields::FieldSet> out;
+  if (blocks.size() < 2) return out;
+  analysis::BlockInfo one = info;
+  one.blocks = 1;
+  for (const auto& b : blocks) out.push_back(finish({b}, one, provenance, eos));
+  return out;
+}
+
+template <int D>
 std::vector<fields::FieldSet> CoarseGrainer<D>::phase_results(const Provenance& provenance,
                                                               const EquationOfState* eos) const {
   std::vector<fields::FieldSet> out;

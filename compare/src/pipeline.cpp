@@ -207,6 +207,7 @@ class ParticleRun {
     if (auto halves = cg_->half_results(prov))
       r.halves.emplace(units::to_case_units(std::move(halves->first), units::scale_of(c_)),
                        units::to_case_units(std::move(halves->second), units::scale_of(c_)));
+    if (r.halves) r.blocks = cg_->block_results(prov);
     return r;
   }
 };
@@ -304,7 +305,8 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
   report.basis = c.check.basis;
   const Tolerances tol = o.check ? tolerances(c) : Tolerances{};
   if (pr.halves) {
-    report.stationarity = stationarity(pr.per_closure.front(), *pr.halves, stationarity_fields(), report.regions);
+    report.stationarity =
+        stationarity(pr.per_closure.front(), *pr.halves, pr.blocks, stationarity_fields(), report.regions);
     for (const auto& t : report.stationarity->tests)
       if (t.flagged) log::warn("{}: not stationary or errors too small: {}", c.info.name, describe(t));
   }

@@ -36,7 +36,7 @@ nlohmann::json to_json(const Stationarity& s) {
   for (const auto& t : s.tests)
     j["tests"].push_back({{"field", t.field},   {"region", to_string(t.region)}, {"cells", t.cells},
                           {"rms_z", t.rms_z},   {"rms_limit", t.rms_limit},      {"drift_z", t.drift_z},
-                          {"flagged", t.flagged}});
+                          {"effective_cells", t.effective_cells}, {"flagged", t.flagged}});
   return j;
 }
 
@@ -46,14 +46,17 @@ void stationarity_markdown(std::ostringstream& o, const Stationarity& s) {
                    "time is {:.3g} samples{}. The fields of the first and the second half of the averaging window "
                    "are compared cell by cell, z = (first - second) / combined error: `rms z` is about 1 for a "
                    "stationary window with honest errors (flagged above the limit, the 3-sigma point of chi^2 "
-                   "with that many cells), `drift` = mean z x sqrt(cells) about N(0, 1) for independent cells "
-                   "(flagged beyond 3).\n\n",
+                   "with the region's effective number of cells), `drift` = sum of z / sqrt(its variance) about "
+                   "N(0, 1) (flagged beyond 3). Neighbouring cells fluctuate together, so both use the cells' "
+                   "correlations from the block-to-block fluctuations: `effective cells` = cells^2 / sum of the "
+                   "correlations, the independent cells the drift test has.\n\n",
                    s.blocks, s.block_length, s.tau_int,
                    s.blocks_adequate ? "" : " (**the blocks are shorter than the rule asks: the errors may be too small**)");
-  o << "| field | region | cells | rms z | limit | drift | flag |\n|---|---|---|---|---|---|---|\n";
+  o << "| field | region | cells | effective cells | rms z | limit | drift | flag |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& t : s.tests)
-    o << fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:+.2f} | {} |\n", t.field, to_string(t.region), t.cells,
-                     t.rms_z, t.rms_limit, t.drift_z, t.flagged ? "**not stationary or errors too small**" : "");
+    o << fmt::format("| {} | {} | {} | {:.1f} | {:.2f} | {:.2f} | {:+.2f} | {} |\n", t.field, to_string(t.region),
+                     t.cells, t.effective_cells, t.rms_z, t.rms_limit, t.drift_z,
+                     t.flagged ? "**not stationary or errors too small**" : "");
   o << "\n";
 }
 

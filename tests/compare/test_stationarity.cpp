@@ -45,7 +45,7 @@ TEST(Stationarity, ExactOnConstructedHalves) {
   a.add(field("temperature", up, e));
   b.add(field("temperature", v, e));
   const RegionRule rule{1.0, 0.3, 0.01};  // cell 0 (centre 0.5) is in the wall layer
-  const Stationarity s = stationarity(full, {a, b}, {"temperature"}, rule);
+  const Stationarity s = stationarity(full, {a, b}, {}, {"temperature"}, rule);
   EXPECT_EQ(s.tau_int, 12.5);
   EXPECT_EQ(s.blocks, 40);
   EXPECT_EQ(s.block_length, 250);
@@ -56,25 +56,72 @@ TEST(Stationarity, ExactOnConstructedHalves) {
   EXPECT_NEAR(dense.rms_z, std::sqrt(0.5), 1e-12);
   EXPECT_NEAR(dense.drift_z, std::sqrt(0.5) * 2.0, 1e-12);
   EXPECT_NEAR(dense.rms_limit, 1.0 + 3.0 * std::sqrt(1.0 / 8.0), 1e-12);
+  EXPECT_EQ(dense.effective_cells, 4.0) << "no blocks: independent cells";
   EXPECT_FALSE(dense.flagged);
   EXPECT_EQ(s.tests[1].cells, 4u);  // dilute: cells 5-8 (the empty top is not compared)
   // Twice as far apart in the dilute cells only: drift sqrt(2) * 2 = 2.83, rms sqrt(2) = 1.41 < 1.53.
   for (std::size_t i = 5; i < 9; ++i) up[i] = v[i] + 2 * e[i];
   a = full;
   a.add(field("temperature", up, e));
-  const Stationarity t = stationarity(full, {a, b}, {"temperature"}, rule);
+  const Stationarity t = stationarity(full, {a, b}, {}, {"temperature"}, rule);
   EXPECT_NEAR(t.tests[1].rms_z, std::sqrt(2.0), 1e-12);
   EXPECT_FALSE(t.tests[1].flagged);
   // Three errors apart: rms 2.12 above the limit, flagged, and described with its numbers.
   for (std::size_t i = 5; i < 9; ++i) up[i] = v[i] + 3 * e[i];
   a = full;
   a.add(field("temperature", up, e));
-  const Stationarity u = stationarity(full, {a, b}, {"temperature"}, rule);
+  const Stationarity u = stationarity(full, {a, b}, {}, {"temperature"}, rule);
   EXPECT_TRUE(u.tests[1].flagged);
   EXPECT_TRUE(u.any_flagged());
   EXPECT_EQ(describe(u.tests[1]),
-            "temperature dilute: the window's halves differ by rms 2.12 s.e. over 4 cells (limit 2.06), drift +4.2");
-  EXPECT_THROW(stationarity(full, {a, b}, {"nT"}, rule), gw::Error);
+            "temperature dilute: the window's halves differ by rms 2.12 s.e. over 4 cells (limit 2.06), drift +4.2 "
+            "(4.0 effective cells)");
+  EXPECT_THROW(stationarity(full, {a, b}, {}, {"nT"}, rule), gw::Error);
+}
+
+/// Block sets of the temperature: cell i of block b holds 2 + pattern(i, b).
+std::vector<fields::FieldSet> blocks_of(const fields::FieldSet& full, std::size_t B,
+                                        double (*pattern)(std::size_t, std::size_t)) {
+  std::vector<fields::FieldSet> out;
+  for (std::size_t b = 0; b < B; ++b) {
+    fields::FieldSet fs = full;
+    std::vector<double> v(10);
+    for (std::size_t i = 0; i < 10; ++i) v[i] = 2.0 + pattern(i, b);
+    fs.add(field("temperature", v, {}));
+    out.push_back(std::move(fs));
+  }
+  return out;
+}
+
+// The drift test counts correlated cells once: cells that move together in every block make one
+// effective cell, cells with uncorrelated (orthogonal) block patterns each count.
+TEST(Stationarity, CorrelatedCellsCountOnceInTheDriftTest) {
+  const auto full = full_set();
+  std::vector<double> v(10, 2.0), e(10, 0.1), up(10);
+  for (std::size_t i = 0; i < 10; ++i) up[i] = v[i] + e[i];
+  fields::FieldSet a = full, b = full;
+  a.add(field("temperature", up, e));
+  b.add(field("temperature", v, e));
+  const RegionRule rule{1.0, 0.3, 0.01};
+  // Every cell follows the same block sequence: one effective cell; the drift is the mean z.
+  const auto together = blocks_of(full, 6, [](std::size_t, std::size_t blk) { return 0.1 * static_cast<double>(blk % 3); });
+  const auto s = stationarity(full, {a, b}, together, {"temperature"}, rule);
+  const auto& dense = s.tests[0];
+  EXPECT_EQ(dense.cells, 4u);
+  EXPECT_NEAR(dense.effective_cells, 1.0, 1e-12);
+  EXPECT_NEAR(dense.drift_z, std::sqrt(0.5), 1e-12);  // sum z / 4
+  EXPECT_NEAR(dense.rms_limit, 1.0 + 3.0 * std::sqrt(0.5), 1e-12);
+  // Helmert contrasts over 5 blocks: zero-mean, mutually orthogonal patterns (r_ij = 0 exactly),
+  // one per cell within each region (cells 1-4 dense, 5-8 dilute).
+  const auto apart = blocks_of(full, 5, [](std::size_t i, std::size_t blk) {
+    const std::size_t k = (i - 1) % 4 + 1;  // contrast k: blocks < k get 1, block k gets -k
+    return i == 0 || i > 8 ? 0.0 : blk < k ? 1.0 : blk == k ? -static_cast<double>(k) : 0.0;
+  });
+  const auto t = stationarity(full, {a, b}, apart, {"temperature"}, rule);
+  EXPECT_NEAR(t.tests[0].effective_cells, 4.0, 1e-12);
+  EXPECT_NEAR(t.tests[0].drift_z, std::sqrt(0.5) * 2.0, 1e-12);
+  EXPECT_NEAR(t.tests[0].rms_limit, 1.0 + 3.0 * std::sqrt(1.0 / 8.0), 1e-12);
+  EXPECT_NEAR(t.tests[1].effective_cells, 4.0, 1e-12);
 }
 
 /// The temperature halves of a gas in a periodic box (no gravity): elastic (stationary), or
@@ -101,7 +148,7 @@ StationarityTest cooling_test(double restitution) {
   EXPECT_TRUE(halves.has_value());
   const auto full = cg.result();
   // All cells dilute (packing ~ 0.12), none in a wall layer.
-  const Stationarity s = stationarity(full, *halves, {"temperature"}, RegionRule{0.0, 0.5, 0.0});
+  const Stationarity s = stationarity(full, *halves, cg.block_results(), {"temperature"}, RegionRule{0.0, 0.5, 0.0});
   return s.tests[1];
 }
 

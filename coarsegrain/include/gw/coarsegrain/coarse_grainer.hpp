@@ -123,6 +123,11 @@ class CoarseGrainer final : public particles::Observer<D> {
   /// fewer than 4 blocks; gw::Error if there are no samples.
   std::optional<std::pair<fields::FieldSet, fields::FieldSet>> half_results(
       const Provenance& provenance = {}, const EquationOfState* eos = nullptr) const;
+  /// The fields of each block alone, in time order (no errors): the block-to-block fluctuations
+  /// that the jackknife errors come from, for correlations between cells. Empty with fewer than
+  /// 2 blocks; gw::Error if there are no samples.
+  std::vector<fields::FieldSet> block_results(const Provenance& provenance = {},
+                                              const EquationOfState* eos = nullptr) const;
   /// Phase-resolved fields, one set per drive-phase bin (empty if phase_bins == 0).
   std::vector<fields::FieldSet> phase_results(const Provenance& provenance = {},
                                               const EquationOfState* eos = nullptr) const;

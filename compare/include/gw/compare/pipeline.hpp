@@ -46,6 +46,9 @@ struct ParticleResult {
   /// The first and second half of the averaging window (no equation of state), for the
   /// stationarity test; absent with fewer than 4 blocks.
   std::optional<std::pair<fields::FieldSet, fields::FieldSet>> halves;
+  /// The fields of each block alone (no equation of state, engine units: only their correlations
+  /// between cells are used), for the stationarity test's correlated cells.
+  std::vector<fields::FieldSet> blocks;
   /// An ensemble's members, each with its own block errors (no equation of state), in member
   /// order, for the check of those errors against the run-to-run scatter (error_check.hpp);
   /// empty for fewer than min_error_check_runs members.

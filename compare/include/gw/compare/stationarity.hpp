@@ -3,8 +3,13 @@
 // fields from the first and the second half of the window (CoarseGrainer::half_results) must
 // differ by their own errors: per cell z = (a - b) / sqrt(err_a^2 + err_b^2) ~ N(0, 1). Per field
 // and region the report gives the rms of z (about 1; above 1 the halves differ by more than the
-// errors allow: a drift, or errors that are too small) and the mean of z times sqrt(cells) (a
-// drift of the whole region in one direction; about N(0, 1) for independent cells).
+// errors allow: a drift, or errors that are too small) and the sum of z over sqrt(var(sum z)) (a
+// drift of the whole region in one direction; about N(0, 1)).
+//
+// The cells of a region are not independent: the bed breathes as a whole, so neighbouring cells
+// fluctuate together. var(sum z) = sum_ij rho_ij and var(mean z^2) = 2 sum_ij rho_ij^2 / n^2 take
+// the cells' correlations rho_ij from the block-to-block fluctuations of the field
+// (CoarseGrainer::block_results); without blocks the cells are taken as independent (rho = 1).
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,8 +24,9 @@ struct StationarityTest {
   Region region = Region::dense;
   std::size_t cells = 0;   // cells of the region with finite values and errors in both halves
   double rms_z = 0.0;      // sqrt(mean z^2)
-  double drift_z = 0.0;    // mean z * sqrt(cells): first half above the second if > 0
-  double rms_limit = 0.0;  // flag when rms_z exceeds this: 1 + 3 sqrt(1 / (2 cells)) (chi^2 at 3 sigma)
+  double drift_z = 0.0;    // sum z / sqrt(sum_ij rho_ij): first half above the second if > 0
+  double effective_cells = 0.0;  // cells^2 / sum_ij rho_ij: independent cells the drift test has
+  double rms_limit = 0.0;  // flag when rms_z exceeds this: 1 + 3 sqrt(sum_ij rho_ij^2 / (2 cells^2)) (3 sigma)
   bool flagged = false;    // rms_z > rms_limit or |drift_z| > 3
 };
 
@@ -34,9 +40,11 @@ struct Stationarity {
   bool any_flagged() const;
 };
 
-/// `full` is the whole window's field set (metadata statistics.*), `halves` the two halves.
+/// `full` is the whole window's field set (metadata statistics.*), `halves` the two halves,
+/// `blocks` the fields of each block (for the cells' correlations; empty: independent cells).
 Stationarity stationarity(const fields::FieldSet& full, const std::pair<fields::FieldSet, fields::FieldSet>& halves,
-                          const std::vector<std::string>& fields, const RegionRule& rule);
+                          const std::vector<fields::FieldSet>& blocks, const std::vector<std::string>& fields,
+                          const RegionRule& rule);
 
 /// "temperature dense: halves differ by rms 2.31 s.e. (limit 1.49), drift +3.2" for a flagged test.
 std::string describe(const StationarityTest& t);
