@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -207,6 +208,13 @@ bool near_drive_harmonic(double omega, double domega, const PeakOptions& opt) {
 }
 
 Peak find_lfo_peak(const Spectrum& s, const PeakOptions& opt) {
+  if (auto p = search_lfo_peak(s, opt)) return *p;
+  const double hi = opt.search_max > 0.0 ? opt.search_max : opt.omega_drive;
+  throw InputError("lfo: no spectral bin in the LFO search range [" + num(opt.search_min) + ", " + num(hi) +
+                   "] outside the drive-harmonic bands");
+}
+
+std::optional<Peak> search_lfo_peak(const Spectrum& s, const PeakOptions& opt) {
   if (!(opt.omega_drive > 0.0))
     throw InputError("lfo: drive frequency omega_drive must be > 0, got " + num(opt.omega_drive));
   const double hi = opt.search_max > 0.0 ? opt.search_max : opt.omega_drive;
@@ -224,9 +232,7 @@ Peak find_lfo_peak(const Spectrum& s, const PeakOptions& opt) {
       found = true;
     }
   }
-  if (!found)
-    throw InputError("lfo: no spectral bin in the LFO search range [" + num(opt.search_min) + ", " +
-                     num(hi) + "] outside the drive-harmonic bands");
+  if (!found) return std::nullopt;
   const std::size_t k = p.bin;
   p.local_maximum = searched(k - 1) && searched(k + 1);
   p.omega = s.omega[k];
@@ -433,10 +439,16 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
     SpectrumOptions so;
     so.segment_length = len;  // Welch, one block per segment
     const auto spec = power_spectrum({a}, so);
-    const auto peak = find_lfo_peak(spec, po);
-    e.w0 = peak.omega;
-    e.w0_resolved = peak.local_maximum;
-    e.I0 = relative_intensity(spec, peak, po).I0;
+    if (const auto peak = search_lfo_peak(spec, po)) {
+      e.w0 = peak->omega;
+      e.w0_resolved = peak->local_maximum;
+      e.I0 = relative_intensity(spec, *peak, po).I0;
+    } else {  // blocks this short have no frequency bin below the drive: a0 is still measured
+      e.w0 = e.w0_error = e.I0 = std::numeric_limits<double>::quiet_NaN();
+      e.w0_not_measured = "blocks of " + num(static_cast<double>(len) * a.dt) +
+                          " time units have no spectral bin in the LFO search range (bins " + num(spec.domega) +
+                          " apart): run longer";
+    }
   }
   std::vector<double> a0s, w0s, means;
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -446,12 +458,12 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
     s.value.assign(a.value.begin() + static_cast<std::ptrdiff_t>(b * len),
                    a.value.begin() + static_cast<std::ptrdiff_t>((b + 1) * len));
     a0s.push_back(standard_deviation(s.value));
-    w0s.push_back(find_lfo_peak(power_spectrum({s}), po).omega);  // the block is one segment
+    if (e.w0_not_measured.empty()) w0s.push_back(find_lfo_peak(power_spectrum({s}), po).omega);  // one segment
     means.push_back(analysis::mean(s.value));
   }
   e.a0 = analysis::mean(a0s);
   e.a0_error = standard_error(a0s);
-  e.w0_error = standard_error(w0s);
+  if (e.w0_not_measured.empty()) e.w0_error = standard_error(w0s);
   if (blocks >= 4) {
     const auto mid = means.begin() + static_cast<std::ptrdiff_t>(blocks / 2);
     const std::vector<double> first(means.begin(), mid), second(mid, means.end());

@@ -403,12 +403,17 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       a0.push_back(j.at("a0").get<double>());
       a0_e.push_back(j.at("a0_error").get<double>());
       a0_whole.push_back(j.value("a0_whole", a0.back()));
-      I0.push_back(j.at("I0").get<double>());
-      w0_edge.push_back(j.at("w0").get<double>());
-      w0_edge_e.push_back(j.at("w0_error").get<double>());
-      if (j.value("w0_resolved", true)) {
-        w0.push_back(w0_edge.back());
-        w0_e.push_back(w0_edge_e.back());
+      if (const auto why = j.find("w0_not_measured"); why != j.end()) {
+        r.w0_not_measured = m.label + ": " + why->get<std::string>();
+        ++r.w0_unmeasured;
+      } else {
+        I0.push_back(j.at("I0").get<double>());
+        w0_edge.push_back(j.at("w0").get<double>());
+        w0_edge_e.push_back(j.at("w0_error").get<double>());
+        if (j.value("w0_resolved", true)) {
+          w0.push_back(w0_edge.back());
+          w0_e.push_back(w0_edge_e.back());
+        }
       }
       const double drift = j.value("drift_z", 0.0);
       if (std::abs(drift) > std::abs(r.drift_z)) r.drift_z = drift;
@@ -443,11 +448,17 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     for (double x : a0_e) block2 += x * x;
     r.a0_block_error = std::sqrt(block2) / static_cast<double>(a0_e.size());
     r.a0_whole = analysis::mean(a0_whole);
-    r.I0 = analysis::mean(I0);
     r.w0_seeds = w0.size();
     r.w0_resolved = !w0.empty();
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    r.I0 = I0.empty() ? nan : analysis::mean(I0);
     // Every seed's peak on the edge: the edge value is a bound, shown as such and never fitted.
-    std::tie(r.w0, r.w0_error) = r.w0_resolved ? over_seeds(w0, w0_e.front()) : over_seeds(w0_edge, w0_edge_e.front());
+    if (r.w0_resolved)
+      std::tie(r.w0, r.w0_error) = over_seeds(w0, w0_e.front());
+    else if (!w0_edge.empty())
+      std::tie(r.w0, r.w0_error) = over_seeds(w0_edge, w0_edge_e.front());
+    else
+      r.w0 = r.w0_error = nan;  // no seed measured it
     r.stationary = r.drifting == 0;
     if (r.has_C) std::tie(r.C, r.C_error) = over_seeds(C, C_e.front());
     if (!Tt.empty()) {

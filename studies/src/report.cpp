@@ -221,6 +221,8 @@ std::string to_json(const VibratedReport& r) {
                         {"w0_seeds", m.w0_seeds},
                         {"I0", jnum(m.I0)},
                         {"w0_resolved", m.w0_resolved},
+                        {"w0_not_measured", m.w0_not_measured.empty() ? nlohmann::json(nullptr)
+                                                                      : nlohmann::json(m.w0_not_measured)},
                         {"a0_whole", jnum(m.a0_whole)},
                         {"drift_z", jnum(m.drift_z)},
                         {"drifting_seeds", m.drifting},
@@ -279,11 +281,16 @@ std::string to_markdown(const VibratedReport& r) {
     o << fmt::format("| {} | {} | {:.6g} | {:.6g} | {} | {:.6g} | {:.6g} | {}{} | {} | {}{} | {} | {} | {} | {} | "
                      "{:.1f} | {:.3g} | {:.3g} |\n",
                      m.label, m.seeds, m.d, m.S, m.N, m.r, m.w_f, pm(m.a0, m.a0_error), of_seeds("drift", m.drifting),
-                     json_num(m.a0_block_error), pm(m.w0, m.w0_error), of_seeds("edge", m.seeds - m.w0_seeds),
+                     json_num(m.a0_block_error),
+                     m.w0_unmeasured == m.seeds ? std::string("not measured") : pm(m.w0, m.w0_error),
+                     of_seeds("edge", m.seeds - m.w0_seeds - m.w0_unmeasured) +
+                         (m.w0_unmeasured > 0 && m.w0_unmeasured < m.seeds ? of_seeds("not measured", m.w0_unmeasured) : ""),
                      json_num(m.I0), m.has_C ? pm(m.C, m.C_error) : std::string("-"),
                      m.has_C ? std::string("-") : pm(m.total_temperature, m.total_temperature_error), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);
   }
+  for (const auto& m : r.members)
+    if (!m.w0_not_measured.empty()) o << "\n- w0 not measured: " << m.w0_not_measured << "\n";
   auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {
     if (!f) return;
     o << fmt::format("\n{} = {} d^({} ± {}) (weighted fit of {} sizes, chi2/dof = {}; error scaled by "

@@ -145,12 +145,15 @@ class VibratedRun {
     for (const auto& row : ts) z.value.push_back(row.centre_of_mass[D - 1]);
     const double wd = run_.engine().params().drive.frequency;
     const LfoEstimate e = estimate_lfo(z, times_.equilibration, wd, o_.lfo_blocks);
-    lfo::AnalysisOptions ao;
-    ao.t_transient = times_.equilibration;
-    ao.peak.omega_drive = wd;
-    ao.spectrum.segment_length = e.samples / o_.lfo_blocks;
-    const auto analysis = lfo::analyse({z}, ao);
-    lfo::write_hdf5(out_ / "lfo.h5", analysis, &prov);
+    if (e.w0_not_measured.empty()) {  // the spectrum has a search range to show
+      lfo::AnalysisOptions ao;
+      ao.t_transient = times_.equilibration;
+      ao.peak.omega_drive = wd;
+      ao.spectrum.segment_length = e.samples / o_.lfo_blocks;
+      lfo::write_hdf5(out_ / "lfo.h5", lfo::analyse({z}, ao), &prov);
+    } else {
+      log::warn("{}: w0 not measured: {}", c_.info.name, e.w0_not_measured);
+    }
 
     const double L = u_.to_case(1.0, units::length), W = u_.to_case(1.0, units::Dimensions{0, 0, -1});
     const double cpu = run_.cpu_seconds();
@@ -162,6 +165,7 @@ class VibratedRun {
     j["w0_error"] = e.w0_error * W;
     j["I0"] = e.I0;
     j["w0_resolved"] = e.w0_resolved;
+    if (!e.w0_not_measured.empty()) j["w0_not_measured"] = e.w0_not_measured;  // w0, w0_error, I0 are null
     j["a0_whole"] = e.a0_whole * L;
     j["drift_z"] = e.drift_z;
     j["stationary"] = e.stationary;

@@ -577,4 +577,20 @@ TEST(LfoEstimate, SineSeriesGivesItsAmplitudeAndFrequency) {
   EXPECT_TRUE(e.w0_resolved);
   EXPECT_THROW(lfo::estimate_lfo(z, 0, 30.0, 1), gw::InputError);
   EXPECT_THROW(lfo::estimate_lfo(z, z.time(n - 20), 30.0, 2), gw::InputError);
+  EXPECT_TRUE(e.w0_not_measured.empty());
+}
+
+// Blocks too short for any frequency below the drive: w0 (and I0) are not measured, with the
+// reason; a0 is measured all the same. 8 blocks of 16 samples, dt = 0.01: bins 2 pi / 0.16 = 39
+// apart, all above the drive at 30.
+TEST(LfoEstimate, BlocksWithoutASearchedBinLeaveW0NotMeasured) {
+  lfo::Series z;
+  z.dt = 0.01;
+  const double a = 0.2, w = 2 * kPi / 0.16;  // one period per block: std a / sqrt(2) exactly
+  for (std::size_t i = 0; i < 8 * 16; ++i) z.value.push_back(1 + a * std::sin(w * z.time(i)));
+  const auto e = lfo::estimate_lfo(z, -1.0, 30.0, 8);
+  EXPECT_NEAR(e.a0, a / std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(std::isnan(e.w0) && std::isnan(e.w0_error) && std::isnan(e.I0));
+  EXPECT_FALSE(e.w0_resolved);
+  EXPECT_NE(e.w0_not_measured.find("no spectral bin in the LFO search range"), std::string::npos) << e.w0_not_measured;
 }

@@ -110,6 +110,8 @@ struct Peak {
 /// Largest psd value over the searched bins, refined by a parabola through the logarithms of the
 /// three bins around it (exact for a Gaussian peak). Throws gw::InputError if nothing is searched.
 Peak find_lfo_peak(const Spectrum& s, const PeakOptions& opt);
+/// find_lfo_peak, or nothing when no bin lies in the search range (a spectrum too coarse for it).
+std::optional<Peak> search_lfo_peak(const Spectrum& s, const PeakOptions& opt);
 
 /// True if bin omega lies in an excluded band around a drive harmonic.
 bool near_drive_harmonic(double omega, double domega, const PeakOptions& opt);
@@ -217,6 +219,9 @@ struct LfoEstimate {
   double I0 = 0.0;                  // relative peak intensity of the whole series
   bool w0_resolved = false;         // the peak is a local maximum, not the edge of the search range
                                     // (false: the run is too short to resolve the LFO; w0 is a bound)
+  /// Why w0 (and I0) were not measured, empty when they were: no spectral bin of the blocks lies in
+  /// the search range (w0, w0_error, I0 are then NaN; a0 is measured all the same).
+  std::string w0_not_measured;
   std::size_t blocks = 0, samples = 0;
 };
 
@@ -226,7 +231,9 @@ struct LfoEstimate {
 /// w0 = peak of the Welch spectrum (Hann, segments of one block, 50 % overlap; find_lfo_peak below
 /// omega_drive), an average over segments too. Errors: a0 and w0 estimated on each block alone,
 /// the standard error of the block values (blocks much longer than the LFO period are nearly
-/// independent). Stationarity: drift_z compares the two halves' mean z_cm. Throws gw::InputError for fewer than 2 blocks or blocks of fewer than 16 samples.
+/// independent). Stationarity: drift_z compares the two halves' mean z_cm. Blocks too short for
+/// any frequency in the search range leave w0 not measured (w0_not_measured says why). Throws
+/// gw::InputError for fewer than 2 blocks or blocks of fewer than 16 samples.
 LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive, std::size_t blocks);
 
 // ---------------------------------------------------------------------------------------------

@@ -72,6 +72,8 @@ struct VibratedMemberResult {
   double I0 = 0.0;
   std::size_t w0_seeds = 1;         // seeds whose spectral peak is resolved
   bool w0_resolved = true;          // false: no seed's peak is off the edge of the search range
+  std::size_t w0_unmeasured = 0;    // seeds whose blocks have no spectral bin in the search range
+  std::string w0_not_measured;      // "<member>: why" for the last of them
   double a0_whole = 0.0;            // std(z_cm) of the whole series (a0 is the blocks' own, averaged)
   double drift_z = 0.0;             // halves of the series' mean z_cm apart, in standard errors (largest |.| of the seeds)
   std::size_t drifting = 0;         // seeds with |drift_z| > 3
