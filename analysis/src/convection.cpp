@@ -48,25 +48,28 @@ ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_
   return best;
 }
 
-Onset critical_strength(const std::vector<double>& S, const std::vector<double>& C, const std::vector<double>& Ce,
+Onset critical_strength(const std::vector<double>& S, const std::vector<double>& y, const std::vector<double>& ye,
                         double threshold) {
   const std::size_t n = S.size();
-  if (n < 2 || C.size() != n || Ce.size() != n)
-    throw Error("critical_strength: need at least two (S, C, error) triples");
+  if (n < 2 || y.size() != n || ye.size() != n)
+    throw Error("critical_strength: need at least two (S, y, error) triples");
   for (std::size_t i = 1; i < n; ++i)
     if (!(S[i] > S[i - 1])) throw Error("critical_strength: S must be strictly increasing");
+  if (!std::isfinite(threshold)) throw Error("critical_strength: the threshold must be finite");
   Onset o;
-  o.threshold = std::isfinite(threshold)
-                    ? threshold
-                    : 0.5 * (*std::min_element(C.begin(), C.end()) + *std::max_element(C.begin(), C.end()));
+  o.threshold = threshold;
   for (std::size_t i = 1; i < n; ++i) {
-    const double ca = C[i - 1], cb = C[i];
-    if (!(ca < o.threshold && cb >= o.threshold)) continue;
-    const double dS = S[i] - S[i - 1], dC = cb - ca;
-    o.S_star = S[i - 1] + (o.threshold - ca) * dS / dC;
-    // dS*/dC_a = dS (C_th - C_b) / dC^2, dS*/dC_b = -dS (C_th - C_a) / dC^2.
-    const double ga = dS * (o.threshold - cb) / (dC * dC), gb = -dS * (o.threshold - ca) / (dC * dC);
-    o.error = std::sqrt(ga * ga * Ce[i - 1] * Ce[i - 1] + gb * gb * Ce[i] * Ce[i]);
+    const double ya = y[i - 1], yb = y[i];
+    if (!(ya < threshold && yb >= threshold)) continue;
+    const double dS = S[i] - S[i - 1], dy = yb - ya;
+    o.S_star = S[i - 1] + (threshold - ya) * dS / dy;
+    // dS*/dy_a = dS (y_th - y_b) / dy^2, dS*/dy_b = -dS (y_th - y_a) / dy^2.
+    const double ga = dS * (threshold - yb) / (dy * dy), gb = -dS * (threshold - ya) / (dy * dy);
+    o.statistical_error = std::sqrt(ga * ga * ye[i - 1] * ye[i - 1] + gb * gb * ye[i] * ye[i]);
+    o.S_lo = S[i - 1];
+    o.S_hi = S[i];
+    o.grid_error = dS / std::sqrt(12.0);
+    o.error = std::hypot(o.statistical_error, o.grid_error);
     o.found = true;
     break;
   }

@@ -460,7 +460,11 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     else
       r.w0 = r.w0_error = nan;  // no seed measured it
     r.stationary = r.drifting == 0;
-    if (r.has_C) std::tie(r.C, r.C_error) = over_seeds(C, C_e.front());
+    if (r.has_C) {
+      std::tie(r.C, r.C_error) = over_seeds(C, C_e.front());
+      r.C_star = r.C / (r.A_f * r.w_f);  // against the shaking velocity: 1 at the thesis' onset
+      r.C_star_error = r.C_error / (r.A_f * r.w_f);
+    }
     if (!Tt.empty()) {
       std::tie(r.total_temperature, r.total_temperature_error) = over_seeds(Tt);
       phi_cols.push_back(seed_mean(phi));
@@ -504,13 +508,19 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       if (r.has_C && r.d == d) pts.push_back({r.S, &r});
     if (pts.size() < 2) continue;
     std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<double> S, C, Ce;
+    std::vector<double> S, Cs, Cse;
     for (const auto& [sv, r] : pts) {
       S.push_back(sv);
-      C.push_back(r->C);
-      Ce.push_back(r->C_error);
+      Cs.push_back(r->C_star);
+      Cse.push_back(r->C_star_error);
     }
-    rep.onsets.push_back({d, analysis::critical_strength(S, C, Ce)});
+    OnsetResult on{d, analysis::critical_strength(S, Cs, Cse, 1.0)};
+    if (on.onset.found) {  // w = sqrt(S g d) / A at this size's amplitude
+      const double A = pts.front().second->A_f, g = plan.reference.system.gravity;
+      on.w_star = std::sqrt(on.onset.S_star * g * d) / A;
+      on.w_star_error = on.w_star * on.onset.error / (2 * on.onset.S_star);
+    }
+    rep.onsets.push_back(on);
   }
   write_report(plan.dir, rep, [&] {
     auto plots = write_lfo_scaling_plot(plan.dir, rep);

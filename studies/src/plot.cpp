@@ -136,7 +136,7 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
   s << "\nset title 'S*'\nset xlabel 'd / d_ref'\nset logscale x 2\n";
   bool any = false;
   for (const auto& on : r.onsets) any = any || on.onset.found;
-  s << (any ? "plot 'onset.dat' using 1:2:3 with yerrorbars pt 7 title 'S* (C crosses the threshold)'\n"
+  s << (any ? "plot 'onset.dat' using 1:2:3 with yerrorbars pt 7 title 'S* (C = A w)'\n"
             : "set label 1 'no onset found' at graph 0.3, graph 0.5\nplot [0.1:1] NaN notitle\n");
   s << "unset multiplot\n";
   return compare::run_gnuplot(dir, "convection", "1400,600", s.str());

@@ -198,7 +198,10 @@ std::string to_json(const VibratedReport& r) {
              "0 when the peak does not rise above that level"},
       {"w0", "peak of the Welch spectrum of z_cm below the drive frequency; error: block standard error"},
       {"C", "eq. (5.39) of the time-averaged x-z map v_z, rows with packing >= min_packing in every cell"},
-      {"S_star", "first upward crossing of the midpoint between min and max C(S), linear interpolation"}};
+      {"C_star", "C / (A_f w_f): the convection intensity against the shaking velocity"},
+      {"S_star", "first upward crossing of C* = 1 (C = A w, thesis ch. 4) by the linear interpolation of C*(S); "
+                 "error: the bracketing points' errors and the grid bracket / sqrt(12) in quadrature"},
+      {"w_star", "drive frequency at S*: sqrt(S* g d) / A_f"}};
   j["min_packing"] = r.min_packing;
   j["seeds"] = r.seeds;
   j["errors"] = error_source(r.seeds, "block standard errors of one run per system");
@@ -235,6 +238,8 @@ std::string to_json(const VibratedReport& r) {
       e["C"] = jnum(m.C);
       e["C_error"] = jnum(m.C_error);
       e["C_row_z"] = m.C_z;
+      e["C_star"] = jnum(m.C_star);
+      e["C_star_error"] = jnum(m.C_star_error);
     } else {
       e["total_temperature_per_mass"] = jnum(m.total_temperature);
       e["total_temperature_per_mass_error"] = jnum(m.total_temperature_error);
@@ -248,7 +253,12 @@ std::string to_json(const VibratedReport& r) {
                            {"found", o.onset.found},
                            {"S_star", jnum(o.onset.S_star)},
                            {"S_star_error", jnum(o.onset.error)},
-                           {"threshold_C", jnum(o.onset.threshold)}});
+                           {"S_star_statistical_error", jnum(o.onset.statistical_error)},
+                           {"S_star_grid_error", jnum(o.onset.grid_error)},
+                           {"S_bracket", {jnum(o.onset.S_lo), jnum(o.onset.S_hi)}},
+                           {"w_star", jnum(o.w_star)},
+                           {"w_star_error", jnum(o.w_star_error)},
+                           {"threshold_C_star", jnum(o.onset.threshold)}});
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
   j["provenance"] = provenance_json(r.provenance);
@@ -285,7 +295,8 @@ std::string to_markdown(const VibratedReport& r) {
                      m.w0_unmeasured == m.seeds ? std::string("not measured") : pm(m.w0, m.w0_error),
                      of_seeds("edge", m.seeds - m.w0_seeds - m.w0_unmeasured) +
                          (m.w0_unmeasured > 0 && m.w0_unmeasured < m.seeds ? of_seeds("not measured", m.w0_unmeasured) : ""),
-                     json_num(m.I0), m.has_C ? pm(m.C, m.C_error) : std::string("-"),
+                     json_num(m.I0),
+                     m.has_C ? pm(m.C, m.C_error) + fmt::format(" (C* {:.3g})", m.C_star) : std::string("-"),
                      m.has_C ? std::string("-") : pm(m.total_temperature, m.total_temperature_error), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);
   }
@@ -301,12 +312,15 @@ std::string to_markdown(const VibratedReport& r) {
   fit_line("a0", r.a0_fit);
   fit_line("w0", r.w0_fit);
   if (!r.onsets.empty()) {
-    o << "\n| d | S* | threshold C |\n|---|---|---|\n";
+    o << "\nOnset of convection: S* where C* = C / (A w) crosses 1 (<C>_t = A w, thesis ch. 4), interpolated in the "
+         "grid bracket; its error combines the bracketing points' errors and the bracket / sqrt(12).\n\n"
+         "| d | S* | bracket | w* = sqrt(S* g d) / A |\n|---|---|---|---|\n";
     for (const auto& on : r.onsets)
-      o << fmt::format("| {:.6g} | {} | {} |\n", on.d,
-                       on.onset.found ? json_num(on.onset.S_star) + " ± " + json_num(on.onset.error)
-                                      : std::string("not crossed"),
-                       json_num(on.onset.threshold));
+      o << (on.onset.found
+                ? fmt::format("| {:.6g} | {} (stat. {:.2g}, grid {:.2g}) | [{:.6g}, {:.6g}] | {} |\n", on.d,
+                              pm(on.onset.S_star, on.onset.error), on.onset.statistical_error, on.onset.grid_error,
+                              on.onset.S_lo, on.onset.S_hi, pm(on.w_star, on.w_star_error))
+                : fmt::format("| {:.6g} | C* stays below 1 (no onset on this grid) | - | - |\n", on.d));
   }
   for (const auto& p : r.plots)
     if (p.extension() == ".png") o << "\n![" << p.stem().string() << "](" << p.filename().string() << ")\n";

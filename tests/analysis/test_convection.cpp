@@ -64,19 +64,31 @@ TEST(ConvectionIntensity, KnownRollGivesItsAmplitude) {
 }
 
 TEST(CriticalStrength, OnsetOfASyntheticCurve) {
-  // C = 0.1 below S = 20, then rising linearly 0.1 + 0.05 (S - 20): midpoint threshold between
-  // 0.1 and C(40) = 1.1 is 0.6, crossed at S = 30 exactly (between the points 25 and 35).
+  // C = 0.1 below S = 20, then rising linearly 0.1 + 0.05 (S - 20): the threshold 0.6 is crossed
+  // at S = 30 exactly (between the points 25 and 35).
   const std::vector<double> S{10, 15, 20, 25, 35, 40};
   std::vector<double> C, Ce(S.size(), 0.02);
   for (double s : S) C.push_back(s <= 20 ? 0.1 : 0.1 + 0.05 * (s - 20));
-  const auto o = ga::critical_strength(S, C, Ce);
+  const auto o = ga::critical_strength(S, C, Ce, 0.6);
   ASSERT_TRUE(o.found);
-  EXPECT_NEAR(o.threshold, 0.6, 1e-15);
+  EXPECT_EQ(o.threshold, 0.6);
   EXPECT_NEAR(o.S_star, 30.0, 1e-12);
+  EXPECT_EQ(o.S_lo, 25.0);
+  EXPECT_EQ(o.S_hi, 35.0);
   // dS*/dC_a = dS (C_th - C_b) / dC^2 = 10 (0.6 - 0.85) / 0.25 = -10, dS*/dC_b = -10 (0.6 - 0.35) / 0.25 = -10.
-  EXPECT_NEAR(o.error, std::sqrt(2.0) * 10 * 0.02, 1e-12);
-  // A fixed threshold; and one never crossed.
+  EXPECT_NEAR(o.statistical_error, std::sqrt(2.0) * 10 * 0.02, 1e-12);
+  EXPECT_NEAR(o.grid_error, 10 / std::sqrt(12.0), 1e-12);  // uniform over the bracket
+  EXPECT_NEAR(o.error, std::hypot(o.statistical_error, o.grid_error), 1e-12);
+  // The onset does not move when the grid reaches further: the same curve to S = 64.
+  auto S2 = S;
+  auto C2 = C, Ce2 = Ce;
+  S2.push_back(64);
+  C2.push_back(0.1 + 0.05 * 44);
+  Ce2.push_back(0.02);
+  EXPECT_EQ(ga::critical_strength(S2, C2, Ce2, 0.6).S_star, o.S_star);
+  // Another threshold; and one never crossed.
   EXPECT_NEAR(ga::critical_strength(S, C, Ce, 0.35).S_star, 25.0, 1e-12);
   EXPECT_FALSE(ga::critical_strength(S, C, Ce, 2.0).found);
-  EXPECT_THROW(ga::critical_strength({1, 1}, {0, 1}, {0, 0}), Error);
+  EXPECT_THROW(ga::critical_strength({1, 1}, {0, 1}, {0, 0}, 0.5), Error);
+  EXPECT_THROW(ga::critical_strength(S, C, Ce, std::nan("")), Error);
 }

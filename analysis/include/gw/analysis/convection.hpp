@@ -24,20 +24,26 @@ struct ConvectionIntensity {
 /// qualifies.
 ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing);
 
-/// The critical shaking strength of one C(S) curve (thesis Fig. 5.5b): the first S at which the
-/// piecewise-linear interpolation of C(S) (S increasing) crosses `threshold` upwards; threshold NaN
-/// means halfway between the smallest and the largest C of the curve. The error propagates the
-/// errors of the two bracketing C values (the threshold held fixed); found = false if C never
-/// crosses it (S_star NaN).
+/// The critical shaking strength of one curve y(S) (thesis Fig. 5.5b): the first S at which the
+/// piecewise-linear interpolation of y(S) (S increasing) crosses `threshold` upwards. The studies
+/// use y = C* = <C>_t / (A w) and threshold 1, the thesis' onset criterion <C>_t = A w (ch. 4:
+/// it coincides with the intersections of the linear branches), which does not depend on the
+/// grid's range. The grid brackets the onset in [S_lo, S_hi]; the interpolated S_star has a
+/// statistical error (the errors of the two bracketing points, threshold fixed) and a grid error
+/// (S_hi - S_lo) / sqrt(12) (the onset anywhere in the bracket); `error` combines both in
+/// quadrature. found = false if y never crosses it (S_star NaN).
 struct Onset {
   double S_star = std::numeric_limits<double>::quiet_NaN();
   double error = std::numeric_limits<double>::quiet_NaN();
+  double statistical_error = std::numeric_limits<double>::quiet_NaN();
+  double grid_error = std::numeric_limits<double>::quiet_NaN();
+  double S_lo = std::numeric_limits<double>::quiet_NaN(), S_hi = std::numeric_limits<double>::quiet_NaN();
   double threshold = 0.0;
   bool found = false;
 };
-/// Throws gw::Error for fewer than two points, sizes that differ, or S not strictly increasing.
-Onset critical_strength(const std::vector<double>& S, const std::vector<double>& C,
-                        const std::vector<double>& C_error,
-                        double threshold = std::numeric_limits<double>::quiet_NaN());
+/// Throws gw::Error for fewer than two points, sizes that differ, S not strictly increasing, or a
+/// threshold that is not finite.
+Onset critical_strength(const std::vector<double>& S, const std::vector<double>& y, const std::vector<double>& y_error,
+                        double threshold);
 
 }  // namespace gw::analysis

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,15 +81,19 @@ struct VibratedMemberResult {
   bool stationary = true;           // no seed drifts
   bool has_C = false;               // x-z members: convection intensity (eq. 5.39) [sqrt(g d_ref)]
   double C = 0.0, C_error = 0.0, C_z = 0.0;
+  double C_star = 0.0, C_star_error = 0.0;  // C / (A_f w_f): the convection against the shaking velocity
   double total_temperature = 0.0, total_temperature_error = 0.0;  // z members: k_B T_t / m (Fig. 5.3b)
   std::uint64_t events = 0;         // summed over the seeds, as the CPU seconds
   double cpu_seconds = 0.0, events_per_cpu_second = 0.0;
   double periods_per_cpu_second = 0.0;  // drive periods of S_d simulated per CPU second
 };
 
+/// The onset of convection of one size: S* where C* = C / (A w) crosses 1 (thesis ch. 4), with
+/// its grid bracket, and the drive frequency w* = sqrt(S* g d) / A there (the thesis' w_c).
 struct OnsetResult {
   double d = 0.0;
   analysis::Onset onset;
+  double w_star = std::numeric_limits<double>::quiet_NaN(), w_star_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct VibratedReport {
