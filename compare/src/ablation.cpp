@@ -68,6 +68,35 @@ std::string cell(const RegionDeviations& d, const RegionDeviations& base, const 
   return fmt::format("{:.3f} ({:+.3f})", v, v - b);
 }
 
+/// The base set with the case's wall condition and wall offset, one at a time, set to the other value.
+std::vector<AblationRow> boundary_swaps(const config::Case& c, const fields::FieldSet& particles,
+                                        const std::string& base, const RegionRule& rule) {
+  std::vector<AblationRow> rows;
+  auto swapped = [&](const std::string& ingredient, std::string_view setting, const config::Case& cc) {
+    AblationRow row{ingredient, std::string(setting), base, {}, {}};
+    try {
+      const auto sol = continuum::solve_steady(steady_params(cc, base));
+      row.deviations =
+          deviations_of(compare_closure(particles, continuum_fields(cc, sol, particles.grid), base, rule, {}));
+    } catch (const Error& e) {
+      row.failure = e.what();
+      log::info("ablation: {} {}: {}", ingredient, setting, row.failure);
+    }
+    rows.push_back(std::move(row));
+  };
+  if (c.drive.type == config::DriveType::thermal) {
+    config::Case cc = c;
+    cc.continuum.wall = c.continuum.wall == config::ContinuumWall::dirichlet ? config::ContinuumWall::temperature_jump
+                                                                             : config::ContinuumWall::dirichlet;
+    swapped("wall condition", config::to_string(cc.continuum.wall), cc);
+  }
+  config::Case cc = c;
+  cc.continuum.wall_offset =
+      c.continuum.wall_offset == config::WallOffset::wall ? config::WallOffset::centres : config::WallOffset::wall;
+  swapped("wall offset", config::to_string(cc.continuum.wall_offset), cc);
+  return rows;
+}
+
 }  // namespace
 
 std::optional<Ablation> ablation_of(const config::Case& c, const fields::FieldSet& particles,
@@ -112,7 +141,8 @@ Ablation ablate(const config::Case& c, const fields::FieldSet& particles, const 
       AblationRow row{ingredient, donor, continuum::composite_name(base, ingredient, donor), {}, {}};
       try {
         const auto sol = continuum::solve_steady(steady_params(c, row.closure));
-        row.deviations = deviations_of(compare_closure(particles, sol.fields(particles.grid), row.closure, rule, {}));
+        row.deviations =
+            deviations_of(compare_closure(particles, continuum_fields(c, sol, particles.grid), row.closure, rule, {}));
       } catch (const Error& e) {
         row.failure = e.what();
         log::info("ablation: {}: {}", row.closure, row.failure);
@@ -120,6 +150,7 @@ Ablation ablate(const config::Case& c, const fields::FieldSet& particles, const 
       a.rows.push_back(std::move(row));
     }
   }
+  a.boundary_rows = boundary_swaps(c, particles, base, rule);
   return a;
 }
 
@@ -129,9 +160,11 @@ std::string ablation_markdown(const Ablation& a) {
   o << "From `" << a.base << "` (the compared set with the smallest rms of the relative L2 deviations "
        "below), each row takes one ingredient from another compared set and solves the steady state again. "
        "Cells: relative L2 deviation from the particles (change from `" << a.base << "`). A negative change "
-       "means that ingredient of the other set brings the continuum closer to the particles. Not covered "
-       "here: the wall condition and the wall offset, which have no alternatives yet; viscosity, which does "
-       "not enter the static steady state.\n\n";
+       "means that ingredient of the other set brings the continuum closer to the particles. The last rows "
+       "keep `" << a.base << "` and swap the boundary instead: the wall condition (`continuum.wall`: the "
+       "Dirichlet wall T = T0 or the kinetic temperature jump) and the wall offset (`continuum.wall_offset`: "
+       "the continuum's wall at z = 0 or at d/2, where the particle centres start). Not covered: viscosity, "
+       "which does not enter the static steady state.\n\n";
   o << "| swap | packing dense | packing dilute | T dense | T dilute |\n|---|---|---|---|---|\n";
   o << fmt::format("| `{}` | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", a.base,
                    a.base_deviations.at("packing_fraction").at(Region::dense),
@@ -151,6 +184,18 @@ std::string ablation_markdown(const Ablation& a) {
                      cell(r.deviations, a.base_deviations, "temperature", Region::dense),
                      cell(r.deviations, a.base_deviations, "temperature", Region::dilute));
   }
+  for (const auto& r : a.boundary_rows) {
+    if (!r.failure.empty()) {
+      const std::string why = r.failure.substr(0, r.failure.find(';'));
+      o << fmt::format("| {} `{}` | no steady state ({}) | | | |\n", r.ingredient, r.donor, why);
+      continue;
+    }
+    o << fmt::format("| {} `{}` | {} | {} | {} | {} |\n", r.ingredient, r.donor,
+                     cell(r.deviations, a.base_deviations, "packing_fraction", Region::dense),
+                     cell(r.deviations, a.base_deviations, "packing_fraction", Region::dilute),
+                     cell(r.deviations, a.base_deviations, "temperature", Region::dense),
+                     cell(r.deviations, a.base_deviations, "temperature", Region::dilute));
+  }
   if (!a.same.empty()) {
     o << "\nThe same as `" << a.base << "`'s on the particles' states, so not swapped: ";
     for (std::size_t i = 0; i < a.same.size(); ++i) o << (i ? ", " : "") << a.same[i];
@@ -163,15 +208,17 @@ std::string ablation_markdown(const Ablation& a) {
 std::string ablation_summary(const Ablation& a) {
   const double base = deviation_score(a.base_deviations);
   const AblationRow* best = nullptr;
-  for (const auto& r : a.rows)
-    if (r.failure.empty() && (!best || deviation_score(r.deviations) < deviation_score(best->deviations))) best = &r;
+  for (const auto* rows : {&a.rows, &a.boundary_rows})
+    for (const auto& r : *rows)
+      if (r.failure.empty() && (!best || deviation_score(r.deviations) < deviation_score(best->deviations))) best = &r;
   if (!best) return fmt::format("ablation from {}: no ingredient swap could be solved", a.base);
   const double s = deviation_score(best->deviations);
   if (!(s < base))
     return fmt::format("ablation from {} (rms rel L2 {:.3f}): no single ingredient of the other sets brings it closer",
                        a.base, base);
-  return fmt::format("ablation from {} (rms rel L2 {:.3f}): {} from {} brings it to {:.3f}", a.base, base,
-                     best->ingredient, best->donor, s);
+  const bool boundary = best->closure == a.base;
+  return fmt::format("ablation from {} (rms rel L2 {:.3f}): {} {}{} brings it to {:.3f}", a.base, base,
+                     best->ingredient, boundary ? "" : "from ", best->donor, s);
 }
 
 }  // namespace gw::compare

@@ -215,7 +215,7 @@ class ParticleRun {
 
 double grid_height(const config::Case& c, const continuum::SteadySolution& sol) {
   const double N = sol.sigma_faces.back();
-  const double z = sol.z_of_sigma(1e-5 * N);
+  const double z = sol.z_of_sigma(1e-5 * N) + wall_offset(c);
   const double bin = c.coarsegrain.bin_width;
   const double automatic = (std::ceil(z / bin) + 2.0) * bin;
   if (!(c.coarsegrain.z_max > 0)) return automatic;
@@ -317,7 +317,7 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
 
   std::vector<fields::FieldSet> continuum_sets;
   for (std::size_t k = 0; k < cs.solutions.size(); ++k) {
-    fields::FieldSet cf = cs.solutions[k].fields(pr.per_closure[k].grid);
+    fields::FieldSet cf = continuum_fields(c, cs.solutions[k], pr.per_closure[k].grid);
     cf.provenance = provenance_for(c, o, "continuum");
     const fs::path file = o.output_dir / ("continuum-" + c.continuum.closures[k] + ".h5");
     fields::write(cf, file.string());

@@ -213,6 +213,13 @@ nlohmann::json to_json(const Ablation& a) {
     else row["failure"] = r.failure;
     j["rows"].push_back(row);
   }
+  j["boundary_rows"] = nlohmann::json::array();
+  for (const auto& r : a.boundary_rows) {
+    nlohmann::json row{{"ingredient", r.ingredient}, {"setting", r.donor}, {"closure", r.closure}};
+    if (r.failure.empty()) row["deviations"] = to_json(r.deviations);
+    else row["failure"] = r.failure;
+    j["boundary_rows"].push_back(row);
+  }
   j["same_as_base"] = a.same;
   j["metric"] = "relative L2 of packing_fraction and temperature per region";
   return j;

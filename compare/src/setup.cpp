@@ -169,7 +169,11 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
   // The drive chooses the continuum's bottom wall: a thermal wall, or the flux of a vibrating one.
   const auto& bottom = continuum::bottom_walls();
   switch (c.drive.type) {
-    case config::DriveType::thermal: bottom.at("thermal").make({{"T0", c.drive.temperature}}, s); break;
+    case config::DriveType::thermal:
+      // continuum.wall: the plain Dirichlet wall or the Knudsen layer's temperature jump.
+      bottom.at(c.continuum.wall == config::ContinuumWall::temperature_jump ? "temperature-jump" : "thermal")
+          .make({{"T0", c.drive.temperature}}, s);
+      break;
     case config::DriveType::vibration:
       bottom.at("vibrating").make({{"wall_velocity", c.drive.amplitude * c.drive.frequency}}, s);
       break;
@@ -177,6 +181,24 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
       unsupported(c, "drive.type", "none", "a continuum steady state needs an energy source at the floor");
   }
   return s;
+}
+
+double wall_offset(const config::Case& c) {
+  return c.continuum.wall_offset == config::WallOffset::centres ? 0.5 * c.system.diameter : 0.0;
+}
+
+fields::FieldSet continuum_fields(const config::Case& c, const continuum::SteadySolution& s,
+                                  const fields::Grid& grid) {
+  const double offset = wall_offset(c);
+  if (offset == 0.0) return s.fields(grid);
+  // The continuum's z' = z - d/2: evaluate it on the shifted edges, label the result with the
+  // particles' own grid.
+  fields::Grid shifted = grid;
+  for (double& z : shifted.z_edges) z -= offset;
+  fields::FieldSet fs = s.fields(shifted);
+  fs.grid = grid;
+  fs.metadata["wall_offset"] = offset;
+  return fs;
 }
 
 runs::Options run_options(const config::Case& c, std::filesystem::path checkpoint_dir, bool resume,

@@ -26,6 +26,10 @@ std::string_view to_string(DriveType v) {
 }
 std::string_view to_string(InitialType v) { return v == InitialType::lattice ? "lattice" : "file"; }
 std::string_view to_string(CheckBasis v) { return v == CheckBasis::agreement ? "agreement" : "measured_gap"; }
+std::string_view to_string(ContinuumWall v) {
+  return v == ContinuumWall::temperature_jump ? "temperature-jump" : "dirichlet";
+}
+std::string_view to_string(WallOffset v) { return v == WallOffset::centres ? "centres" : "wall"; }
 
 double ModelChoice::operator[](std::string_view key) const {
   const auto it = values.find(key);

@@ -221,13 +221,16 @@ Entry integer_key(std::string key, std::int64_t fallback, std::int64_t min, std:
 /// A string with a fixed set of spellings (an enum), with a default (absent: required).
 template <auto S, auto F>
 Entry choice_key(std::string key, std::optional<field_t<S, F>> fallback, std::vector<field_t<S, F>> options,
-                 Written written = Written::always) {
+                 Written written = Written::always, Only only = {}) {
   using E = field_t<S, F>;
   Entry e;
   e.key = key;
-  e.read = [=](Reader& r, Case& c) { (c.*S).*F = choice<E>(r, key, fallback, options); };
+  e.read = [=](Reader& r, Case& c) {
+    if (only.admit(r, c, key)) (c.*S).*F = choice<E>(r, key, fallback, options);
+  };
   e.write = [=](Writer& w, const Case& c) {
     const E v = (c.*S).*F;
+    if (!only.allows(c)) return;
     if (written == Written::unless_default && fallback && v == *fallback) return;
     w.str(leaf(key), to_string(v));
   };
@@ -729,7 +732,13 @@ std::vector<Table> make_tables() {
         // name, instead of after the case was accepted.
         integer_key<&C::continuum, &Continuum::cells>("continuum.cells", 1000, 10, 10'000'000, "1e7"),
         number_key<&C::continuum, &Continuum::prandtl>("continuum.prandtl", 1.0, positive()),
-        continuum_restitution()}},
+        continuum_restitution(),
+        choice_key<&C::continuum, &Continuum::wall>("continuum.wall", ContinuumWall::dirichlet,
+                                                    {ContinuumWall::dirichlet, ContinuumWall::temperature_jump},
+                                                    Written::unless_default, with_drive(DriveType::thermal)),
+        choice_key<&C::continuum, &Continuum::wall_offset>("continuum.wall_offset", WallOffset::wall,
+                                                           {WallOffset::wall, WallOffset::centres},
+                                                           Written::unless_default)}},
       {"check",
        {number_key<&C::check, &Check::wall_layer>("check.wall_layer", 1.0, non_negative()),
         number_key<&C::check, &Check::dense_threshold>("check.dense_threshold", 0.3, packing_below_close_packing),

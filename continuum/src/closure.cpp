@@ -29,6 +29,15 @@ Deriv Closure::pressure(const Density& rho, double T) const {
 
 Deriv Closure::density_heat_flux_coefficient(const Density&, double) const { return Deriv{}; }
 
+Deriv Closure::contact_value(const Density& rho) const {
+  // chi = (Z - 1)/(2^(D-1) phi); its n -> 0 limit is dZ/dn at 0 over 2^(D-1) v.
+  const double w = std::ldexp(1.0, params_.dimension - 1) * packing_fraction(1.0);
+  const Deriv Z = compressibility(rho);
+  if (rho.n <= 0.0) return Deriv{Z.d_n / w, 0.0, 0.0};
+  const double chi = (Z.value - 1.0) / (w * rho.n);
+  return Deriv{chi, (Z.d_n - w * chi) / (w * rho.n), 0.0};
+}
+
 Deriv Closure::sound_speed_squared(const Density& rho, double T) const {
   const Deriv Z = compressibility(rho);
   // (dp/dn)_T = T h'(n) with h = n Z; d/dn needs h''.

@@ -47,6 +47,11 @@ class Rivas2015 final : public HardCoreClosure {
     return Shape{(1.0 + f) / g, 2.0 / (g * g), 4.0 / (g * g * g), 2.0 * f / g};
   }
   double excess_integral(double f, double g) const override { return -2.0 * log_gap(f, g); }
+  /// (6.2) as Z = 1 + 2 phi chi: chi = f/(phi g) = 1/(phi_c g), phi_c = v_2 n_c = pi/(2 sqrt 3).
+  Deriv contact_value(const Density& rho) const override {
+    const double phic = internal::particle_volume(2, params_.diameter) * n_max_, g = rho.gap;
+    return Deriv{1.0 / (phic * g), 1.0 / (phic * g * g * n_max_), 0.0};
+  }
 
   // n l = L0 R(g) with L0 = 1/(sqrt(8) d), R = g/((1-a) + a g): finite at n = 0.
   struct Path {
@@ -138,6 +143,10 @@ class EnskogEos : public HardCoreClosure {
     }
     const double num = 1.0 - 0.5 * f;
     return Chi{num / (g * g * g), -0.5 / (g * g * g) + 3.0 * num / (g * g * g * g)};
+  }
+  Deriv contact_value(const Density& rho) const override {
+    const Chi c = chi(fraction(rho), rho.gap);
+    return Deriv{c.v, c.d / n_max_, 0.0};
   }
   /// d^2 chi / d phi^2 (the density derivative of mu needs the phi-derivative of d ln chi/d phi).
   double chi_second_derivative(double f, double g) const {
@@ -352,6 +361,7 @@ class Dilute final : public Closure {
   bool two_d() const { return params_.dimension == 2; }
   double n_max() const override { return std::numeric_limits<double>::infinity(); }
   Deriv compressibility(const Density&) const override { return Deriv{1.0, 0.0, 0.0}; }
+  Deriv contact_value(const Density&) const override { return Deriv{1.0, 0.0, 0.0}; }
   double nZ_second_derivative(const Density&) const override { return 0.0; }
   Deriv chemical_potential(const Density& rho) const override {
     return Deriv{std::log(rho.n * std::pow(params_.diameter, params_.dimension)), 1.0 / rho.n, 0.0};

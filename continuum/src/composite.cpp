@@ -29,6 +29,7 @@ class CompositeClosure final : public Closure {
   double n_max() const override { return eos_.n_max(); }
   Deriv compressibility(const Density& rho) const override { return eos_.compressibility(rho); }
   Deriv chemical_potential(const Density& rho) const override { return eos_.chemical_potential(rho); }
+  Deriv contact_value(const Density& rho) const override { return eos_.contact_value(rho); }
   Density density_from_pressure(double p, double T) const override { return eos_.density_from_pressure(p, T); }
   Deriv conductivity(const Density& rho, double T) const override {
     return part("conductivity").conductivity(own("conductivity", rho), T);

@@ -9,6 +9,7 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -53,8 +54,9 @@ const char* initial_name(InitialProfile k) {
 std::string describe(const DynamicParams& p) {
   std::ostringstream os;
   os << "closure=" << p.closure << " D=" << p.dimension << " d=" << p.diameter << " m=" << p.mass
-     << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution << " T0=" << p.T0
-     << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial)
+     << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution << " T0=" << p.T0;
+  if (p.bottom == BottomWall::temperature_jump) os << " temperature-jump wall c=" << p.jump_coefficient;
+  os << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial)
      << " t_max=" << p.t_max << " max_steps=" << p.max_steps << " steady_tolerance=" << p.steady_tolerance;
   return os.str();
 }
@@ -72,6 +74,11 @@ void validate(const DynamicParams& p) {
   positive("gravity", p.gravity);
   positive("filling", p.filling);
   positive("T0", p.T0);
+  if (p.bottom == BottomWall::vibrating)
+    throw gw::InputError("dynamic solver: bottom = vibrating is not implemented (thermal or temperature-jump wall) (" +
+                         describe(p) + ")");
+  if (p.bottom == BottomWall::temperature_jump && !(p.jump_coefficient >= 0.0 && std::isfinite(p.jump_coefficient)))
+    bad("jump_coefficient", p.jump_coefficient, "must be >= 0");
   positive("t_max", p.t_max);
   positive("steady_tolerance", p.steady_tolerance);
   positive("atol", p.atol);
@@ -129,7 +136,46 @@ struct Problem {
   struct State {
     std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
     std::vector<Density> rho;
+    double T_wall = 0.0;  // gas temperature at the wall face (T0 for the thermal wall)
   } s;
+
+  /// The temperature-jump wall: T_w = T0 - L(n_w) dT/dsigma, L = c (n ell)_w, n_w = n(p_w, T_w),
+  /// with dT/dsigma at the wall from the quadratic through T_w and the two lowest cells: the
+  /// steady solver's discrete jump (steady.cpp) with the extrapolated wall pressure. Newton in
+  /// T_w (L depends on it only through chi(n_w)); false if it does not converge to a positive T_w.
+  /// dX/dsigma at the wall = w[0] X_w + w[1] X_0 + w[2] X_1 (quadratic through the wall and the
+  /// two lowest cell centres).
+  std::array<double, 3> wall_gradient_weights() const {
+    const double a = N - sc[0], b = N - sc[1];
+    return {1.0 / a + 1.0 / b, -b / (a * (b - a)), a / (b * (b - a))};
+  }
+  bool jump_wall_temperature(double pw, double T1, double T2, double& Tw) const {
+    const double T0 = prm.T0, c = prm.jump_coefficient;
+    const auto [w0, w1, w2] = wall_gradient_weights();
+    const double rest = w1 * T1 + w2 * T2;
+    auto depth = [&](double x, double& dL_dT) {
+      const Density rho = closure->density_from_pressure(pw, x);
+      const Deriv L = wall_mass_free_path(*closure, rho);
+      const Deriv pr = closure->pressure(rho, x);
+      dL_dT = c * L.d_n * (-pr.d_T / pr.d_n);
+      return c * L.value;
+    };
+    double dL = 0.0, L = depth(T0, dL);
+    double x = (T0 - L * rest) / (1.0 + L * w0);  // exact for an L independent of T_w
+    for (int it = 0; it < 50; ++it) {
+      if (!(x > 0.0) || !std::isfinite(x)) return false;
+      L = depth(x, dL);
+      const double grad = w0 * x + rest;
+      const double f = x - T0 + L * grad, df = 1.0 + L * w0 + dL * grad;
+      const double xn = x - f / df;
+      if (std::abs(xn - x) <= 1e-14 * x) {  // quadratic convergence: xn is at round-off
+        Tw = xn;
+        return xn > 0.0;
+      }
+      x = xn;
+    }
+    return false;
+  }
 
   /// 3 unknowns per cell plus two running integrals (CVODE has no quadrature API, CVODES has):
   /// [3M] = int q_wall dt (heat into the bed), [3M + 1] = int sum_j I_j h_j dt (dissipated energy).
@@ -189,10 +235,22 @@ struct Problem {
         const Density rf = closure->density_from_pressure(pf, Tf);
         s.q[k] = face_flux(rf, Tf, s.T[k - 1] - s.T[k], s.n[k - 1] - s.n[k], sc[k - 1] - sc[k]);
       }
-      {  // wall face: T = T0, pressure extrapolated linearly in sigma to sigma = N
+      {  // wall face: T = T0 (or T_w of the jump), pressure extrapolated linearly in sigma to sigma = N
         const double pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * (N - sc[0]) / (sc[0] - sc[1]), 0.0);
-        const Density rw = closure->density_from_pressure(pw, prm.T0);
-        s.q[0] = face_flux(rw, prm.T0, prm.T0 - s.T[0], rw.n - s.n[0], N - sc[0]);
+        double Tw = prm.T0;
+        if (prm.bottom == BottomWall::temperature_jump) {
+          // The steady solver's jump wall: T_w from the jump, the wall flux from the one-sided
+          // gradients at the wall (steady.cpp, Problem::jump_depth).
+          if (!jump_wall_temperature(pw, s.T[0], s.T[1], Tw)) return false;
+          const auto w = wall_gradient_weights();
+          const Density rw = closure->density_from_pressure(pw, Tw);
+          s.q[0] = face_flux(rw, Tw, w[0] * Tw + w[1] * s.T[0] + w[2] * s.T[1],
+                             w[0] * rw.n + w[1] * s.n[0] + w[2] * s.n[1], 1.0);
+        } else {
+          const Density rw = closure->density_from_pressure(pw, Tw);
+          s.q[0] = face_flux(rw, Tw, Tw - s.T[0], rw.n - s.n[0], N - sc[0]);
+        }
+        s.T_wall = Tw;
       }
       s.q[Mz] = 0.0;  // free surface: zero heat flux
     } catch (const gw::Error&) {
@@ -647,6 +705,7 @@ DynamicSolution assemble(Problem& P, const double* y, const DynamicSample& sampl
     sol.mach.push_back(std::abs(v) / sol.sound_speed.back());
   }
   sol.wall_heat_flux = P.wall_heat_flux();
+  sol.wall_temperature = P.s.T_wall;
   sol.total_dissipation = P.total_dissipation();
   return sol;
 }
@@ -728,8 +787,9 @@ SteadyParams steady_params(const DynamicParams& p) {
   s.restitution = p.restitution;
   s.closure = p.closure;
   s.prandtl = p.prandtl;
-  s.bottom = BottomWall::thermal;
+  s.bottom = p.bottom;
   s.T0 = p.T0;
+  s.jump_coefficient = p.jump_coefficient;
   s.cells = p.cells;
   s.grid_stretch = p.grid_stretch;
   return s;
@@ -796,8 +856,12 @@ gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const
   md["solver"] = std::string("dynamic (Lagrangian mass coordinates, CVODE BDF, banded DQ Jacobian)");
   detail::put_column_parameters(md, params);
   md["prandtl"] = params.prandtl;
-  md["bottom_wall"] = std::string("thermal");
+  md["bottom_wall"] = std::string(params.bottom == BottomWall::temperature_jump ? "temperature-jump" : "thermal");
   md["T0"] = params.T0;
+  if (params.bottom == BottomWall::temperature_jump) {
+    md["jump_coefficient"] = params.jump_coefficient;
+    md["wall_temperature"] = wall_temperature;
+  }
   md["initial_profile"] = std::string(initial_name(params.initial));
   md["temperature_convention"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
   md["steps"] = stats.steps;

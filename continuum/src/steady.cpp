@@ -8,6 +8,7 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -34,6 +35,8 @@ std::string describe(const SteadyParams& p) {
      << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution;
   if (p.bottom == BottomWall::thermal)
     os << " thermal wall T0=" << p.T0;
+  else if (p.bottom == BottomWall::temperature_jump)
+    os << " temperature-jump wall T0=" << p.T0 << " c=" << p.jump_coefficient;
   else
     os << " vibrating wall u=" << p.wall_velocity;
   os << " cells=" << p.cells;
@@ -52,8 +55,10 @@ void validate(const SteadyParams& p) {
   if (p.cells < 4 || p.cells > 10000000) bad("cells", p.cells, "must be in [4, 1e7]");
   if (!(p.grid_stretch >= 0.0 && p.grid_stretch < 1.0)) bad("grid_stretch", p.grid_stretch, "must be in [0, 1)");
   if (!(p.tolerance > 0.0 && p.tolerance < 1e-3)) bad("tolerance", p.tolerance, "must be in (0, 1e-3)");
-  if (p.bottom == BottomWall::thermal) {
+  if (p.bottom != BottomWall::vibrating) {
     if (!(p.T0 > 0.0) || !std::isfinite(p.T0)) bad("T0", p.T0, "must be > 0");
+    if (p.bottom == BottomWall::temperature_jump && !(p.jump_coefficient >= 0.0 && std::isfinite(p.jump_coefficient)))
+      bad("jump_coefficient", p.jump_coefficient, "must be >= 0");
   } else {
     if (!(p.wall_velocity > 0.0) || !std::isfinite(p.wall_velocity))
       bad("wall_velocity", p.wall_velocity, "must be > 0");
@@ -80,14 +85,33 @@ struct Problem {
   double mg = 1.0, N = 1.0;
   int M = 0;
   bool vibrating = false;
+  /// Temperature-jump wall: the gas temperature at the wall T_w is unknown M.
+  bool jump = false;
   std::vector<double> sf, sc;  // faces, centres
   std::int64_t evaluations = 0;
 
-  int unknowns() const { return vibrating ? M + 1 : M; }
+  bool wall_unknown() const { return vibrating || jump; }
+  /// Lower bandwidth of the Jacobian: the jump's wall gradient reaches two cells back.
+  int lower_band() const { return jump ? 2 : 1; }
+  int unknowns() const { return wall_unknown() ? M + 1 : M; }
   /// Unknowns are u = ln(T / Tref): the elastic state u = 0 is then exactly T = T0.
   double Tref = 1.0;
   double temp(double ui) const { return Tref * std::exp(ui); }
-  double wall_T(const double* u) const { return vibrating ? temp(u[M]) : prm.T0; }
+  double wall_T(const double* u) const { return wall_unknown() ? temp(u[M]) : prm.T0; }
+  /// The jump wall: T_w = T0 + c ell dT/dz = T0 - L dT/dsigma with L = c (n ell)_w (d_n: dL/dn_w),
+  /// dT/dsigma at the wall from the quadratic through T_w and the two cells beside the wall:
+  /// dT/dsigma = w[0] T_w + w[1] T_{M-1} + w[2] T_{M-2}. The wall face's heat flux uses the same
+  /// one-sided gradient (of T and of the node densities): the jump takes the gradient at the wall
+  /// itself, and the two-point difference of the Dirichlet wall (the gradient half a cell up)
+  /// would leave the jump, and with it the whole profile, first order.
+  Deriv jump_depth(const Density& rho_w) const {
+    const Deriv L = wall_mass_free_path(*closure, rho_w);
+    return Deriv{prm.jump_coefficient * L.value, prm.jump_coefficient * L.d_n, 0.0};
+  }
+  std::array<double, 3> wall_gradient_weights() const {
+    const double a = N - sc[M - 1], b = N - sc[M - 2];
+    return {1.0 / a + 1.0 / b, -b / (a * (b - a)), a / (b * (b - a))};
+  }
 
   /// n kappa and n mu at (sigma, T): q = -kappa dT/dz - mu dn/dz = n kappa dT/dsigma + n mu dn/dsigma.
   struct Conductance {
@@ -123,6 +147,14 @@ struct Problem {
       q[k] = G[k] * (Tr - Tl);
       // Density-gradient term from the node densities on either side (second order like dT).
       if (c.mu != 0.0) q[k] += c.mu / h * (node_density((k == M) ? N : sc[k], Tr) - node_density(sc[k - 1], Tl));
+      if (k == M && jump) {
+        const auto w = wall_gradient_weights();
+        const double T2 = temp(u[M - 2]);
+        q[k] = c.kappa * (w[0] * Tr + w[1] * Tl + w[2] * T2);
+        if (c.mu != 0.0)
+          q[k] += c.mu * (w[0] * node_density(N, Tr) + w[1] * node_density(sc[M - 1], Tl) +
+                          w[2] * node_density(sc[M - 2], T2));
+      }
     }
     for (int i = 0; i < M; ++i) {
       const double T = temp(u[i]);
@@ -132,7 +164,7 @@ struct Problem {
   }
 
   std::int64_t jacobians = 0;
-  /// Analytic band Jacobian of residual() (thermal wall only).
+  /// Analytic band Jacobian of residual() (thermal and temperature-jump walls).
   bool jacobian(const double* u, SUNMatrix J) const;
 
   /// Scaled residuals: cell energy balance over (G_left + G_right) T, a relative temperature.
@@ -157,6 +189,19 @@ struct Problem {
       const double J = injection(Tw);
       R[M] = (q[M] - J) / (G[M] * Tw + J);
     }
+    if (jump) {
+      // (T_w - T0 + L dT/dsigma) / ((1 + L w0) T_w): a relative temperature correction.
+      const double Tw = wall_T(u);
+      const auto w = wall_gradient_weights();
+      double L = 0.0;
+      try {
+        L = jump_depth(closure->density_from_pressure(mg * N, Tw)).value;
+      } catch (const gw::Error&) {
+        return false;
+      }
+      const double grad = w[0] * Tw + w[1] * temp(u[M - 1]) + w[2] * temp(u[M - 2]);
+      R[M] = (Tw - prm.T0 + L * grad) / ((1.0 + L * w[0]) * Tw);
+    }
     for (int i = 0; i < unknowns(); ++i)
       if (!std::isfinite(R[i])) return false;
     return true;
@@ -167,21 +212,23 @@ struct Problem {
 /// closures' analytic derivatives; dn/dT at fixed p = -p_T/p_n.
 bool Problem::jacobian(const double* u, SUNMatrix J) const {
   const Closure& c = *closure;
+  const double Tw = wall_T(u);
+  double dqW = 0.0, dGw = 0.0, dqLL = 0.0;  // jump wall: dq_M/dT_w, dG_M/dT_w, dq_M/dT_{M-2}
   std::vector<double> T(M), q(M + 1, 0.0), G(M + 1, 0.0), dGdTb(M + 1, 0.0), dS(M, 0.0), S(M, 0.0);
   std::vector<double> dqL(M + 1, 0.0), dqR(M + 1, 0.0);  // dq_k/dT_left, dq_k/dT_right
   std::vector<double> nn(M + 1), dnn(M + 1, 0.0);  // node densities (k = M: the wall) and dn/dT at fixed p
   for (int i = 0; i < M; ++i) T[i] = temp(u[i]);
   for (int i = 0; i <= M; ++i) {
     const bool wall = i == M;
-    const double Ti = wall ? prm.T0 : T[i];
+    const double Ti = wall ? Tw : T[i];
     const Density rho = c.density_from_pressure(mg * (wall ? N : sc[i]), Ti);
     const Deriv pr = c.pressure(rho, Ti);
     nn[i] = rho.n;
-    if (!wall) dnn[i] = -pr.d_T / pr.d_n;
+    if (!wall || jump) dnn[i] = -pr.d_T / pr.d_n;
   }
   for (int k = 1; k <= M; ++k) {
     const bool wall = k == M;
-    const double Tl = T[k - 1], Tr = wall ? prm.T0 : T[k];
+    const double Tl = T[k - 1], Tr = wall ? Tw : T[k];
     const double Tf = wall ? Tr : 0.5 * (Tl + Tr);
     const double h = (wall ? N : sc[k]) - sc[k - 1];
     const Density rho = c.density_from_pressure(mg * sf[k], Tf);
@@ -204,6 +251,20 @@ bool Problem::jacobian(const double* u, SUNMatrix J) const {
       dqL[k] += 0.5 * dBdTb * dn - B * dnn[k - 1];
       if (!wall) dqR[k] += 0.5 * dBdTb * dn + B * dnn[k];
     }
+    // The jump wall's face: q_M = (n kappa)_w g_T + (n mu)_w g_n with the one-sided gradients
+    // g = w0 X_w + w1 X_{M-1} + w2 X_{M-2}; (n kappa)_w and (n mu)_w depend on T_w in full.
+    if (wall && jump) {
+      const auto w = wall_gradient_weights();
+      const double nk = rho.n * ka.value, dnk = ka.value * dndT + rho.n * (ka.d_n * dndT + ka.d_T);
+      const double nm = rho.n * mu.value, dnm = mu.value * dndT + rho.n * (mu.d_n * dndT + mu.d_T);
+      const double gT = w[0] * Tr + w[1] * Tl + w[2] * T[M - 2];
+      const double gn = w[0] * nn[M] + w[1] * nn[M - 1] + w[2] * nn[M - 2];
+      dGw = dnk / h;
+      q[k] = nk * gT + nm * gn;
+      dqW = dnk * gT + nk * w[0] + dnm * gn + nm * w[0] * dnn[M];
+      dqL[k] = nk * w[1] + nm * w[1] * dnn[M - 1];
+      dqLL = nk * w[2] + nm * w[2] * dnn[M - 2];
+    }
   }
   for (int i = 0; i < M; ++i) {
     const Density rho = c.density_from_pressure(mg * sc[i], T[i]);
@@ -225,7 +286,7 @@ bool Problem::jacobian(const double* u, SUNMatrix J) const {
     const double dD_ii = (gL_i + gL_ip) * T[i] + (G[i] + G[i + 1]);
     SM_ELEMENT_B(J, i, i) = (dN_ii - R * dD_ii) / D * T[i];
     if (i > 0) {
-      const double dN = -dqL[i];
+      const double dN = -dqL[i] + (jump && i == M - 1 ? dqLL : 0.0);
       const double dD = gL_i * T[i];
       SM_ELEMENT_B(J, i, i - 1) = (dN - R * dD) / D * T[i - 1];
     }
@@ -233,10 +294,26 @@ bool Problem::jacobian(const double* u, SUNMatrix J) const {
       const double dN = dqR[i + 1];
       const double dD = gL_ip * T[i];
       SM_ELEMENT_B(J, i, i + 1) = (dN - R * dD) / D * T[i + 1];
+    } else if (jump) {
+      SM_ELEMENT_B(J, i, M) = (dqW - R * dGw * T[i]) / D * Tw;
     }
   }
-  for (int i = 0; i < M; ++i)
-    for (int j = std::max(0, i - 1); j <= std::min(M - 1, i + 1); ++j)
+  if (jump) {
+    // R_M = A / Dn, A = T_w - T0 + L(n_w(T_w)) g, g = w0 T_w + w1 T_{M-1} + w2 T_{M-2},
+    // Dn = (1 + L w0) T_w.
+    const auto w = wall_gradient_weights();
+    const Deriv L = jump_depth(c.density_from_pressure(mg * N, Tw));
+    const double dL = L.d_n * dnn[M];
+    const double g = w[0] * Tw + w[1] * T[M - 1] + w[2] * T[M - 2];
+    const double A = Tw - prm.T0 + L.value * g, Dn = (1.0 + L.value * w[0]) * Tw, R = A / Dn;
+    SM_ELEMENT_B(J, M, M - 2) = L.value * w[2] / Dn * T[M - 2];
+    SM_ELEMENT_B(J, M, M - 1) = L.value * w[1] / Dn * T[M - 1];
+    const double dA = 1.0 + L.value * w[0] + dL * g, dDn = 1.0 + L.value * w[0] + dL * w[0] * Tw;
+    SM_ELEMENT_B(J, M, M) = (dA - R * dDn) / Dn * Tw;
+  }
+  const int nu = unknowns(), lower = lower_band();
+  for (int i = 0; i < nu; ++i)
+    for (int j = std::max(0, i - lower); j <= std::min(nu - 1, i + 1); ++j)
       if (!std::isfinite(SM_ELEMENT_B(J, i, j))) return false;
   return true;
 }
@@ -265,14 +342,14 @@ class Kinsol {
     scale_ = N_VNew_Serial(n_, ctx_);
     N_VConst(1.0, scale_);
     mem_ = KINCreate(ctx_);
-    J_ = SUNBandMatrix(n_, 1, 1, ctx_);
+    J_ = SUNBandMatrix(n_, 1, P.lower_band(), ctx_);
     LS_ = SUNLinSol_Band(u_, J_, ctx_);
     if (!u_ || !scale_ || !mem_ || !J_ || !LS_) throw gw::Error("steady solver: SUNDIALS allocation failed");
     check(KINInit(mem_, kinsol_residual, u_), "KINInit");
     check(KINSetUserData(mem_, &P_), "KINSetUserData");
     check(KINSetLinearSolver(mem_, LS_, J_), "KINSetLinearSolver");
-    // Analytic Jacobian for the thermal wall; the coupled vibrating-wall polish keeps KINSOL's
-    // banded difference quotients.
+    // Analytic Jacobian for the thermal and temperature-jump walls; the coupled vibrating-wall
+    // polish keeps KINSOL's banded difference quotients.
     if (!P.vibrating && P.prm.analytic_jacobian) check(KINSetJacFn(mem_, kinsol_jacobian), "KINSetJacFn");
     check(KINSetErrHandlerFn(mem_, detail::keep_last_error, &last_error_), "KINSetErrHandlerFn");
     check(KINSetFuncNormTol(mem_, P.prm.tolerance), "KINSetFuncNormTol");
@@ -428,6 +505,7 @@ Problem make_problem(const SteadyParams& prm, bool vibrating) {
   P.N = prm.filling;
   P.M = prm.cells;
   P.vibrating = vibrating;
+  P.jump = prm.bottom == BottomWall::temperature_jump;
   P.sf = make_faces(P.N, P.M, prm.grid_stretch);
   P.sc.resize(P.M);
   for (int i = 0; i < P.M; ++i) P.sc[i] = 0.5 * (P.sf[i] + P.sf[i + 1]);
@@ -830,9 +908,12 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   auto& md = fs.metadata;
   md["solver"] = std::string("steady (KINSOL Newton, banded DQ Jacobian, line search)");
   detail::put_column_parameters(md, params);
-  md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal ? "thermal" : "vibrating");
-  if (params.bottom == BottomWall::thermal) md["T0"] = params.T0;
+  md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal            ? "thermal"
+                                  : params.bottom == BottomWall::temperature_jump ? "temperature-jump"
+                                                                                  : "vibrating");
+  if (params.bottom != BottomWall::vibrating) md["T0"] = params.T0;
   else md["wall_velocity"] = params.wall_velocity;
+  if (params.bottom == BottomWall::temperature_jump) md["jump_coefficient"] = params.jump_coefficient;
   md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
   md["newton_iterations"] = stats.newton_iterations;
   md["residual_evaluations"] = stats.residual_evaluations;
@@ -851,6 +932,50 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   md["bed_height"] = bed_height_;
   return fs;
 }
+
+namespace detail {
+
+double steady_jacobian_mismatch(const SteadyParams& params, const std::vector<double>& u, double step) {
+  validate(params);
+  if (params.bottom == BottomWall::vibrating)
+    throw gw::InputError("steady_jacobian_mismatch: no analytic Jacobian for the vibrating wall");
+  Problem P = make_problem(params, false);
+  P.Tref = params.T0;
+  const int n = P.unknowns();
+  if (static_cast<int>(u.size()) != n) throw gw::InputError("steady_jacobian_mismatch: u has the wrong size");
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0) throw gw::Error("steady_jacobian_mismatch: SUNContext_Create failed");
+  const int lower = P.lower_band();
+  SUNMatrix J = SUNBandMatrix(n, 1, lower, ctx);
+  const bool ok = P.jacobian(u.data(), J);
+  std::vector<std::vector<double>> fd(n, std::vector<double>(n, 0.0));
+  std::vector<double> up = u, Rp(n), Rm(n);
+  bool ok_fd = true;
+  for (int j = 0; j < n; ++j) {
+    up[j] = u[j] + step;
+    ok_fd = ok_fd && P.residual(up.data(), Rp.data());
+    up[j] = u[j] - step;
+    ok_fd = ok_fd && P.residual(up.data(), Rm.data());
+    up[j] = u[j];
+    for (int i = 0; i < n; ++i) fd[i][j] = (Rp[i] - Rm[i]) / (2.0 * step);
+  }
+  double worst = 0.0;
+  for (int i = 0; ok && ok_fd && i < n; ++i) {
+    double scale = 0.0;
+    for (int j = std::max(0, i - lower); j <= std::min(n - 1, i + 1); ++j)
+      scale = std::max(scale, std::abs(SM_ELEMENT_B(J, i, j)));
+    for (int j = 0; j < n; ++j) {
+      const double a = (j >= i - lower && j <= i + 1) ? SM_ELEMENT_B(J, i, j) : 0.0;
+      worst = std::max(worst, std::abs(a - fd[i][j]) / scale);
+    }
+  }
+  SUNMatDestroy(J);
+  SUNContext_Free(&ctx);
+  if (!ok || !ok_fd) throw gw::Error("steady_jacobian_mismatch: Jacobian or residual not finite at u");
+  return worst;
+}
+
+}  // namespace detail
 
 gw::fields::FieldSet SteadySolution::native_fields() const {
   gw::fields::Grid g;

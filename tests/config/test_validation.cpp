@@ -414,6 +414,31 @@ TEST(CaseValidation, CheckBasisSaysWhatAPassMeans) {
   EXPECT_CONTAINS(error_of(with("check", "basis = \"noise\"")), "\"measured_gap\", \"agreement\"");
 }
 
+TEST(CaseValidation, ContinuumWallConditionAndOffset) {
+  const Case d = parse(minimal);
+  EXPECT_EQ(d.continuum.wall, ContinuumWall::dirichlet);
+  EXPECT_EQ(d.continuum.wall_offset, WallOffset::wall);
+  // Defaults are not written, so resolved cases (and checkpoint keys) of existing runs stay the same.
+  EXPECT_EQ(to_toml(d).find("wall ="), std::string::npos);
+  EXPECT_EQ(to_toml(d).find("wall_offset"), std::string::npos);
+  const Case j = parse(with("continuum", "wall = \"temperature-jump\"\nwall_offset = \"centres\""));
+  EXPECT_EQ(j.continuum.wall, ContinuumWall::temperature_jump);
+  EXPECT_EQ(j.continuum.wall_offset, WallOffset::centres);
+  EXPECT_EQ(parse_case(to_toml(j), "resolved.toml"), j);
+  EXPECT_EQ(parse(minimal, {"continuum.wall=temperature-jump"}).continuum.wall, ContinuumWall::temperature_jump);
+  EXPECT_CONTAINS(error_of(with("continuum", "wall = \"knudsen\"")),
+                  "cases/test.toml: key 'continuum.wall' = \"knudsen\": expected one of \"dirichlet\", \"temperature-jump\"");
+  EXPECT_CONTAINS(error_of(with("continuum", "wall_offset = \"half\"")),
+                  "key 'continuum.wall_offset' = \"half\": expected one of \"wall\", \"centres\"");
+  EXPECT_CONTAINS(error_of(with("continuum", "wall_offset = 0.5")), "'continuum.wall_offset' = 0.5");
+  // The jump is a condition of a thermal wall; the offset applies to every floor.
+  EXPECT_CONTAINS(error_of(vibrated("amplitude = 0.5\nfrequency = 4") + "\n[continuum]\nwall = \"dirichlet\"\n"),
+                  "key 'continuum.wall' = \"dirichlet\": only allowed with drive.type = \"thermal\", not drive.type = \"vibration\"");
+  EXPECT_EQ(parse(vibrated("amplitude = 0.5\nfrequency = 4") + "\n[continuum]\nwall_offset = \"centres\"\n")
+                .continuum.wall_offset,
+            WallOffset::centres);
+}
+
 TEST(CaseValidation, MinPacking) {
   EXPECT_EQ(parse(minimal).check.min_packing, 0.01);
   EXPECT_EQ(parse(with("check", "min_packing = 0")).check.min_packing, 0.0);

@@ -35,6 +35,16 @@ ParticleTimes particle_times(const config::Case& c);
 /// Continuum steady-state parameters for one closure set.
 continuum::SteadyParams steady_params(const config::Case& c, const std::string& closure);
 
+/// Where the continuum's wall sits on the particles' z axis (case units): 0 with
+/// continuum.wall_offset = "wall", d/2 (the lowest particle centre) with "centres".
+double wall_offset(const config::Case& c);
+
+/// A steady solution's fields on the particles' grid with the case's wall offset: the continuum
+/// profile is shifted up by wall_offset(c), so with "centres" the bins below d/2 hold no continuum
+/// mass. Every comparison maps the continuum onto the particles through this.
+fields::FieldSet continuum_fields(const config::Case& c, const continuum::SteadySolution& s,
+                                  const fields::Grid& grid);
+
 /// Closure parameters (for equations of state used on the particle side too).
 continuum::ClosureParams closure_params(const config::Case& c);
 

@@ -26,12 +26,20 @@ enum class InitialType { lattice, file };
 /// What a passing check means, so reports can say it: the tolerances record today's measured gap
 /// (model error; a pass is a regression guard), or they are set for agreement within noise.
 enum class CheckBasis { measured_gap, agreement };
+/// The continuum's condition at a thermal wall: T = T0, or the kinetic temperature jump of its
+/// Knudsen layer (rows "thermal" and "temperature-jump" of continuum::bottom_walls()).
+enum class ContinuumWall { dirichlet, temperature_jump };
+/// Where the continuum's domain starts when set against the particles: at the wall z = 0, or at
+/// z = d/2, the lowest position of a particle centre (the profiles are shifted up by d/2).
+enum class WallOffset { wall, centres };
 
 /// The spelling used in case files.
 std::string_view to_string(Top v);
 std::string_view to_string(DriveType v);
 std::string_view to_string(InitialType v);
 std::string_view to_string(CheckBasis v);
+std::string_view to_string(ContinuumWall v);
+std::string_view to_string(WallOffset v);
 
 /// A row of a module's model registry, by name, with its parameter values (case units, every
 /// parameter of the row resolved).
@@ -135,6 +143,8 @@ struct Continuum {
   int cells = 1000;
   double prandtl = 1.0;
   double restitution = 1.0;  // restitution of the continuum model (default: collision.restitution)
+  ContinuumWall wall = ContinuumWall::dirichlet;  // thermal drive only
+  WallOffset wall_offset = WallOffset::wall;
   bool operator==(const Continuum&) const = default;
 };
 

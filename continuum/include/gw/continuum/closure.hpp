@@ -94,6 +94,12 @@ class Closure {
   Deriv density_heat_flux_coefficient(double n, double T) const {
     return density_heat_flux_coefficient(density(n), T);
   }
+  /// Pair correlation at contact chi(n) (value, d/dn; d_T = 0), the one consistent with the
+  /// equation of state: Z = 1 + 2^(D-1) phi chi for elastic hard cores. It sets the Enskog mean
+  /// free path of the temperature-jump wall (gw/continuum/wall.hpp). Default: (Z - 1)/(2^(D-1) phi)
+  /// from compressibility(); sets that know their chi, and ideal gases (chi = 1), override.
+  virtual Deriv contact_value(const Density& rho) const;
+  Deriv contact_value(double n) const { return contact_value(density(n)); }
   /// Shear viscosity eta(n, T).
   virtual Deriv viscosity(const Density& rho, double T) const = 0;
   Deriv viscosity(double n, double T) const { return viscosity(density(n), T); }

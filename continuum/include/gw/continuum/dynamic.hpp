@@ -13,8 +13,9 @@
 // the gap 1 - n/n_max is exact even for a nearly jammed layer) and ln T_j; per face above cell j:
 // the velocity u_{j+1}. No advection terms; mass is conserved by construction; the semi-discrete
 // scheme conserves total (kinetic + internal + potential) energy exactly up to the wall heat input
-// and the dissipation. Boundary conditions: wall face z = 0 at rest with T = T0 (thermal wall);
-// top face free (P = 0 above it, zero heat flux).
+// and the dissipation. Boundary conditions: wall face z = 0 at rest with T = T0 (thermal wall) or
+// with the temperature jump of its Knudsen layer (temperature-jump wall); top face free (P = 0
+// above it, zero heat flux).
 // At rest the discrete equations coincide with those of solve_steady on the same sigma grid, so the
 // relaxed state agrees with the steady solver to its tolerance.
 #include <cstdint>
@@ -47,6 +48,11 @@ struct DynamicParams {
   double filling = 12.0;
   double restitution = 0.95;
   double T0 = 30.0;  // thermal wall temperature (per degree of freedom)
+  /// BottomWall::thermal (T = T0 at the wall face) or BottomWall::temperature_jump (the gas at
+  /// the wall face at T_w = T0 + c ell dT/dz, gw/continuum/wall.hpp, solved for T_w in every
+  /// evaluation); the dynamic solver has no vibrating wall.
+  BottomWall bottom = BottomWall::thermal;
+  double jump_coefficient = kTemperatureJumpCoefficient;  // c, temperature-jump wall only
   std::string closure = "rivas2015";
   /// Prandtl number, passed to the closure (sets whose viscosity is eta = Pr m kappa use it).
   double prandtl = 1.0;
@@ -115,6 +121,7 @@ class DynamicSolution : public ColumnProfile {
   std::vector<double> q_faces;        // M + 1 upward heat flux, q_faces[M] = 0
   std::vector<double> cell_mass;      // mu_j
   std::vector<double> velocity;       // cell velocity (mean of its two faces)
+  double wall_temperature = 0.0;      // gas temperature at the wall face (T0, or T_w of the jump)
   DynamicSample final_sample;
 
   /// Fields on the native grid (edges = face heights; last edge = free surface).
@@ -126,7 +133,7 @@ class DynamicSolution : public ColumnProfile {
   gw::fields::FieldSet fields(const gw::fields::Grid& grid) const;
 };
 
-/// The steady problem with the same physics and sigma grid (thermal wall), for comparisons.
+/// The steady problem with the same physics, wall and sigma grid, for comparisons.
 SteadyParams steady_params(const DynamicParams& params);
 
 /// Integrates from the initial profile to the steady state. Throws gw::InputError for invalid

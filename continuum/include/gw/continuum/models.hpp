@@ -1,7 +1,8 @@
 #pragma once
 // The continuum's bottom-wall conditions as a model registry (gw/common/model.hpp). A case's
-// drive selects the row: a thermal drive the "thermal" wall, a vibration drive the "vibrating"
-// one. (The closure sets have their registry in gw/continuum/closure.hpp.)
+// drive selects the row: a thermal drive the "thermal" wall (or, with continuum.wall =
+// "temperature-jump", the "temperature-jump" one), a vibration drive the "vibrating" one. (The
+// closure sets have their registry in gw/continuum/closure.hpp.)
 #include <functional>
 
 #include "gw/common/model.hpp"

@@ -18,6 +18,7 @@
 
 #include "gw/continuum/closure.hpp"
 #include "gw/continuum/column.hpp"
+#include "gw/continuum/wall.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::continuum {
@@ -25,6 +26,9 @@ namespace gw::continuum {
 enum class BottomWall {
   thermal,    // T = T0 at the wall (thesis ch. 6)
   vibrating,  // energy-flux condition (5.29), J_in = m n(0) u^3 (2 T(0)/(m u^2))^(1/2), u = A w
+  /// A thermal wall at T0 with the kinetic temperature jump of its Knudsen layer: the gas at the
+  /// wall is at T_w = T0 + c ell dT/dz (gw/continuum/wall.hpp); T_w is one more unknown.
+  temperature_jump,
 };
 
 struct SteadyParams {
@@ -40,6 +44,9 @@ struct SteadyParams {
   BottomWall bottom = BottomWall::thermal;
   double T0 = 30.0;             // thermal wall temperature (per degree of freedom), thermal wall only
   double wall_velocity = 0.0;   // u = A w, vibrating wall only
+  /// c of T_w = T0 + c ell dT/dz, temperature-jump wall only (kinetic theory: wall.hpp; 0 gives
+  /// the Dirichlet solution with T_w as an unknown).
+  double jump_coefficient = kTemperatureJumpCoefficient;
   int cells = 1000;
   /// Grid in sigma: faces sigma_k = N s(k/M), s(x) = (1 - beta) x + beta (3x^2 - 2x^3); beta = 0
   /// is uniform, beta -> 1 refines both the dilute top and the wall (end cells (1 - beta) times
@@ -112,5 +119,13 @@ class SteadySolution : public ColumnProfile {
 /// parameters and what KINSOL reported) when it cannot converge; never returns an unconverged
 /// profile.
 SteadySolution solve_steady(const SteadyParams& params);
+
+namespace detail {
+/// For tests: the largest difference between the analytic Newton Jacobian of the steady problem
+/// (thermal or temperature-jump wall) at unknowns u = ln(T/T0) (cells top to wall, then ln(T_w/T0)
+/// for the jump wall) and central difference quotients of the residual with step `step`,
+/// relative to the largest Jacobian entry of its row.
+double steady_jacobian_mismatch(const SteadyParams& params, const std::vector<double>& u, double step);
+}  // namespace detail
 
 }  // namespace gw::continuum
