@@ -293,7 +293,7 @@ StudyReport analyse(const Plan& plan) {
 
   // The continuum once, for the reference, on the common grid (reference units).
   const auto sol = continuum::solve_steady(compare::steady_params(plan.reference, rep.closure));
-  const fields::FieldSet cont = sol.fields(*grid);
+  const fields::FieldSet cont = compare::continuum_fields(plan.reference, sol, *grid);  // with the wall offset
   const Profile phi_c{cont.at(fields::names::packing_fraction).value, {}};
   const Profile T_c{per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass), {}};
   rep.continuum_total_temperature = total_temperature_per_mass(cont, plan.reference.system.mass);
