@@ -179,6 +179,10 @@ if(GW_MPI AND MPIEXEC_EXECUTABLE)
     ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:compare> -- ${TINY})
   gw_add_script_test(mpi.compare.fault LABEL validation TIMEOUT 120 COMMAND ${MPI_SH} fault ${OUT}/mpi-fault
     ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:compare> -- ${TINY})
+  # Members long enough (a few seconds) to be killed after their first checkpoint.
+  gw_add_script_test(mpi.compare.kill LABEL validation TIMEOUT 240 COMMAND ${MPI_SH} kill ${OUT}/mpi-kill
+    ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:compare> -- --set run.equilibration=100 --set run.duration=5000
+    --set run.checkpoint_interval=0.2)
   gw_add_script_test(mpi.compare.series LABEL validation TIMEOUT 120 COMMAND ${MPI_SH} series ${OUT}/mpi-series
     ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:compare> -- ${TINY})
   gw_add_script_test(mpi.lfo LABEL validation TIMEOUT 120 COMMAND ${MPI_SH} lfo ${OUT}/mpi-lfo
