@@ -3,6 +3,9 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -40,6 +43,19 @@ constexpr auto poll_interval = std::chrono::milliseconds(20);
 // A member that could not be started, or that a worker rank refused because it was interrupted.
 constexpr int status_not_started = -1;
 
+constexpr const char* parent_variable = "GW_MEMBER_PARENT";
+
+/// This process's environment plus GW_MEMBER_PARENT=<our pid> (replacing an inherited one), which
+/// tells the member whose death should stop it (stop_with_parent).
+std::vector<std::string> member_environment() {
+  std::vector<std::string> env;
+  const std::string prefix = std::string(parent_variable) + "=";
+  for (char** e = environ; e && *e; ++e)
+    if (std::strncmp(*e, prefix.c_str(), prefix.size()) != 0) env.emplace_back(*e);
+  env.push_back(prefix + std::to_string(getpid()));
+  return env;
+}
+
 /// Starts argv with stdout and stderr into `log`; 0 if it could not be started (the reason is
 /// written to the log, which is where the user looks for a failed member's story).
 pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
@@ -52,8 +68,12 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const std::vector<std::string> env = member_environment();
+  std::vector<char*> envp;
+  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = argv.empty() ? EINVAL : posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int rc = argv.empty() ? EINVAL : posix_spawn(&pid, args[0], &actions, nullptr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc == 0) return pid;
   if (std::FILE* f = std::fopen(log.c_str(), "a")) {
@@ -157,6 +177,7 @@ class Dispatcher {
       if (interrupted() && !stopping_) {
         for (const auto& [pid, index] : local_) kill(pid, SIGTERM);  // only our own members
         stopping_ = true;
+        name_running();
       }
       status_line();
       if (!busy) std::this_thread::sleep_for(poll_interval);
@@ -279,6 +300,20 @@ class Dispatcher {
 #endif
   }
 
+  /// On Ctrl-C / SIGTERM: which members were running, where, and their logs, said at once. When
+  /// a rank dies, mpirun aborts the job: it sends this rank SIGTERM and SIGKILL a second later,
+  /// so this line is all that names the members the dead rank ran.
+  void name_running() const {
+    std::string list;
+    for (const auto& [pid, i] : local_)
+      list += fmt::format("\n  {} ({}see {})", jobs_[i].label, cluster_ ? "rank 0; " : "", jobs_[i].log.string());
+    for (const auto& [rank, i] : remote_)
+      list += fmt::format("\n  {} (rank {}; see {})", jobs_[i].label, rank, jobs_[i].log.string());
+    if (list.empty()) return;
+    log::warn("{}: interrupted; members still running (a rerun resumes each from its last checkpoint):{}",
+              o_.program, list);
+  }
+
   void status_line() {
     if (!show_) return;
     std::string names;
@@ -299,6 +334,25 @@ std::vector<std::size_t> start_order(const std::vector<MemberJob>& jobs) {
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return jobs[a].cost > jobs[b].cost; });
   return order;
+}
+
+void stop_with_parent() {
+  static bool done = false;
+  if (done) return;
+  done = true;
+  const char* v = std::getenv(parent_variable);
+  if (!v || !*v) return;
+  char* end = nullptr;
+  const long parent = std::strtol(v, &end, 10);
+  if (*end != '\0' || parent <= 1) return;
+#ifdef __linux__
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+#endif
+  // The parent may have died before the request: then this process was already handed to another.
+  if (getppid() != static_cast<pid_t>(parent)) {
+    log::warn("the process that started this member (pid {}) is gone: stopping", parent);
+    raise(SIGTERM);
+  }
 }
 
 std::vector<std::string> self_command(const char* argv0, const std::string& log_level) {

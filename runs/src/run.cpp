@@ -16,6 +16,7 @@
 #include "gw/common/log.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/common/version.hpp"
+#include "gw/runs/members.hpp"
 
 namespace gw::runs {
 namespace fs = std::filesystem;
@@ -104,6 +105,7 @@ template <int D>
 Run<D>::Run(Options options, const std::function<std::unique_ptr<Engine>()>& make)
     : opt_(std::move(options)), wall0_(wall_now()), cpu0_(cpu_now()) {
   install_interrupt_handler();
+  stop_with_parent();  // a member process: its SIGTERM comes when its parent dies
   const bool present = fs::exists(opt_.checkpoint_dir / "manifest.json");
   if (!(opt_.resume && present && try_resume())) {
     if (opt_.resume && !present)

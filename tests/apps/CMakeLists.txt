@@ -195,6 +195,13 @@ gw_add_script_test(cli.compare.one_run_ensemble LABEL unit TIMEOUT 120 COMMAND $
 # A Slurm array job's members, run directly (Slurm is not needed), and the report collected from them.
 gw_add_script_test(cli.compare.emit_slurm LABEL unit TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh ${OUT}/slurm
   $<TARGET_FILE:compare> -- ${TINY})
+# The same array job submitted to a real Slurm with sbatch --wait: the cluster sinfo answers for,
+# else a one-node cluster the script starts on this host (scripts/slurm-local.sh) and stops.
+find_program(SBATCH_EXECUTABLE sbatch)
+if(SBATCH_EXECUTABLE)
+  gw_add_script_test(slurm.compare.array LABEL validation TIMEOUT 420 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_real.sh
+    ${OUT}/slurm-real ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh $<TARGET_FILE:compare> -- ${TINY})
+endif()
 gw_cli_test(cli.compare.check_errors_needs_runs unit 2 "--check-errors needs --runs R with R >= 6.*--runs is 3"
   --absent ${OUT}/check-errors-3 -- $<TARGET_FILE:compare> --runs 3 --check-errors --output ${OUT}/check-errors-3)
 # Six short runs: the report carries the error check and the terminal its bed lines.

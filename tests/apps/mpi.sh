@@ -7,6 +7,14 @@
 #   fault:    under mpirun, members stopped by --stop-at are named with their logs and the run
 #             fails; the same command again resumes their checkpoints and equals the serial result;
 #             a third run skips the finished members.
+#   kill:     under mpirun, a member process killed with SIGKILL after its first checkpoint is
+#             named (seed-2, the signal, its rank and its log) once the other member has finished,
+#             the command fails and writes no particles.h5; the same command again resumes the
+#             killed member's checkpoint and equals the serial result. Then the MPI rank running
+#             seed-2 is killed instead: mpirun aborts the job, rank 0 names the members that were
+#             running with their ranks and logs, no member process outlives the job (each stops
+#             at a checkpoint), nothing is written, and a rerun completes with the serial result.
+#             ARGS must make a member run a few seconds and checkpoint often.
 #   series:   `compare --T0 15,30 --check` under mpirun -np 2: the same exit code, tables and
 #             summary as the serial series, and the same particles.h5 of each temperature.
 #   lfo:      `lfo --runs 2` under mpirun -np 2 (each run a member process) gives the serial lfo.h5.
@@ -70,6 +78,74 @@ fault)
   run 0 "$out/again.log" "${mpi[@]}" "$program" "$@" --runs 2 --output "$out/mpi"
   [ "$(grep -c "already complete, skipped" "$out/again.log")" -eq 2 ] || fail "finished members were not skipped"
   same_fields "$out/serial/$field" "$out/mpi/$field"
+  ;;
+kill)
+  run 0 "$out/serial.log" "$program" "$@" --runs 2 --jobs 2 --output "$out/serial"
+  # Every wait is bounded: a hang is the failure this test is for.
+  launch=""
+  stop_launch() { kill -TERM "$launch" 2>/dev/null; sleep 2; kill -KILL "$launch" 2>/dev/null; }
+  trap '[ -n "$launch" ] && stop_launch' EXIT
+  start_and_catch() {  # start_and_catch OUTPUT LOG ARGS...: mpirun in the background; pid: seed-2's process
+    local o=$1 l=$2
+    shift 2
+    "${mpi[@]}" "$program" "$@" --runs 2 --output "$o" >"$l" 2>&1 &
+    launch=$!
+    local m=$o/leidenfrost/runs/seed-2
+    for _ in $(seq 600); do
+      [ -f "$m/checkpoint/manifest.json" ] && break
+      kill -0 "$launch" 2>/dev/null || break
+      sleep 0.05
+    done
+    [ -f "$m/checkpoint/manifest.json" ] || { tail -n 20 "$l"; fail "seed-2 wrote no checkpoint within 30 s"; }
+    pid=$(pgrep -f -- "--member-output $m\$")
+    [[ $pid =~ ^[0-9]+$ ]] || fail "no single process of seed-2 to kill (pgrep: '$pid'): did it finish already?"
+  }
+  wait_launch() {  # wait_launch LOG WHAT: the exit code of mpirun, at most 60 s after WHAT was killed
+    for _ in $(seq 600); do kill -0 "$launch" 2>/dev/null || break; sleep 0.1; done
+    kill -0 "$launch" 2>/dev/null && { tail -n 20 "$1"; fail "mpirun still running 60 s after $2 was killed"; }
+    wait "$launch"
+    rc=$?
+    launch=""
+  }
+
+  # The member process.
+  member=$out/mpi/leidenfrost/runs/seed-2
+  start_and_catch "$out/mpi" "$out/kill.log" "$@"
+  kill -KILL "$pid"
+  wait_launch "$out/kill.log" "seed-2"
+  [ "$rc" -ne 0 ] || fail "exit code 0 although seed-2 was killed"
+  grep -q "1 of 2 members failed" "$out/kill.log" || { tail -n 20 "$out/kill.log"; fail "no failure summary"; }
+  grep -q "seed-2 (killed by signal 9, rank [01]; see $member/log.txt)" "$out/kill.log" \
+    || { tail -n 20 "$out/kill.log"; fail "seed-2 not named with its signal, rank and log"; }
+  grep -q "seed-1 (" "$out/kill.log" && fail "seed-1, which finished, is named as failed"
+  [ -f "$out/mpi/leidenfrost/runs/seed-1/done" ] || fail "seed-1 did not complete beside the killed member"
+  [ -e "$out/mpi/$field" ] && fail "particles.h5 written although a member was killed"
+  [ -e "$member/particle-state.h5" ] && fail "the killed member wrote its state"
+  [ -e "$member/done" ] && fail "the killed member has a done marker"
+  run 0 "$out/resume.log" "${mpi[@]}" "$program" "$@" --runs 2 --output "$out/mpi"
+  grep -q "resuming .*at t = " "$member/log.txt" \
+    || { tail -n 5 "$member/log.txt"; fail "seed-2 did not resume its checkpoint"; }
+  grep -q "seed-1 already complete, skipped" "$out/resume.log" || fail "the finished seed-1 was not skipped"
+  same_fields "$out/serial/$field" "$out/mpi/$field"
+
+  # The rank running it (the member's parent): Open MPI aborts the whole job.
+  member=$out/rank/leidenfrost/runs/seed-2
+  start_and_catch "$out/rank" "$out/rank.log" "$@"
+  rank=$(ps -o ppid= -p "$pid" | tr -d ' ')
+  tr '\0' ' ' <"/proc/$rank/cmdline" | grep -q -- "--member" && fail "the parent of seed-2's process is not a rank"
+  kill -KILL "$rank"
+  wait_launch "$out/rank.log" "rank 1"
+  [ "$rc" -ne 0 ] || fail "exit code 0 although a rank was killed"
+  grep -q "seed-2 (rank 1; see $member/log.txt)" "$out/rank.log" \
+    || { tail -n 20 "$out/rank.log"; fail "rank 0 did not name seed-2 with its rank and log"; }
+  for _ in $(seq 300); do pgrep -f -- "--member-output $out/rank/" >/dev/null || break; sleep 0.1; done
+  pgrep -a -f -- "--member-output $out/rank/" && fail "member processes outlived the aborted job"
+  grep -q "interrupted at t = " "$member/log.txt" || { tail -n 5 "$member/log.txt"; fail "seed-2 did not stop at a checkpoint when its rank died"; }
+  [ -e "$out/rank/$field" ] && fail "particles.h5 written although a rank was killed"
+  run 0 "$out/rank-resume.log" "${mpi[@]}" "$program" "$@" --runs 2 --output "$out/rank"
+  grep -q "resuming .*at t = " "$member/log.txt" || fail "seed-2 did not resume after its rank was killed"
+  same_fields "$out/serial/$field" "$out/rank/$field"
+  trap - EXIT
   ;;
 series)
   # stdout (tables, summary) and stderr (logs, check failures) apart: mpirun forwards them separately.

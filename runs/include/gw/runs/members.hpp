@@ -42,6 +42,14 @@ void run_member_jobs(const std::vector<MemberJob>& jobs, const MemberRunOptions&
 /// The order run_member_jobs starts jobs in: indices by decreasing cost, stable.
 std::vector<std::size_t> start_order(const std::vector<MemberJob>& jobs);
 
+/// In a member process: stop (SIGTERM: checkpoint, no output) when the process that started it
+/// dies, instead of running on unwatched. Without this, a member whose MPI rank is killed (mpirun
+/// then aborts the job) or whose local parent is killed would keep running after the command has
+/// failed, and a rerun would start a second process on the same member directory. The parent is
+/// the pid run_member_jobs puts into the member's environment (GW_MEMBER_PARENT); without it (not
+/// a member process) this does nothing. Linux only (prctl PR_SET_PDEATHSIG). Idempotent.
+void stop_with_parent();
+
 /// The command of a worker process of the running program: its executable (/proc/self/exe,
 /// else `argv0`), with `--log-level <log_level>` unless that is the default "info".
 std::vector<std::string> self_command(const char* argv0, const std::string& log_level);
