@@ -158,8 +158,11 @@ EOF
              echo "export SLURM_CONF=$conf"
              return 0 ;;
     esac
-    ours "$dir/run/slurmctld.pid" >/dev/null || { logs; die "slurmctld exited (log: $dir/log/slurmctld.log)"; }
-    ours "$dir/run/slurmd.pid" >/dev/null || { logs; die "slurmd exited (log: $dir/log/slurmd.log)"; }
+    # A daemon writes its pid file after forking: give it a few seconds before asking.
+    if [ $((SECONDS - t0)) -ge 3 ]; then
+      ours "$dir/run/slurmctld.pid" >/dev/null || { logs; die "slurmctld exited (log: $dir/log/slurmctld.log)"; }
+      ours "$dir/run/slurmd.pid" >/dev/null || { logs; die "slurmd exited (log: $dir/log/slurmd.log)"; }
+    fi
     sleep 0.5
   done
   logs
