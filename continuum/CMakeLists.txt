@@ -8,6 +8,7 @@ add_library(gw_continuum
   src/dynamic_history.cpp
   src/initial_file.cpp
   src/column_fields.cpp
-  src/models.cpp)
+  src/models.cpp
+  src/floor.cpp)
 gw_module(gw_continuum)
 target_link_libraries(gw_continuum PUBLIC gw_common gw_fields PRIVATE gw_sundials gw_warnings)

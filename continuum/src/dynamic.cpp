@@ -54,7 +54,11 @@ std::string describe(const DynamicParams& p) {
   std::ostringstream os;
   os << "closure=" << p.closure << " D=" << p.dimension << " d=" << p.diameter << " m=" << p.mass
      << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution << " T0=" << p.T0
-     << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial)
+     << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial);
+  if (p.bottom == BottomWall::moving_floor)
+    os << " moving floor " << (p.floor.shape == FloorShape::sine ? "sine" : "biparabolic") << " A=" << p.floor.amplitude
+       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution << (p.floor_averaged ? " (period-averaged)" : "");
+  os
      << " t_max=" << p.t_max << " max_steps=" << p.max_steps << " steady_tolerance=" << p.steady_tolerance;
   return os.str();
 }
@@ -85,6 +89,15 @@ void validate(const DynamicParams& p) {
     bad("steady_tolerance", p.steady_tolerance, "must be at least 10 rtol (rtol = " + num(p.rtol) + ")");
   if (p.initial == InitialProfile::uniform) positive("initial_packing", p.initial_packing);
   if (!std::isfinite(p.initial_temperature)) bad("initial_temperature", p.initial_temperature, "must be finite");
+  if (p.bottom == BottomWall::vibrating)
+    throw gw::InputError("dynamic solver: bottom = vibrating (the time-averaged flux (5.29)) is not a dynamic "
+                         "condition; use the moving floor (" + describe(p) + ")");
+  if (p.bottom == BottomWall::moving_floor) {
+    positive("floor amplitude", p.floor.amplitude);
+    positive("floor frequency", p.floor.frequency);
+    if (!(p.floor.restitution > 0.0 && p.floor.restitution <= 1.0))
+      bad("floor restitution", p.floor.restitution, "must be in (0, 1]");
+  }
   if (p.initial == InitialProfile::file && p.initial_file.empty())
     throw gw::InputError("dynamic solver: initial = file needs initial_file (" + describe(p) + ")");
 }
@@ -121,6 +134,8 @@ struct Problem {
   std::vector<double> h_min;      // mu / n_max (0 for an ideal gas)
   std::int64_t evaluations = 0;
   std::int64_t failed_evaluations = 0;
+  bool moving_floor = false;
+  double t = 0.0;  // time of the state evaluated last (the floor's velocity)
   struct JacobianWork {
     std::vector<double> y, f1, inc;
   } jac;  // work arrays of cvode_jacobian
@@ -129,6 +144,8 @@ struct Problem {
   struct State {
     std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
     std::vector<Density> rho;
+    double pw = 0.0, Tw = 0.0;  // moving floor: gas pressure and temperature at the wall
+    FloorFluxes floor;          // moving floor: the collision fluxes at the wall
   } s;
 
   /// 3 unknowns per cell plus two running integrals (CVODE has no quadrature API, CVODES has):
@@ -138,7 +155,8 @@ struct Problem {
 
   /// Decodes y and computes every cell and face quantity. Returns false for an unusable state
   /// (CVODE then retries with a smaller step).
-  bool evaluate(const double* y) {
+  bool evaluate(const double* y, double at) {
+    t = at;
     ++evaluations;
     const bool ok = evaluate_impl(y);
     if (!ok) ++failed_evaluations;
@@ -150,6 +168,7 @@ struct Problem {
     s.I.resize(Mz); s.eta.resize(Mz); s.rho.resize(Mz);
     s.u.assign(Mz + 1, 0.0);
     s.q.assign(Mz + 1, 0.0);
+    s.floor = FloorFluxes{};
     const bool ideal = !std::isfinite(closure->n_max());
     try {
       for (std::size_t j = 0; j < Mz; ++j) {
@@ -189,7 +208,20 @@ struct Problem {
         const Density rf = closure->density_from_pressure(pf, Tf);
         s.q[k] = face_flux(rf, Tf, s.T[k - 1] - s.T[k], s.n[k - 1] - s.n[k], sc[k - 1] - sc[k]);
       }
-      {  // wall face: T = T0, pressure extrapolated linearly in sigma to sigma = N
+      if (moving_floor) {
+        // Floor: the collision heat of the floor (floor.hpp) at the gas state of the wall: p and
+        // ln T extrapolated linearly in sigma from the two lowest cells (second order; at rest p
+        // is m g N exactly, as in the steady solver).
+        const double ratio = (N - sc[0]) / (sc[0] - sc[1]);
+        s.pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * ratio, 0.0);
+        s.Tw = s.T[0] * std::pow(s.T[0] / s.T[1], ratio);
+        if (prm.floor_averaged) {
+          s.floor.heat = mean_floor_heat(prm.floor, s.pw, s.Tw, m);
+        } else {
+          s.floor = floor_fluxes(prm.floor.velocity(t), s.pw, s.Tw, m, prm.floor.restitution);
+        }
+        s.q[0] = s.floor.heat;
+      } else {  // wall face: T = T0, pressure extrapolated linearly in sigma to sigma = N
         const double pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * (N - sc[0]) / (sc[0] - sc[1]), 0.0);
         const Density rw = closure->density_from_pressure(pw, prm.T0);
         s.q[0] = face_flux(rw, prm.T0, prm.T0 - s.T[0], rw.n - s.n[0], N - sc[0]);
@@ -278,10 +310,10 @@ struct Problem {
   }
 };
 
-int cvode_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
+int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   auto* P = static_cast<Problem*>(data);
   const double* yv = N_VGetArrayPointer(y);
-  if (!P->evaluate(yv)) return 1;  // recoverable: CVODE cuts the step
+  if (!P->evaluate(yv, t)) return 1;  // recoverable: CVODE cuts the step
   P->derivatives(yv, N_VGetArrayPointer(ydot));
   return 0;
 }
@@ -291,7 +323,7 @@ int cvode_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
 /// |y| and the absolute tolerance, which at rest (u -> 0, ln T -> 0) gives increments of 1e-20 and
 /// a Jacobian of round-off noise. The two running integrals get zero rows (nothing depends on them;
 /// Newton still converges for them in one step once the other unknowns have).
-int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
+int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
   Problem& P = *static_cast<Problem*>(data);
   Problem::JacobianWork* W = &P.jac;
   const sunindextype n = P.size(), nb = kBlock * P.M;
@@ -310,7 +342,7 @@ int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data
   const sunindextype width = kLowerBand + kUpperBand + 1;
   for (sunindextype group = 0; group < width; ++group) {
     for (sunindextype j = group; j < nb; j += width) W->y[static_cast<std::size_t>(j)] += W->inc[static_cast<std::size_t>(j)];
-    if (!P.evaluate(W->y.data())) return 1;  // recoverable: CVODE retries with a smaller step
+    if (!P.evaluate(W->y.data(), t)) return 1;  // recoverable: CVODE retries with a smaller step
     P.derivatives(W->y.data(), W->f1.data());
     for (sunindextype j = group; j < nb; j += width) {
       const std::size_t ju = static_cast<std::size_t>(j);
@@ -589,6 +621,7 @@ void set_up(Problem& P, const DynamicParams& prm) {
   validate(prm);
   P.closure = detail::closure_of(prm, prm.restitution);  // validates name, dimension, d, m, r, Pr
   P.prm = prm;
+  P.moving_floor = prm.bottom == BottomWall::moving_floor;
   P.M = prm.cells;
   P.D = prm.dimension;
   P.m = prm.mass;
@@ -622,7 +655,7 @@ DynamicSolution assemble(Problem& P, const double* y, const DynamicSample& sampl
   sol.params = prm;
   sol.closure_ = P.closure;
   sol.final_sample = sample;
-  if (!P.evaluate(y)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(sample.t));
+  if (!P.evaluate(y, sample.t)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(sample.t));
   const Closure& c = *P.closure;
   sol.cell_mass = P.mu;
   sol.sigma_faces = P.sfc;
@@ -658,16 +691,19 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
 
   Problem P;
   set_up(P, prm);
+  if (P.moving_floor && !prm.floor_averaged)
+    throw gw::InputError("dynamic solver: a moving floor has no steady state to run to (its fluxes change with the "
+                         "drive phase); use DynamicRun for a fixed duration, or floor_averaged (" + describe(prm) + ")");
   std::vector<double> y0 = initial_state(P);
   std::vector<double> ydot(y0.size());
-  if (!P.evaluate(y0.data()))
+  if (!P.evaluate(y0.data(), 0.0))
     throw gw::InputError("dynamic solver: the initial state cannot be evaluated by the closure (" + describe(prm) + ")");
 
   Cvode cv(P, y0);
   DynamicSample sample;
   std::string rate_where;
   auto take_sample = [&](const double* y, double t, std::int64_t step) {
-    if (!P.evaluate(y)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
+    if (!P.evaluate(y, t)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
     P.derivatives(y, ydot.data());
     sample.t = t;
     sample.step = step;
@@ -728,8 +764,10 @@ SteadyParams steady_params(const DynamicParams& p) {
   s.restitution = p.restitution;
   s.closure = p.closure;
   s.prandtl = p.prandtl;
-  s.bottom = BottomWall::thermal;
+  s.bottom = p.bottom;
   s.T0 = p.T0;
+  s.floor = p.floor;
+  s.wall_velocity = p.floor.velocity_amplitude();
   s.cells = p.cells;
   s.grid_stretch = p.grid_stretch;
   return s;
@@ -796,8 +834,17 @@ gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const
   md["solver"] = std::string("dynamic (Lagrangian mass coordinates, CVODE BDF, banded DQ Jacobian)");
   detail::put_column_parameters(md, params);
   md["prandtl"] = params.prandtl;
-  md["bottom_wall"] = std::string("thermal");
-  md["T0"] = params.T0;
+  if (params.bottom == BottomWall::moving_floor) {
+    md["bottom_wall"] = std::string(params.floor_averaged ? "moving floor (period-averaged heat)" : "moving floor");
+    md["floor_shape"] = std::string(params.floor.shape == FloorShape::sine ? "sine" : "biparabolic");
+    md["floor_amplitude"] = params.floor.amplitude;
+    md["floor_frequency"] = params.floor.frequency;
+    md["floor_restitution"] = params.floor.restitution;
+    md["temperature_scale"] = params.T0;
+  } else {
+    md["bottom_wall"] = std::string("thermal");
+    md["T0"] = params.T0;
+  }
   md["initial_profile"] = std::string(initial_name(params.initial));
   md["temperature_convention"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
   md["steps"] = stats.steps;
@@ -836,7 +883,7 @@ struct DynamicRun::Impl {
 
   /// Sample (energies, budgets, R) and frame of state y at time tt; leaves y evaluated in P.s.
   DynamicFrame frame_of(const double* y, double tt) {
-    if (!P.evaluate(y)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
+    if (!P.evaluate(y, tt)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
     ydot.resize(static_cast<std::size_t>(P.size()));
     P.derivatives(y, ydot.data());
     DynamicFrame f;
@@ -880,7 +927,7 @@ DynamicRun::DynamicRun(const DynamicParams& params) : impl_(std::make_unique<Imp
   set_up(I.P, params);
   if (params.initial == InitialProfile::file) check_initial_file(params.initial_file);
   I.y0 = initial_state(I.P);
-  if (!I.P.evaluate(I.y0.data()))
+  if (!I.P.evaluate(I.y0.data(), 0.0))
     throw gw::InputError("dynamic solver: the initial state cannot be evaluated by the closure (" + describe(params) +
                          ")");
   I.cv = std::make_unique<Cvode>(I.P, I.y0);
@@ -898,7 +945,7 @@ DynamicRun::DynamicRun(const DynamicParams& params, const DynamicState& state) :
     throw gw::InputError(os.str());
   }
   I.y0 = state.y;
-  if (!I.P.evaluate(I.y0.data()))
+  if (!I.P.evaluate(I.y0.data(), state.t))
     throw gw::InputError("dynamic solver: the saved state cannot be evaluated by the closure (" + describe(params) + ")");
   I.cv = std::make_unique<Cvode>(I.P, I.y0);
   I.cv->reinit(state.t, I.y0);

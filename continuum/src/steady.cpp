@@ -34,6 +34,9 @@ std::string describe(const SteadyParams& p) {
      << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution;
   if (p.bottom == BottomWall::thermal)
     os << " thermal wall T0=" << p.T0;
+  else if (p.bottom == BottomWall::moving_floor)
+    os << " moving floor " << (p.floor.shape == FloorShape::sine ? "sine" : "biparabolic") << " A=" << p.floor.amplitude
+       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution;
   else
     os << " vibrating wall u=" << p.wall_velocity;
   os << " cells=" << p.cells;
@@ -54,6 +57,13 @@ void validate(const SteadyParams& p) {
   if (!(p.tolerance > 0.0 && p.tolerance < 1e-3)) bad("tolerance", p.tolerance, "must be in (0, 1e-3)");
   if (p.bottom == BottomWall::thermal) {
     if (!(p.T0 > 0.0) || !std::isfinite(p.T0)) bad("T0", p.T0, "must be > 0");
+  } else if (p.bottom == BottomWall::moving_floor) {
+    if (!(p.floor.amplitude > 0.0) || !std::isfinite(p.floor.amplitude)) bad("amplitude", p.floor.amplitude, "must be > 0");
+    if (!(p.floor.frequency > 0.0) || !std::isfinite(p.floor.frequency)) bad("frequency", p.floor.frequency, "must be > 0");
+    if (!(p.floor.restitution > 0.0 && p.floor.restitution <= 1.0))
+      bad("floor_restitution", p.floor.restitution, "must be in (0, 1]");
+    if (p.restitution >= 1.0)
+      bad("restitution", p.restitution, "must be < 1 with a moving floor (no steady state without dissipation)");
   } else {
     if (!(p.wall_velocity > 0.0) || !std::isfinite(p.wall_velocity))
       bad("wall_velocity", p.wall_velocity, "must be > 0");
@@ -102,6 +112,13 @@ struct Problem {
   double node_density(double s, double T) const { return closure->density_from_pressure(mg * s, T).n; }
   /// Energy injected by the vibrating wall, (5.29): J = n u^2 sqrt(2 m T).
   double injection(double Tw) const {
+    if (prm.bottom == BottomWall::moving_floor) {
+      // Period average of the collision heat (floor.hpp) at p = m g N; where the inelastic floor
+      // takes more than the drive gives (hot gas, <Q> <= 0) the smallest positive value keeps the
+      // logarithmic wall balance defined and on the side "the floor cannot sustain this Tw".
+      const double J = mean_floor_heat(prm.floor, mg * N, Tw, prm.mass);
+      return J > 0.0 ? J : std::numeric_limits<double>::min();
+    }
     const Density rho = closure->density_from_pressure(mg * N, Tw);
     const double u = prm.wall_velocity;
     return rho.n * u * u * std::sqrt(2.0 * prm.mass * Tw);
@@ -443,7 +460,7 @@ SteadySolution solve_steady(const SteadyParams& prm) {
   SteadyStats stats;
   int flag = 0;
   std::string why;
-  const bool vibrating = prm.bottom == BottomWall::vibrating;
+  const bool vibrating = prm.bottom != BottomWall::thermal;
   Problem P = make_problem(prm, false);
   std::vector<double> u;
   std::unique_ptr<Problem> PV;  // coupled problem (vibrating wall), kept for the assembly below
@@ -830,9 +847,16 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   auto& md = fs.metadata;
   md["solver"] = std::string("steady (KINSOL Newton, banded DQ Jacobian, line search)");
   detail::put_column_parameters(md, params);
-  md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal ? "thermal" : "vibrating");
+  md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal ? "thermal"
+                                   : params.bottom == BottomWall::vibrating ? "vibrating" : "moving floor (period-averaged)");
   if (params.bottom == BottomWall::thermal) md["T0"] = params.T0;
-  else md["wall_velocity"] = params.wall_velocity;
+  else if (params.bottom == BottomWall::vibrating) md["wall_velocity"] = params.wall_velocity;
+  else {
+    md["floor_shape"] = std::string(params.floor.shape == FloorShape::sine ? "sine" : "biparabolic");
+    md["floor_amplitude"] = params.floor.amplitude;
+    md["floor_frequency"] = params.floor.frequency;
+    md["floor_restitution"] = params.floor.restitution;
+  }
   md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
   md["newton_iterations"] = stats.newton_iterations;
   md["residual_evaluations"] = stats.residual_evaluations;

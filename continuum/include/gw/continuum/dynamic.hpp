@@ -46,7 +46,14 @@ struct DynamicParams {
   /// N: particles per unit base length (2D) or base area (3D).
   double filling = 12.0;
   double restitution = 0.95;
-  double T0 = 30.0;  // thermal wall temperature (per degree of freedom)
+  double T0 = 30.0;  // thermal wall temperature (per degree of freedom); moving floor: the temperature scale
+  /// The floor: thermal (T = T0 at z = 0) or BottomWall::moving_floor, a floor moving as `floor`
+  /// whose collision heat Q(V(t)) (floor.hpp) enters the gas at the wall at each instant; the floor's
+  /// displacement is not resolved (the gas ends at z = 0, see docs/continuum-dynamic.md).
+  BottomWall bottom = BottomWall::thermal;
+  FloorDrive floor;
+  /// Moving floor: the period-averaged heat <Q> instead (the fixed-wall limit, the steady solver's).
+  bool floor_averaged = false;
   std::string closure = "rivas2015";
   /// Prandtl number, passed to the closure (sets whose viscosity is eta = Pr m kappa use it).
   double prandtl = 1.0;

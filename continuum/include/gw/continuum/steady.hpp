@@ -18,6 +18,7 @@
 
 #include "gw/continuum/closure.hpp"
 #include "gw/continuum/column.hpp"
+#include "gw/continuum/floor.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::continuum {
@@ -25,6 +26,9 @@ namespace gw::continuum {
 enum class BottomWall {
   thermal,    // T = T0 at the wall (thesis ch. 6)
   vibrating,  // energy-flux condition (5.29), J_in = m n(0) u^3 (2 T(0)/(m u^2))^(1/2), u = A w
+  // A floor moving with the drive (floor.hpp). The steady solver uses the period average of the
+  // collision heat at the gas state of the wall (q = <Q>); the dynamic solver its instant value.
+  moving_floor,
 };
 
 struct SteadyParams {
@@ -40,6 +44,7 @@ struct SteadyParams {
   BottomWall bottom = BottomWall::thermal;
   double T0 = 30.0;             // thermal wall temperature (per degree of freedom), thermal wall only
   double wall_velocity = 0.0;   // u = A w, vibrating wall only
+  FloorDrive floor;             // moving floor only
   int cells = 1000;
   /// Grid in sigma: faces sigma_k = N s(k/M), s(x) = (1 - beta) x + beta (3x^2 - 2x^3); beta = 0
   /// is uniform, beta -> 1 refines both the dilute top and the wall (end cells (1 - beta) times
