@@ -25,6 +25,7 @@
 #include "gw/compare/setup.hpp"
 #include "gw/config/cli.hpp"
 #include "gw/continuum/dynamic_run.hpp"
+#include "gw/continuum/models.hpp"
 #include "gw/continuum/history.hpp"
 #include "gw/continuum/steady.hpp"
 #include "gw/fields/field_set.hpp"
@@ -90,23 +91,12 @@ int solve_steady_case(const gw::config::Case& c, double bin, int argc, char** ar
 /// The dynamic solver's parameters for one closure of the case: the steady mapping (units, N,
 /// cells, the thermal wall), the initial state, and no steady-state bounds (a fixed duration).
 gc::DynamicParams dynamic_params(const gw::config::Case& c, const std::string& closure, const std::string& initial) {
-  const gc::SteadyParams s = gw::compare::steady_params(c, closure);
-  if (s.bottom != gc::BottomWall::thermal)
-    throw gw::InputError(fmt::format("case '{}': solve --dynamic has only the thermal wall; drive.type = vibration "
-                                     "(the vibrating floor) is not implemented in the dynamic solver",
-                                     c.info.name));
-  gc::DynamicParams p;
-  p.dimension = s.dimension;
-  p.diameter = s.diameter;
-  p.mass = s.mass;
-  p.gravity = s.gravity;
-  p.filling = s.filling;
-  p.restitution = s.restitution;
-  p.T0 = s.T0;
-  p.closure = s.closure;
-  p.prandtl = s.prandtl;
-  p.cells = s.cells;
-  p.grid_stretch = s.grid_stretch;
+  gc::SteadyParams s = gw::compare::steady_params(c, closure);
+  // A vibrated case: the floor moves with the drive (the bottom-wall row of its shape); the steady
+  // state the run starts from is then the period-averaged one.
+  if (c.drive.type == gw::config::DriveType::vibration)
+    gc::set_moving_floor(s, c.drive.shape, c.drive.amplitude, c.drive.frequency, c.collision.wall_restitution_floor);
+  gc::DynamicParams p = gc::dynamic_params(s);
   p.t_max = std::max(c.run.duration, 1.0);  // solve_dynamic's bound, only validated here: advance() stops at the duration
   // A fixed-duration run ends at run.duration; a bound on the steps still catches a stalled one.
   p.max_steps = 10000000;

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   p.bottom = gc::BottomWall::moving_floor;
   p.floor = gc::FloorDrive{shape ? gc::FloorShape::biparabolic : gc::FloorShape::sine, 1.0, 12.0, 0.9};
   if (argc > 5) { p.rtol = std::atof(argv[5]); p.atol = p.rtol * 1e-2; p.steady_tolerance = 10 * p.rtol; }
+  if (argc > 6) p.floor_resolved = std::atoi(argv[6]) != 0;
   p.T0 = 144.0; p.initial = gc::InitialProfile::steady; p.max_steps = 100000000; p.t_max = 1e9;
   const auto st = gc::solve_steady(gc::steady_params(p));
   std::printf("steady Tw=%g top T=%g bed=%g\n", st.wall_temperature, st.T.front(), st.bed_height());

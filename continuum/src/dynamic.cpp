@@ -57,7 +57,7 @@ std::string describe(const DynamicParams& p) {
      << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial);
   if (p.bottom == BottomWall::moving_floor)
     os << " moving floor " << (p.floor.shape == FloorShape::sine ? "sine" : "biparabolic") << " A=" << p.floor.amplitude
-       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution << (p.floor_averaged ? " (period-averaged)" : "");
+       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution << (p.floor_averaged ? " (period-averaged)" : p.floor_resolved ? " (resolved)" : "");
   os
      << " t_max=" << p.t_max << " max_steps=" << p.max_steps << " steady_tolerance=" << p.steady_tolerance;
   return os.str();
@@ -135,6 +135,7 @@ struct Problem {
   std::int64_t evaluations = 0;
   std::int64_t failed_evaluations = 0;
   bool moving_floor = false;
+  bool resolved_floor = false;  // moving floor whose displacement is resolved (floor_resolved)
   double t = 0.0;  // time of the state evaluated last (the floor's velocity)
   struct JacobianWork {
     std::vector<double> y, f1, inc;
@@ -145,6 +146,7 @@ struct Problem {
     std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
     std::vector<Density> rho;
     double pw = 0.0, Tw = 0.0;  // moving floor: gas pressure and temperature at the wall
+    double z_floor = 0.0;       // height of the lowest face (the resolved floor's position)
     FloorFluxes floor;          // moving floor: the collision fluxes at the wall
   } s;
 
@@ -169,6 +171,9 @@ struct Problem {
     s.u.assign(Mz + 1, 0.0);
     s.q.assign(Mz + 1, 0.0);
     s.floor = FloorFluxes{};
+    // A resolved floor carries the lowest face: it moves with the floor (impermeable).
+    s.z_floor = resolved_floor ? prm.floor.position(t) : 0.0;
+    if (resolved_floor) s.u[0] = prm.floor.velocity(t);
     const bool ideal = !std::isfinite(closure->n_max());
     try {
       for (std::size_t j = 0; j < Mz; ++j) {
@@ -217,6 +222,10 @@ struct Problem {
         s.Tw = s.T[0] * std::pow(s.T[0] / s.T[1], ratio);
         if (prm.floor_averaged) {
           s.floor.heat = mean_floor_heat(prm.floor, s.pw, s.Tw, m);
+        } else if (resolved_floor) {
+          // The gas at the floor moves with it: no relative velocity, the heat is the inelastic
+          // loss Q(0); the floor's work enters through the moving face (-P_0 (u_1 - u_0)).
+          s.floor = floor_fluxes(0.0, s.pw, s.Tw, m, prm.floor.restitution);
         } else {
           s.floor = floor_fluxes(prm.floor.velocity(t), s.pw, s.Tw, m, prm.floor.restitution);
         }
@@ -252,7 +261,13 @@ struct Problem {
     ydot[heat_index() + 1] = total_dissipation();
   }
 
-  double wall_heat_flux() const { return s.q[0]; }
+  /// Energy into the bed at the floor: the heat q_0, and with a resolved floor its work on the
+  /// gas, u_0 (P_0 + m g M_0) with M_0 = mu_0 / 2 (the summation by parts of docs/continuum-dynamic.md
+  /// with u_0 != 0: the lowest face's half cell is carried by the floor).
+  double wall_heat_flux() const {
+    if (!resolved_floor) return s.q[0];
+    return s.q[0] + s.u[0] * (s.P[0] + 0.5 * m * g * mu[0]);
+  }
   double total_dissipation() const {
     double acc = 0.0;
     for (std::size_t j = 0; j < s.I.size(); ++j) acc += s.I[j] * s.h[j];
@@ -291,7 +306,7 @@ struct Problem {
   /// Energies, centre of mass, Mach number of the state evaluated last.
   void describe_state(DynamicSample& out) const {
     const std::size_t Mz = static_cast<std::size_t>(M);
-    double z = 0.0, com = 0.0, ke = 0.0, ie = 0.0, pe = 0.0, mach = 0.0;
+    double z = s.z_floor, com = 0.0, ke = 0.0, ie = 0.0, pe = 0.0, mach = 0.0;
     for (std::size_t j = 0; j < Mz; ++j) {
       const double zc = z + 0.5 * s.h[j];
       com += mu[j] * zc;
@@ -622,6 +637,7 @@ void set_up(Problem& P, const DynamicParams& prm) {
   P.closure = detail::closure_of(prm, prm.restitution);  // validates name, dimension, d, m, r, Pr
   P.prm = prm;
   P.moving_floor = prm.bottom == BottomWall::moving_floor;
+  P.resolved_floor = P.moving_floor && prm.floor_resolved && !prm.floor_averaged;
   P.M = prm.cells;
   P.D = prm.dimension;
   P.m = prm.mass;
@@ -661,7 +677,7 @@ DynamicSolution assemble(Problem& P, const double* y, const DynamicSample& sampl
   sol.sigma_faces = P.sfc;
   sol.u_faces = P.s.u;
   sol.q_faces = P.s.q;
-  sol.z_faces.assign(Mz + 1, 0.0);
+  sol.z_faces.assign(Mz + 1, P.s.z_floor);
   for (std::size_t j = 0; j < Mz; ++j) sol.z_faces[j + 1] = sol.z_faces[j] + P.s.h[j];
   for (std::size_t j = 0; j < Mz; ++j) {
     const double n = P.s.n[j], T = P.s.T[j];
@@ -771,6 +787,29 @@ SteadyParams steady_params(const DynamicParams& p) {
   s.cells = p.cells;
   s.grid_stretch = p.grid_stretch;
   return s;
+}
+
+DynamicParams dynamic_params(const SteadyParams& s) {
+  DynamicParams p;
+  p.dimension = s.dimension;
+  p.diameter = s.diameter;
+  p.mass = s.mass;
+  p.gravity = s.gravity;
+  p.filling = s.filling;
+  p.restitution = s.restitution;
+  p.closure = s.closure;
+  p.prandtl = s.prandtl;
+  p.cells = s.cells;
+  p.grid_stretch = s.grid_stretch;
+  p.bottom = s.bottom;
+  p.floor = s.floor;
+  if (s.bottom == BottomWall::moving_floor) {
+    const double u = s.floor.velocity_amplitude();
+    p.T0 = s.mass * u * u;
+  } else {
+    p.T0 = s.T0;
+  }
+  return p;
 }
 
 // ========================================= field output ==========================================

@@ -48,25 +48,14 @@ model::Registry<BottomWallFactory> make_bottom_walls() {
 
 model::Registry<BottomWallFactory>& bottom_walls() {
   static model::Registry<BottomWallFactory> r = make_bottom_walls();
-  // A floor moving with the drive: the dynamic solver takes the particle-floor collision fluxes at
-  // each instant, the steady solver their period average (gw/continuum/floor.hpp).
-  for (const auto& [name, shape] : {std::pair{"moving-floor-sine", FloorShape::sine},
-                                    std::pair{"moving-floor-biparabolic", FloorShape::biparabolic}}) {
-    r.add({name,
-           std::string("floor moving as the drive (") + (shape == FloorShape::sine ? "sine" : "bi-parabolic") +
-               "); collision fluxes of a half-Maxwellian gas on the moving floor",
-           std::string("docs/models/bottom-walls/") + name + ".md",
-           {model::parameter("amplitude", model::length, model::positive(), "floor amplitude A"),
-            model::parameter("frequency", model::Dimensions{0, 0, -1}, model::positive(), "angular frequency w"),
-            model::parameter("floor_restitution", model::dimensionless, model::Range{0.0, 1.0, true, false},
-                             "restitution of particle-floor collisions, relative to the floor")},
-           [shape](const model::Values& v, SteadyParams& s) {
-             s.bottom = BottomWall::moving_floor;
-             s.floor = FloorDrive{shape, v.at("amplitude"), v.at("frequency"), v.at("floor_restitution")};
-             s.wall_velocity = s.floor.velocity_amplitude();  // the velocity scale (start of the wall-temperature search)
-           }});
-  }
   return r;
+}
+
+void set_moving_floor(SteadyParams& s, const std::string& shape, double amplitude, double frequency,
+                      double floor_restitution) {
+  bottom_walls()
+      .at("moving-floor-" + shape)
+      .make({{"amplitude", amplitude}, {"frequency", frequency}, {"floor_restitution", floor_restitution}}, s);
 }
 
 }  // namespace gw::continuum

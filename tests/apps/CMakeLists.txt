@@ -62,8 +62,10 @@ gw_cli_test(cli.solve.dynamic unit 0 "t = 50, 6 frames.*energy budget residual" 
   $<TARGET_FILE:solve> --dynamic --set run.duration=50 --every 10 --output ${OUT}/solve-dynamic)
 gw_cli_test(cli.solve.dynamic_needs_flag unit 2 "--initial, --every, --resume and --stop-at need --dynamic"
   --absent ${OUT}/solve-no-flag -- $<TARGET_FILE:solve> --every 5 --output ${OUT}/solve-no-flag)
-gw_cli_test(cli.solve.dynamic_vibrated unit 2 "has only the thermal wall" --absent ${OUT}/solve-vibrated
-  -- $<TARGET_FILE:solve> --dynamic --case column-vibrated --output ${OUT}/solve-vibrated)
+# A vibrated case runs with the floor moving as its drive (bi-parabolic), from the period-averaged steady state.
+gw_cli_test(cli.solve.dynamic_vibrated unit 0 "closure kinetic: t = 1, 11 frames" --
+  $<TARGET_FILE:solve> --dynamic --case column-vibrated --set continuum.cells=40 --set run.duration=1 --every 0.1
+  --output ${OUT}/solve-vibrated)
 gw_cli_test(cli.solve.dynamic_too_many_frames unit 2 "--every 1e-06: .* frames" --absent ${OUT}/solve-frames
   -- $<TARGET_FILE:solve> --dynamic --every 1e-6 --output ${OUT}/solve-frames)
 gw_add_script_test(cli.solve.dynamic_interrupt LABEL unit TIMEOUT 120

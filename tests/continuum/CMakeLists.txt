@@ -23,3 +23,6 @@ gw_add_gtest(test_continuum_composite LABEL unit SOURCES test_composite.cpp LIBS
 gw_add_gtest(test_continuum_dynamic_run LABEL validation
   SOURCES test_dynamic_run.cpp
   LIBS gw_continuum gw_fields)
+gw_add_gtest(test_continuum_dynamic_floor LABEL validation
+  SOURCES test_dynamic_floor.cpp
+  LIBS gw_continuum)

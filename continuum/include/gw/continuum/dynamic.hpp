@@ -54,6 +54,10 @@ struct DynamicParams {
   FloorDrive floor;
   /// Moving floor: the period-averaged heat <Q> instead (the fixed-wall limit, the steady solver's).
   bool floor_averaged = false;
+  /// Moving floor: resolve its displacement instead. The lowest face rides on the floor (u_0 = V(t),
+  /// z_0 = z_w(t)), the gas at the floor moves with it, the floor's work is done by the moving face
+  /// and the collision heat is the loss Q(0) of an inelastic floor.
+  bool floor_resolved = false;
   std::string closure = "rivas2015";
   /// Prandtl number, passed to the closure (sets whose viscosity is eta = Pr m kappa use it).
   double prandtl = 1.0;
@@ -135,6 +139,11 @@ class DynamicSolution : public ColumnProfile {
 
 /// The steady problem with the same physics and sigma grid (thermal wall), for comparisons.
 SteadyParams steady_params(const DynamicParams& params);
+
+/// The dynamic problem of a steady one: the same physics, sigma grid and bottom wall (a moving
+/// floor keeps its drive; T0, the temperature scale, is then m u^2 with u the floor's velocity
+/// amplitude). Initial profile and bounds are left at their defaults.
+DynamicParams dynamic_params(const SteadyParams& steady);
 
 /// Integrates from the initial profile to the steady state. Throws gw::InputError for invalid
 /// parameters or an unusable initial file, and gw::Error (naming the parameters, the time reached,

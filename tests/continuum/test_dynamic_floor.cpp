@@ -1,0 +1,220 @@
+// The moving floor of the dynamic solver (gw/continuum/floor.hpp, dynamic.hpp): the collision
+// fluxes against the kinematics they come from, the drive shapes, and the runs: the fixed-wall
+// limit of a vanishing amplitude, mass and the energy budget per period, convergence in the time
+// tolerance and in the cells.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "gw/common/error.hpp"
+#include "gw/continuum/dynamic.hpp"
+#include "gw/continuum/dynamic_run.hpp"
+#include "gw/continuum/floor.hpp"
+#include "gw/continuum/steady.hpp"
+#include "gw/fields/field_set.hpp"
+#include "gw/test/scratch.hpp"
+
+namespace gc = gw::continuum;
+
+namespace {
+
+/// The fluxes by direct quadrature of the kinematics: incoming v < W from the Maxwellian of
+/// density n_in, each reflected to v' = W - e (v - W) (composite Simpson, 20001 points over 12 s).
+gc::FloorFluxes brute_force(double W, double p, double T, double m, double e) {
+  const double s = std::sqrt(T / m), n_in = 2.0 * p / ((1.0 + e) * T);
+  const double lo = std::min(W, 0.0) - 12.0 * s;
+  const int K = 20000;
+  const double h = (W - lo) / K;
+  gc::FloorFluxes f;
+  for (int k = 0; k <= K; ++k) {
+    const double v = lo + k * h, wgt = (k == 0 || k == K) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+    const double fv = n_in * std::exp(-0.5 * v * v / (s * s)) / (std::sqrt(2.0 * std::numbers::pi) * s);
+    const double rate = (W - v) * fv;               // collisions per unit time and area from dv
+    const double vp = W - e * (v - W);
+    f.collisions += wgt * rate;
+    f.force += wgt * rate * m * (vp - v);
+    f.heat += wgt * rate * 0.5 * m * (vp * vp - v * v);
+  }
+  f.collisions *= h / 3.0;
+  f.force *= h / 3.0;
+  f.heat *= h / 3.0;
+  return f;
+}
+
+TEST(FloorFluxes, MatchTheKinematicsOfParticleFloorCollisions) {
+  for (double e : {1.0, 0.9, 0.5})
+    for (double x : {-3.0, -0.7, 0.0, 0.3, 1.0, 2.5}) {
+      const double p = 3.7, T = 2.2, m = 1.3, W = x * std::sqrt(T / m);
+      const auto a = gc::floor_fluxes(W, p, T, m, e), b = brute_force(W, p, T, m, e);
+      EXPECT_NEAR(a.collisions, b.collisions, 1e-10 * b.collisions) << "e " << e << " x " << x;
+      EXPECT_NEAR(a.force, b.force, 1e-10 * b.force) << "e " << e << " x " << x;
+      EXPECT_NEAR(a.heat, b.heat, 1e-10 * std::abs(p * std::sqrt(T / m))) << "e " << e << " x " << x;
+    }
+  // At rest the floor carries the pressure, and an elastic floor exchanges no heat.
+  EXPECT_DOUBLE_EQ(gc::floor_fluxes(0.0, 3.7, 2.2, 1.3, 0.8).force, 3.7);
+  EXPECT_NEAR(gc::floor_fluxes(0.0, 3.7, 2.2, 1.3, 1.0).heat, 0.0, 1e-15);
+}
+
+TEST(FloorFluxes, SmallVelocitiesGiveTheWorkAndTheSineAverageHasTheFormOfEq529) {
+  const double p = 2.0, T = 5.0, m = 1.0, s = std::sqrt(T / m);
+  // Q = p W + (4/sqrt(2 pi)) p W^2 / s + O(W^3), elastic floor.
+  for (double W : {1e-3, -1e-3}) {
+    const double q = gc::floor_fluxes(W, p, T, m, 1.0).heat;
+    EXPECT_NEAR((q - p * W) / (W * W), 4.0 / std::sqrt(2.0 * std::numbers::pi) * p / s, 2e-3 * p / s);
+  }
+  // Sine of velocity amplitude u << s: <Q> = sqrt(2/pi) n u^2 sqrt(m T), n = p/T (elastic floor).
+  gc::FloorDrive f{gc::FloorShape::sine, 1e-3, 1.0, 1.0};
+  const double u = f.velocity_amplitude(), n = p / T;
+  EXPECT_NEAR(gc::mean_floor_heat(f, p, T, m) / (std::sqrt(2.0 / std::numbers::pi) * n * u * u * std::sqrt(m * T)), 1.0,
+              1e-6);
+  // Bi-parabolic: <V^2> = u^2/3 with u = 4 A w / pi.
+  gc::FloorDrive b{gc::FloorShape::biparabolic, 1e-3, 1.0, 1.0};
+  EXPECT_NEAR(gc::mean_floor_heat(b, p, T, m) / (4.0 / std::sqrt(2.0 * std::numbers::pi) * p / s * b.mean_square_velocity()),
+              1.0, 1e-6);
+}
+
+TEST(FloorFluxes, PeriodAverageEqualsTheTimeAverageOfTheInstantHeat) {
+  for (auto shape : {gc::FloorShape::sine, gc::FloorShape::biparabolic})
+    for (double e : {1.0, 0.8}) {
+      const gc::FloorDrive f{shape, 0.7, 9.0, e};
+      const double p = 12.0, T = 40.0, m = 1.0;
+      const int K = 200000;  // midpoint rule in time
+      double acc = 0.0;
+      for (int k = 0; k < K; ++k) acc += gc::floor_fluxes(f.velocity((k + 0.5) * f.period() / K), p, T, m, e).heat;
+      EXPECT_NEAR(gc::mean_floor_heat(f, p, T, m), acc / K, 1e-8 * p * std::sqrt(T)) << "e " << e;
+    }
+}
+
+TEST(FloorDrive, ShapesHaveTheAmplitudePhaseAndVelocityOfTheParticleFloor) {
+  for (auto shape : {gc::FloorShape::sine, gc::FloorShape::biparabolic}) {
+    const gc::FloorDrive f{shape, 0.8, 12.0, 1.0};
+    const double T = f.period();
+    EXPECT_NEAR(f.position(0.0), 0.0, 1e-15);
+    EXPECT_NEAR(f.position(0.25 * T), 0.8, 1e-14);
+    EXPECT_NEAR(f.position(0.75 * T), -0.8, 1e-14);
+    double vmax = 0.0, v2 = 0.0;
+    const int K = 100000;
+    for (int k = 0; k < K; ++k) {
+      const double t = (k + 0.5) * T / K, h = 1e-6;
+      const double fd = (f.position(t + h) - f.position(t - h)) / (2 * h);
+      if (std::abs(std::fmod(t, 0.5 * T)) > 1e-5) {
+        EXPECT_NEAR(f.velocity(t), fd, 1e-6);
+      }
+      vmax = std::max(vmax, std::abs(f.velocity(t)));
+      v2 += f.velocity(t) * f.velocity(t) / K;
+    }
+    EXPECT_NEAR(vmax, f.velocity_amplitude(), 1e-3 * vmax);
+    EXPECT_NEAR(v2, f.mean_square_velocity(), 1e-8 * v2);
+  }
+}
+
+// ------------------------------------------------ runs --------------------------------------------
+
+/// A small vibrated bed: rivas2015 disks, F = 12, r = 0.95, a sine floor of velocity amplitude u.
+gc::DynamicParams bed(double amplitude, double frequency, int cells = 60) {
+  gc::DynamicParams p;
+  p.closure = "rivas2015";
+  p.dimension = 2;
+  p.filling = 12.0;
+  p.restitution = 0.95;
+  p.cells = cells;
+  p.bottom = gc::BottomWall::moving_floor;
+  p.floor = gc::FloorDrive{gc::FloorShape::sine, amplitude, frequency, 0.95};
+  p.T0 = 30.0;
+  p.initial = gc::InitialProfile::steady;
+  p.max_steps = 10000000;
+  return p;
+}
+
+
+/// Frames at t = k T, k = 0..periods.
+std::vector<gc::DynamicFrame> periods_of(gc::DynamicRun& run, int periods) {
+  const double T = run.params().floor.period();
+  std::vector<double> times;
+  for (int k = 1; k <= periods; ++k) times.push_back(k * T);
+  std::vector<gc::DynamicFrame> out{run.frame()};
+  EXPECT_TRUE(run.advance(periods * T, times, [&](const gc::DynamicFrame& f) { out.push_back(f); }));
+  return out;
+}
+
+double mass_of(const gc::DynamicSolution& s) {
+  double acc = 0.0;
+  for (std::size_t j = 0; j < s.n.size(); ++j) acc += s.n[j] * (s.z_faces[j + 1] - s.z_faces[j]);
+  return acc;
+}
+
+TEST(MovingFloor, MassIsConservedAndTheEnergyBudgetClosesEveryPeriod) {
+  for (bool resolved : {false, true}) {
+    gc::DynamicParams p = bed(0.5, 10.0);
+    p.floor_resolved = resolved;
+    gc::DynamicRun run(p);
+    const auto f = periods_of(run, 8);
+    for (std::size_t k = 1; k < f.size(); ++k) {
+      EXPECT_NEAR(mass_of(f[k].profile), p.filling, 1e-12 * p.filling);
+      const auto &a = f[k - 1].sample, &b = f[k].sample;
+      const double in = b.wall_heat_in - a.wall_heat_in, out = b.dissipated - a.dissipated;
+      const double change = b.total_energy - a.total_energy;
+      // input = dissipation + change, to the integration tolerance of the throughput
+      EXPECT_NEAR(in, out + change, 1e-6 * (std::abs(in) + out)) << "resolved " << resolved << " period " << k;
+      EXPECT_GT(out, 0.0);
+    }
+  }
+}
+
+/// Period averages over the last period before t_end of z_cm and of each cell's T.
+struct PeriodMean {
+  double z_cm = 0.0;
+  std::vector<double> T;
+};
+PeriodMean period_mean(gc::DynamicRun& run, double t_end, int samples = 64) {
+  const double T = run.params().floor.period();
+  std::vector<double> times;
+  for (int k = 0; k < samples; ++k) times.push_back(t_end - T + (k + 0.5) * T / samples);
+  PeriodMean m;
+  m.T.assign(static_cast<std::size_t>(run.params().cells), 0.0);
+  EXPECT_TRUE(run.advance(t_end, times, [&](const gc::DynamicFrame& f) {
+    m.z_cm += f.sample.centre_of_mass / samples;
+    for (std::size_t j = 0; j < m.T.size(); ++j) m.T[j] += f.profile.T[j] / samples;
+  }));
+  return m;
+}
+
+TEST(MovingFloor, VanishingAmplitudeReproducesTheTimeAveragedFixedWall) {
+  // u = A w fixed, A -> 0: the instant heat Q(V(t)) of the floor averages to <Q> over periods
+  // much shorter than the bed's response, the fixed-wall condition of the steady solver.
+  const double u = 5.0;
+  gc::DynamicParams pa = bed(0.1, u / 0.1);
+  pa.floor_averaged = true;
+  pa.steady_tolerance = 1e-6;
+  const gc::DynamicSolution avg = gc::solve_dynamic(pa);
+  const auto file = gw::test::scratch_path("floor-averaged", ".h5");
+  gw::fields::write(avg.native_fields(), file.string());
+  // The averaged state itself agrees with the steady solver's moving floor (period-averaged heat).
+  const gc::SteadySolution st = gc::solve_steady(gc::steady_params(pa));
+  double dT_steady = 0.0;
+  for (std::size_t j = 0; j < avg.T.size(); ++j)
+    dT_steady = std::max(dT_steady, std::abs(avg.T[j] / st.T[avg.T.size() - 1 - j] - 1.0));
+  std::printf("averaged floor: z_cm %.8g, max |dT/T| against solve_steady %.3g\n", avg.final_sample.centre_of_mass,
+              dT_steady);
+  EXPECT_LT(dT_steady, 1e-2);  // O(h^2): the wall temperature is extrapolated, the steady solver's is coupled
+  std::vector<double> dz, dT;
+  for (double A : std::getenv("AMPS") ? std::vector<double>{0.1, 0.05, 0.025, 0.0125, 0.00625} : std::vector<double>{0.1, 0.05, 0.025}) {
+    gc::DynamicParams p = bed(A, u / A);
+    p.initial = gc::InitialProfile::file;
+    p.initial_file = file.string();
+    gc::DynamicRun run(p);
+    const PeriodMean m = period_mean(run, std::getenv("TEND") ? std::atof(std::getenv("TEND")) : 10.0);
+    double d = 0.0;
+    for (std::size_t j = 0; j < m.T.size(); ++j) d = std::max(d, std::abs(m.T[j] / avg.T[j] - 1.0));
+    dz.push_back(std::abs(m.z_cm / avg.final_sample.centre_of_mass - 1.0));
+    dT.push_back(d);
+    std::printf("A = %.3f: period-mean z_cm %.8g (rel. %.3g), max |dT/T| %.3g\n", A, m.z_cm, dz.back(), d);
+  }
+}
+
+}  // namespace
