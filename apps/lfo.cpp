@@ -5,6 +5,7 @@
 //   lfo --case column-lfo --set drive.shape=sine --segment-length 0
 //   lfo --case column-lfo --runs 4 --resume  # continue after Ctrl-C from output/column-lfo/checkpoint
 //   mpirun -np 4 lfo --case column-lfo --runs 8   # the runs as member processes over 4 ranks
+//   lfo --case column-lfo --continuum        # and the hydrodynamics with the moving floor, side by side
 //
 // Prints omega_0, I_0, A_0 (with its standard error over runs) and the model frequencies (2.23), (2.25).
 #include <filesystem>
@@ -43,12 +44,29 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", resume, "continue from <output>/<case>/checkpoint/ (saved on Ctrl-C and every "
                                    "run.checkpoint_interval s) if there is one");
   app.add_option("--stop-at", stop_at, "for tests: save a checkpoint and stop as if interrupted at this time");
+  gw::studies::LfoContinuumOptions cont;
+  app.add_flag("--continuum", cont.enabled,
+               "also run the time-dependent continuum with the floor moving as the drive, analyse its z_cm the same "
+               "way and print and plot it beside the particles' (docs/lfo.md)");
+  app.add_option("--continuum-closure", cont.closure, "--continuum: closure set (default: the case's first)");
+  app.add_option("--continuum-cells", cont.cells, "--continuum: Lagrangian cells (default 100)")
+      ->check(CLI::Range(4, 1000000));
+  app.add_option("--continuum-rtol", cont.rtol, "--continuum: CVODE relative tolerance (default 1e-6)")
+      ->check(CLI::Range(1e-12, 1e-3));
+  app.add_flag("--continuum-resolved-floor", cont.resolved,
+               "--continuum: resolve the floor's displacement (the gas rides on it) instead of the instant collision "
+               "heat at z = 0");
   std::string member_case, member_output;
   app.add_option("--member", member_case, "internal: run one run's case file (worker process under mpirun)");
   app.add_option("--member-output", member_output, "internal: output directory of --member");
 
   return gw::config::run_main(app, argc, argv, [&]() -> int {
     if (app.count("--stop-at") > 0) gw::compare::check_stop_at(stop_at);
+    const bool continuum_only = app.count("--continuum-closure") + app.count("--continuum-cells") +
+                                    app.count("--continuum-rtol") + app.count("--continuum-resolved-floor") > 0;
+    if (continuum_only && !cont.enabled)
+      throw gw::InputError("--continuum-closure, --continuum-cells, --continuum-rtol and --continuum-resolved-floor "
+                           "need --continuum");
     if (!member_case.empty()) {
       if (member_output.empty()) throw gw::InputError("--member needs --member-output");
       gw::studies::run_lfo_member(member_case, member_output, stop_at);
@@ -70,6 +88,7 @@ int main(int argc, char** argv) {
     ro.progress = true;
     ro.resume = resume;
     ro.stop_at = stop_at;
+    ro.continuum = cont;
     // Locally the runs follow each other in this process (one checkpoint); under mpirun each is a
     // member process, with the same results.
     if (cluster.active()) ro.member_command = gw::runs::self_command(argv[0], common.log_level);

@@ -934,6 +934,11 @@ struct DynamicRun::Impl {
     f.sample.dissipated = y[P.heat_index() + 1];
     f.wall_heat_flux = P.wall_heat_flux();
     f.dissipation = P.total_dissipation();
+    if (P.moving_floor) {
+      f.floor_velocity = P.prm.floor.velocity(tt);
+      f.floor_force = P.s.floor.force;
+      f.wall_temperature = P.s.Tw;
+    }
     f.profile = assemble(P, y, f.sample, stats());
     return f;
   }
@@ -1006,6 +1011,18 @@ DynamicState DynamicRun::state() const {
   s.steps = I.steps;
   s.y.assign(I.cv->y(), I.cv->y() + I.P.size());  // CVODE's vector holds the start state until the first step
   return s;
+}
+
+std::vector<double> DynamicRun::derivative(const DynamicState& state) {
+  Impl& I = *impl_;
+  if (state.y.size() != static_cast<std::size_t>(I.P.size()))
+    throw gw::InputError("dynamic solver: derivative of a state of " + std::to_string(state.y.size()) +
+                         " unknowns, the run has " + std::to_string(I.P.size()));
+  if (!I.P.evaluate(state.y.data(), state.t))
+    throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(state.t));
+  std::vector<double> ydot(state.y.size());
+  I.P.derivatives(state.y.data(), ydot.data());
+  return ydot;
 }
 
 DynamicFrame DynamicRun::frame() {

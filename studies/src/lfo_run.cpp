@@ -1,6 +1,7 @@
 #include "gw/studies/lfo_run.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <cmath>
 #include <memory>
@@ -20,6 +21,8 @@
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
+#include "gw/continuum/dynamic_run.hpp"
+#include "gw/continuum/models.hpp"
 #include "gw/fields/hdf5.hpp"
 #include "gw/particles/simulation.hpp"
 #include "gw/runs/members.hpp"
@@ -372,6 +375,67 @@ void run_lfo_member(const fs::path& case_file, const fs::path& output_dir, doubl
   write_text_atomically(output_dir / "done", config::to_toml(c));  // last: the outputs are complete
 }
 
+continuum::DynamicParams continuum_floor_params(const config::Case& c, const std::string& closure,
+                                                const LfoContinuumOptions& o) {
+  require_vibrated(c);
+  continuum::SteadyParams s = compare::steady_params(c, closure);
+  s.cells = o.cells;
+  continuum::set_moving_floor(s, c.drive.shape, c.drive.amplitude, c.drive.frequency, c.collision.wall_restitution_floor);
+  continuum::DynamicParams p = continuum::dynamic_params(s);
+  p.initial = continuum::InitialProfile::steady;
+  p.floor_resolved = o.resolved;
+  p.rtol = o.rtol;
+  p.atol = 1e-2 * o.rtol;
+  p.steady_tolerance = std::max(p.steady_tolerance, 10.0 * o.rtol);
+  p.t_max = std::max(c.run.equilibration + c.run.duration, 1.0);
+  p.max_steps = std::int64_t{1} << 40;  // a fixed duration: the end time bounds the run
+  return p;
+}
+
+LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length) {
+  require_vibrated(c);
+  LfoContinuum r;
+  r.closure = o.closure.empty() ? c.continuum.closures.front() : o.closure;
+  r.params = continuum_floor_params(c, r.closure, o);
+  // z_cm every 0.05 T from t = 0, at the particles' drive phases (phase 0 at t = 0).
+  const double T = r.params.floor.period(), dt = kLfoSampleFraction * T;
+  const double t_end = c.run.equilibration + c.run.duration;
+  const auto n = static_cast<std::size_t>(std::floor(t_end / dt * (1.0 + 1e-12)));
+  std::vector<double> times;
+  for (std::size_t k = 1; k <= n; ++k) times.push_back(static_cast<double>(k) * dt);
+  log::info("{}: continuum ({}, {} cells, moving floor{}): {} periods", c.info.name, r.closure, o.cells,
+            o.resolved ? ", resolved" : "", t_end / T);
+  const auto t0 = std::chrono::steady_clock::now();
+  continuum::DynamicRun run(r.params);
+  const continuum::DynamicFrame first = run.frame();
+  r.series.t0 = 0.0;
+  r.series.dt = dt;
+  r.series.value.push_back(first.sample.centre_of_mass);
+  continuum::DynamicSample last = first.sample;
+  const bool done = run.advance(
+      times.empty() ? 0.0 : times.back(), times,
+      [&](const continuum::DynamicFrame& f) {
+        r.series.value.push_back(f.sample.centre_of_mass);
+        last = f.sample;
+      },
+      [](double, std::int64_t) { return !interrupted(); });
+  if (!done)
+    throw Error(fmt::format("{}: the continuum run was interrupted at t = {:.6g} (it keeps no checkpoint)", c.info.name,
+                            run.time()));
+  r.steps = run.steps();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.heat_in = last.wall_heat_in - first.sample.wall_heat_in;
+  r.budget_residual = (last.total_energy - first.sample.total_energy) - r.heat_in + (last.dissipated - first.sample.dissipated);
+
+  lfo::AnalysisOptions ao;
+  ao.t_transient = c.run.equilibration;
+  ao.peak.omega_drive = r.params.floor.frequency;
+  const std::size_t analysed = lfo::discard_transient(r.series, ao.t_transient).value.size();
+  ao.spectrum.segment_length = segment_length >= analysed ? 0 : segment_length;
+  r.analysis = lfo::analyse({r.series}, ao);
+  return r;
+}
+
 lfo::AnalysisOptions lfo_analysis_options(const LfoEnsemble& e, std::size_t segment_length) {
   lfo::AnalysisOptions o;
   o.t_transient = e.t_transient;
@@ -397,20 +461,22 @@ std::string spectrum_table(const lfo::Spectrum& s) {
   return o.str();
 }
 
-std::string series_table(const std::vector<lfo::Series>& runs) {
+std::string series_table(const std::vector<lfo::Series>& runs, const lfo::Series* continuum = nullptr) {
   std::ostringstream o;
-  o << "# t z_cm(run 0) z_cm(run 1) ...\n";
+  o << "# t z_cm(run 0) z_cm(run 1) ..." << (continuum ? " z_cm(continuum)" : "") << "\n";
   const std::size_t n = runs.empty() ? 0 : runs.front().value.size();
   for (std::size_t i = 0; i < n; ++i) {
     o << fmt::format("{:.10g}", runs.front().time(i));
     for (const auto& r : runs) o << fmt::format(" {:.10g}", r.value[i]);
+    if (continuum) o << (i < continuum->value.size() ? fmt::format(" {:.10g}", continuum->value[i]) : std::string(" NaN"));
     o << '\n';
   }
   return o.str();
 }
 
 // The plot commands of the two images (run_gnuplot adds the terminal and output lines).
-std::string spectrum_script(const std::string& title, const lfo::Analysis& a, double omega_drive) {
+std::string spectrum_script(const std::string& title, const lfo::Analysis& a, double omega_drive,
+                            const lfo::Analysis* continuum = nullptr) {
   std::ostringstream s;
   s << "set title '" << title << " - power spectrum of z_cm (" << a.runs << " runs x " << a.segments
     << " segments)'\nset xlabel 'omega (angular frequency, sqrt(g/d))'\n"
@@ -424,16 +490,28 @@ std::string spectrum_script(const std::string& title, const lfo::Analysis& a, do
   s << fmt::format("set arrow 2 from {0:.10g}, graph 0 to {0:.10g}, graph 1 nohead lc 'blue' dt 2\n", a.omega0);
   s << fmt::format("set label 2 'omega_0 = {0:.4g}' at {0:.10g}, graph 0.88 left offset 0.5,0 tc 'blue'\n",
                    a.omega0);
-  s << "plot 'spectrum.dat' using 1:(($2 > 0) ? $2 : NaN) with lines lc 'black' title 'psd'\n";
+  if (continuum) {
+    s << fmt::format("set arrow 3 from {0:.10g}, graph 0 to {0:.10g}, graph 1 nohead lc 'dark-green' dt 3\n",
+                     continuum->omega0);
+    s << fmt::format("set label 3 'continuum omega_0 = {0:.4g}' at {0:.10g}, graph 0.81 left offset 0.5,0 tc "
+                     "'dark-green'\n",
+                     continuum->omega0);
+  }
+  s << "plot 'spectrum.dat' using 1:(($2 > 0) ? $2 : NaN) with lines lc 'black' title '" << (continuum ? "particles" : "psd")
+    << "'";
+  if (continuum)
+    s << ", 'spectrum-continuum.dat' using 1:(($2 > 0) ? $2 : NaN) with lines lc 'dark-green' title 'continuum'";
+  s << "\n";
   return s.str();
 }
 
-std::string series_script(const std::string& title, std::size_t runs) {
+std::string series_script(const std::string& title, std::size_t runs, bool continuum = false) {
   std::ostringstream s;
   s << "set title '" << title << " - centre of mass after the transient'\nset xlabel 't / sqrt(d/g)'\n"
     << "set ylabel 'z_cm / d'\nset key top right\nplot ";
   for (std::size_t r = 0; r < runs; ++r)
     s << (r ? ", " : "") << fmt::format("'zcm.dat' using 1:{} with lines title 'run {}'", r + 2, r);
+  if (continuum) s << fmt::format(", 'zcm.dat' using 1:{} with lines lc 'dark-green' title 'continuum'", runs + 2);
   s << "\n";
   return s.str();
 }
@@ -441,14 +519,16 @@ std::string series_script(const std::string& title, std::size_t runs) {
 }  // namespace
 
 std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& title, const lfo::Analysis& a,
-                                      double omega_drive) {
+                                      double omega_drive, const lfo::Analysis* continuum) {
   const fs::path work = dir / "plot-data";
   fs::create_directories(work);
   write_text_atomically(work / "spectrum.dat", spectrum_table(a.spectrum));
-  write_text_atomically(work / "zcm.dat", series_table(a.series));
+  if (continuum) write_text_atomically(work / "spectrum-continuum.dat", spectrum_table(continuum->spectrum));
+  const lfo::Series* cz = continuum && !continuum->series.empty() ? &continuum->series.front() : nullptr;
+  write_text_atomically(work / "zcm.dat", series_table(a.series, cz));
   std::vector<fs::path> images =
-      compare::run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive));
-  for (auto& image : compare::run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size())))
+      compare::run_gnuplot(dir, "spectrum", "1200,800", spectrum_script(title, a, omega_drive, continuum));
+  for (auto& image : compare::run_gnuplot(dir, "zcm", "1200,800", series_script(title, a.series.size(), cz != nullptr)))
     images.push_back(std::move(image));
   return images;
 }
@@ -460,6 +540,7 @@ LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions opti
   r.ensemble = options.member_command.empty() ? run_lfo_ensemble(c, options) : run_lfo_members(c, dir, options);
   const LfoEnsemble& e = r.ensemble;
   r.analysis = analyse_ensemble(e, segment_length);
+  if (options.continuum.enabled) r.continuum = run_lfo_continuum(c, options.continuum, segment_length);
   if (e.profile_outside_fraction > 1e-3)
     log::warn("{}: {:.2g} of the particles fell outside the centred profile", c.info.name,
               e.profile_outside_fraction);
@@ -474,9 +555,14 @@ LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions opti
   // lfo.h5 and the plots replace an earlier result together or not at all.
   OutputTransaction result(dir);
   lfo::write_hdf5(dir / "lfo.h5", r.analysis, &prov);
+  if (r.continuum) {
+    auto cprov = prov;
+    cprov.program = "lfo --continuum";
+    lfo::write_hdf5(dir / "lfo-continuum.h5", r.continuum->analysis, &cprov);
+  }
   r.plots = "no plots (gnuplot with pngcairo and svg not found)";
   if (compare::plotting_available()) {
-    write_lfo_plots(dir, c.info.name, r.analysis, e.omega_drive);
+    write_lfo_plots(dir, c.info.name, r.analysis, e.omega_drive, r.continuum ? &r.continuum->analysis : nullptr);
     r.plots = "spectrum.{png,svg}, zcm.{png,svg}";
   } else {
     log::warn("{}: {}", c.info.name, r.plots);
@@ -505,7 +591,20 @@ std::string lfo_summary(const config::Case& c, const LfoResult& r, const fs::pat
                      "(rho_g = {:.4g}, m_s = {:.4g}, h_g = {:.4g})\n",
                      c.info.name, a.model->omega_continuum, a.model->omega_thermo, a.model->rho_g, a.model->m_s,
                      a.model->h_g);
-  s += fmt::format("{}: wrote lfo.h5, {} -> {}\n", c.info.name, r.plots, dir.string());
+  if (r.continuum) {
+    const LfoContinuum& k = *r.continuum;
+    const lfo::Analysis& ca = k.analysis;
+    s += fmt::format("{}: continuum ({}, {} cells, {} floor{}, rtol {:.2g}): w0 = {:.5g} (w0/wf = {:.4g}{}), I0 = {:.4g}, "
+                     "A0 = {:.4g}; {} steps, {:.3g} s, energy budget residual {:.3g} of heat input {:.6g}\n",
+                     c.info.name, k.closure, k.params.cells, c.drive.shape, k.params.floor_resolved ? " resolved" : "",
+                     k.params.rtol, ca.omega0, ca.omega0 / k.params.floor.frequency,
+                     ca.peak.local_maximum ? "" : ", edge of the search range", ca.I0, ca.A0, k.steps, k.wall_seconds,
+                     k.budget_residual, k.heat_in);
+    s += fmt::format("{}: particles vs continuum: w0 {:.5g} vs {:.5g}, I0 {:.4g} vs {:.4g}, A0 {:.4g} vs {:.4g}\n",
+                     c.info.name, a.omega0, ca.omega0, a.I0, ca.I0, a.A0, ca.A0);
+  }
+  s += fmt::format("{}: wrote lfo.h5{}, {} -> {}\n", c.info.name, r.continuum ? ", lfo-continuum.h5" : "", r.plots,
+                   dir.string());
   return s;
 }
 

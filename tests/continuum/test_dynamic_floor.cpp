@@ -217,4 +217,48 @@ TEST(MovingFloor, VanishingAmplitudeReproducesTheTimeAveragedFixedWall) {
   }
 }
 
+double z_cm_after(gc::DynamicParams p, double t_end) {
+  gc::DynamicRun run(p);
+  EXPECT_TRUE(run.advance(t_end, {}, {}));
+  return run.frame().sample.centre_of_mass;
+}
+
+TEST(MovingFloor, ConvergesInTheTimeTolerance) {
+  // CVODE chooses its steps; the global error of z_cm after two periods against a run at rtol = 1e-11
+  // falls as rtol^p (tolerance proportionality).
+  gc::DynamicParams p = bed(0.5, 10.0);
+  const double t_end = 2.0 * p.floor.period();
+  p.rtol = 1e-11;
+  p.atol = 1e-13;
+  p.steady_tolerance = 1e-9;
+  const double ref = z_cm_after(p, t_end);
+  std::vector<double> err;
+  for (double rtol : {1e-5, 1e-6, 1e-7, 1e-8}) {
+    p.rtol = rtol;
+    p.atol = 1e-2 * rtol;
+    p.steady_tolerance = 10 * rtol;
+    err.push_back(std::abs(z_cm_after(p, t_end) - ref));
+    std::printf("rtol %.0e: |z_cm - ref| = %.3g\n", rtol, err.back());
+  }
+  const double order = std::log10(err.front() / err.back()) / 3.0;
+  std::printf("observed order in rtol: %.3f\n", order);
+  EXPECT_GT(order, 0.6);  // observed 0.80
+  EXPECT_LT(err.back(), 1e-6 * ref);
+}
+
+TEST(MovingFloor, ConvergesInTheCells) {
+  // z_cm after two periods from each grid's period-averaged steady state; differences of successive
+  // doublings give the observed order.
+  std::vector<double> z;
+  for (int M : {25, 50, 100, 200}) {
+    gc::DynamicParams p = bed(0.5, 10.0, M);
+    z.push_back(z_cm_after(p, 2.0 * p.floor.period()));
+    std::printf("cells %d: z_cm %.10g\n", M, z.back());
+  }
+  const double e1 = std::abs(z[1] - z[0]), e2 = std::abs(z[2] - z[1]), e3 = std::abs(z[3] - z[2]);
+  std::printf("observed orders: %.3f %.3f\n", std::log2(e1 / e2), std::log2(e2 / e3));
+  EXPECT_GT(std::log2(e2 / e3), 1.5);
+  EXPECT_LT(e3, 1e-3 * z[3]);
+}
+
 }  // namespace

@@ -27,6 +27,11 @@ struct DynamicFrame {
   DynamicSample sample;
   double wall_heat_flux = 0.0;  // instantaneous heat flux into the bed at the wall
   double dissipation = 0.0;     // instantaneous total dissipation, sum over cells of I h
+  /// Moving floor: its velocity, the force of particle-floor collisions on the gas (floor.hpp; with
+  /// the instant heat it is F(V(t)), reported, not fed back), the gas temperature at the floor.
+  double floor_velocity = 0.0;
+  double floor_force = 0.0;
+  double wall_temperature = 0.0;
   DynamicSolution profile;      // native cells and faces at t (stats: the run's so far)
 };
 using FrameObserver = std::function<void(const DynamicFrame&)>;
@@ -60,6 +65,11 @@ class DynamicRun {
   DynamicState state() const;
   /// The frame at time().
   DynamicFrame frame();
+  /// The right-hand side dy/dt of the semi-discrete system at (state.t, state.y), the two budget
+  /// integrals last (for linear analyses: a difference-quotient Jacobian about a steady state).
+  /// Throws gw::InputError for a state of the wrong size and gw::Error for one the closure cannot
+  /// evaluate.
+  std::vector<double> derivative(const DynamicState& state);
   /// CVODE counters of this process's integration, the steps counted over the whole run.
   DynamicStats stats() const;
 

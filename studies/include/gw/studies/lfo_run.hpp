@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gw/config/case.hpp"
 #include "gw/analysis/lfo.hpp"
+#include "gw/continuum/dynamic.hpp"
 
 namespace gw::studies {
 
@@ -20,6 +22,16 @@ inline constexpr double kLfoSampleFraction = 0.05;
 
 /// Throws gw::InputError naming drive.type unless the case is a vibrated bed.
 void require_vibrated(const config::Case& c);
+
+/// The continuum side of `lfo --continuum`: the time-dependent hydrodynamics of the same case with
+/// the floor moving as the drive (continuum/dynamic.hpp, BottomWall::moving_floor).
+struct LfoContinuumOptions {
+  bool enabled = false;
+  std::string closure;       // empty: the case's first continuum.closures entry
+  int cells = 100;           // Lagrangian cells
+  double rtol = 1e-6;        // CVODE relative tolerance (absolute: 1e-2 rtol)
+  bool resolved = false;     // resolve the floor's displacement (DynamicParams::floor_resolved)
+};
 
 struct LfoRunOptions {
   std::size_t runs = 1;   // seeds run.seed, run.seed + 1, ...
@@ -34,6 +46,7 @@ struct LfoRunOptions {
   /// "--member <case> --member-output <dir>" (run_lfo_member), spread over the MPI ranks
   /// (gw/runs/members.hpp), and adds their results in run order: the same bits as one process.
   std::vector<std::string> member_command;
+  LfoContinuumOptions continuum;
 };
 
 /// Everything the engine runs produce, in particle units (d = m = g = 1).
@@ -75,21 +88,50 @@ analysis::lfo::Analysis analyse_ensemble(const LfoEnsemble& e, std::size_t segme
 /// Writes spectrum.{png,svg} (log power vs omega, omega_f and omega_0 marked) and zcm.{png,svg}
 /// (the analysed z_cm series of every run) into `dir` through gnuplot, each image atomically;
 /// data and scripts go to dir/plot-data. Returns the images. Throws gw::Error if gnuplot fails.
+/// With `continuum`, both spectra and both z_cm histories are overlaid (its series in zcm.dat's last
+/// column, its spectrum in spectrum-continuum.dat).
 std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& dir, const std::string& title,
-                                                   const analysis::lfo::Analysis& a, double omega_drive);
+                                                   const analysis::lfo::Analysis& a, double omega_drive,
+                                                   const analysis::lfo::Analysis* continuum = nullptr);
+
+/// The dynamic continuum of a vibrated case and closure: the steady mapping of the case, the floor of
+/// its drive (continuum::set_moving_floor: drive.shape, amplitude, frequency and
+/// collision.wall_restitution_floor), started from the period-averaged steady state.
+continuum::DynamicParams continuum_floor_params(const config::Case& c, const std::string& closure,
+                                                const LfoContinuumOptions& o);
+
+/// The continuum's z_cm(t) and its analysis.
+struct LfoContinuum {
+  std::string closure;
+  continuum::DynamicParams params;
+  analysis::lfo::Series series;      // z_cm every kLfoSampleFraction T from t = 0, at phase 0
+  analysis::lfo::Analysis analysis;  // the particles' options (transient, segments, peak search); no profile
+  std::int64_t steps = 0;
+  double wall_seconds = 0.0;
+  double budget_residual = 0.0;      // (E(t) - E(0)) - (heat in - dissipated), over the run
+  double heat_in = 0.0;              // heat into the bed over the run
+};
+
+/// Runs the continuum of the case for run.equilibration + run.duration and analyses its z_cm like
+/// the particles' (one series; Welch segments of `segment_length` samples). Throws gw::Error when
+/// interrupted (Ctrl-C: no checkpoint of the continuum part) or when CVODE fails.
+LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length);
 
 /// What the `lfo` program produces: the ensemble, its analysis, and which plots were written.
 struct LfoResult {
   LfoEnsemble ensemble;
   analysis::lfo::Analysis analysis;
   std::string plots;  // "spectrum.{png,svg}, zcm.{png,svg}", or why there are none
+  std::optional<LfoContinuum> continuum;  // --continuum
 };
 
 /// The `lfo` program's run into `dir` (<output>/<case>): run_lfo_ensemble with its checkpoint in
 /// dir/checkpoint (options.checkpoint_dir is set here), analyse_ensemble, a warning when particles
 /// fell outside the centred profile or the spectral peak sits on the edge of the search range,
 /// then lfo.h5 (provenance with `command_line`) and the plots as one result (an OutputTransaction),
-/// and the checkpoint removed. Throws as run_lfo_ensemble.
+/// and the checkpoint removed. With options.continuum.enabled also the continuum
+/// (run_lfo_continuum), written to lfo-continuum.h5 and overlaid in the plots. Throws as
+/// run_lfo_ensemble.
 LfoResult run_lfo(const config::Case& c, const std::filesystem::path& dir, LfoRunOptions options,
                   std::size_t segment_length, const std::string& command_line);
 
