@@ -1,32 +1,73 @@
+// Benchmark of the dynamic continuum with the moving floor: the vibrated column of data/cases/column-lfo
+// (kinetic 3D, F = 12 (N = 12 per d^2), r = 0.9, bi-parabolic floor A = 1, w = 12, floor restitution
+// 0.9), from the period-averaged steady state, for a number of drive periods.
+// Usage: bench_continuum_floor [--cells M] [--periods P] [--rtol R] [--sine] [--resolved]
+//   (defaults 400 cells, 2000 periods, rtol 1e-6). Prints one JSON line.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
+
 #include "gw/continuum/dynamic_run.hpp"
 #include "gw/continuum/steady.hpp"
-namespace gc = gw::continuum;
+
 int main(int argc, char** argv) {
-  int M = argc > 1 ? std::atoi(argv[1]) : 100;
-  double periods = argc > 2 ? std::atof(argv[2]) : 20;
-  int shape = argc > 3 ? std::atoi(argv[3]) : 1;
+  namespace gc = gw::continuum;
+  int cells = 400;
+  double periods = 2000, rtol = 1e-6;
+  bool sine = false, resolved = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_continuum_floor: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--cells") cells = std::atoi(next());
+    else if (a == "--periods") periods = std::atof(next());
+    else if (a == "--rtol") rtol = std::atof(next());
+    else if (a == "--sine") sine = true;
+    else if (a == "--resolved") resolved = true;
+    else {
+      std::fprintf(stderr, "bench_continuum_floor: unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
   gc::DynamicParams p;
-  p.closure = "kinetic"; p.dimension = 3; p.filling = 12; p.restitution = 0.9; p.cells = M;
+  p.closure = "kinetic";
+  p.dimension = 3;
+  p.filling = 12.0;
+  p.restitution = 0.9;
+  p.cells = cells;
   p.bottom = gc::BottomWall::moving_floor;
-  p.floor = gc::FloorDrive{shape ? gc::FloorShape::biparabolic : gc::FloorShape::sine, 1.0, 12.0, 0.9};
-  if (argc > 5) { p.rtol = std::atof(argv[5]); p.atol = p.rtol * 1e-2; p.steady_tolerance = 10 * p.rtol; }
-  if (argc > 6) p.floor_resolved = std::atoi(argv[6]) != 0;
-  p.T0 = 144.0; p.initial = gc::InitialProfile::steady; p.max_steps = 100000000; p.t_max = 1e9;
-  const auto st = gc::solve_steady(gc::steady_params(p));
-  std::printf("steady Tw=%g top T=%g bed=%g\n", st.wall_temperature, st.T.front(), st.bed_height());
-  auto t0 = std::chrono::steady_clock::now();
+  p.floor = gc::FloorDrive{sine ? gc::FloorShape::sine : gc::FloorShape::biparabolic, 1.0, 12.0, 0.9};
+  p.floor_resolved = resolved;
+  p.T0 = 144.0;
+  p.rtol = rtol;
+  p.atol = 1e-2 * rtol;
+  p.steady_tolerance = 10.0 * rtol;
+  p.initial = gc::InitialProfile::steady;
+  p.max_steps = std::int64_t{1} << 40;
+  p.t_max = 1e9;
+  const auto t0 = std::chrono::steady_clock::now();
   gc::DynamicRun run(p);
-  const double T = p.floor.period();
-  std::vector<double> out;
-  for (int k = 1; k <= periods * 20; ++k) out.push_back(k * T / 20);
-  int c = 0;
-  run.advance(periods * T, out, [&](const gc::DynamicFrame& f) {
-    if (c++ % (20 * (argc > 4 ? std::atoi(argv[4]) : 1)) == 0) std::printf("t=%8.3f zcm=%.6f E=%.6g q=%.4g D=%.4g steps=%lld mach=%.3g\n", f.sample.t, f.sample.centre_of_mass, f.sample.total_energy, f.wall_heat_flux, f.dissipation, (long long)f.sample.step, f.sample.max_mach);
-  });
-  double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto s = run.stats();
-  std::printf("wall %.2f s steps %lld rhs %lld jac %lld\n", w, (long long)s.steps, (long long)s.rhs_evaluations, (long long)s.jacobian_evaluations);
+  const auto first = run.frame().sample;
+  const double t_end = periods * p.floor.period();
+  run.advance(t_end, {}, {});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto last = run.frame().sample;
+  const auto st = run.stats();
+  const double budget = (last.total_energy - first.total_energy) - (last.wall_heat_in - first.wall_heat_in) +
+                        (last.dissipated - first.dissipated);
+  std::printf("{\"bench\":\"continuum_floor_column_lfo\",\"shape\":\"%s\",\"resolved\":%s,\"cells\":%d,\"periods\":%g,"
+              "\"rtol\":%g,\"steps\":%lld,\"rhs_evaluations\":%lld,\"jacobian_evaluations\":%lld,\"z_cm_end\":%.8g,"
+              "\"budget_residual_rel\":%.3g,\"seconds\":%.3f,\"steps_per_period\":%.1f}\n",
+              sine ? "sine" : "biparabolic", resolved ? "true" : "false", cells, periods, rtol,
+              static_cast<long long>(st.steps), static_cast<long long>(st.rhs_evaluations),
+              static_cast<long long>(st.jacobian_evaluations), last.centre_of_mass,
+              budget / (last.wall_heat_in - first.wall_heat_in), wall, static_cast<double>(st.steps) / periods);
+  return 0;
 }

@@ -127,6 +127,11 @@ gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
+# lfo --continuum: the continuum with the moving floor beside the particles, in the output and the plots.
+gw_add_script_test(cli.lfo.continuum LABEL validation TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_continuum.sh
+  ${OUT}/lfo-continuum -- $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --continuum --continuum-cells 20)
+gw_cli_test(cli.lfo.continuum_needs_flag unit 2 "need --continuum" --absent ${OUT}/lfo-cells
+  -- $<TARGET_FILE:lfo> --case column-lfo --continuum-cells 50 --output ${OUT}/lfo-cells)
 # Range errors name the value and the bound (not the largest double in 300 digits).
 gw_cli_test(cli.lfo.zero_runs unit 2 "--runs: '0' must be > 0$" --absent ${OUT}/lfo-zero
   -- $<TARGET_FILE:lfo> --runs 0 --output ${OUT}/lfo-zero)

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -154,6 +153,7 @@ TEST(MovingFloor, MassIsConservedAndTheEnergyBudgetClosesEveryPeriod) {
     p.floor_resolved = resolved;
     gc::DynamicRun run(p);
     const auto f = periods_of(run, 8);
+    double worst = 0.0;
     for (std::size_t k = 1; k < f.size(); ++k) {
       EXPECT_NEAR(mass_of(f[k].profile), p.filling, 1e-12 * p.filling);
       const auto &a = f[k - 1].sample, &b = f[k].sample;
@@ -161,8 +161,11 @@ TEST(MovingFloor, MassIsConservedAndTheEnergyBudgetClosesEveryPeriod) {
       const double change = b.total_energy - a.total_energy;
       // input = dissipation + change, to the integration tolerance of the throughput
       EXPECT_NEAR(in, out + change, 1e-6 * (std::abs(in) + out)) << "resolved " << resolved << " period " << k;
+      worst = std::max(worst, std::abs(in - out - change) / (std::abs(in) + out));
       EXPECT_GT(out, 0.0);
     }
+    std::printf("%s floor: largest budget residual per period %.3g of the throughput\n",
+                resolved ? "resolved" : "instant", worst);
   }
 }
 
@@ -203,18 +206,26 @@ TEST(MovingFloor, VanishingAmplitudeReproducesTheTimeAveragedFixedWall) {
               dT_steady);
   EXPECT_LT(dT_steady, 1e-2);  // O(h^2): the wall temperature is extrapolated, the steady solver's is coupled
   std::vector<double> dz, dT;
-  for (double A : std::getenv("AMPS") ? std::vector<double>{0.1, 0.05, 0.025, 0.0125, 0.00625} : std::vector<double>{0.1, 0.05, 0.025}) {
+  for (double A : {0.05, 0.025, 0.0125}) {
     gc::DynamicParams p = bed(A, u / A);
     p.initial = gc::InitialProfile::file;
     p.initial_file = file.string();
     gc::DynamicRun run(p);
-    const PeriodMean m = period_mean(run, std::getenv("TEND") ? std::atof(std::getenv("TEND")) : 10.0);
+    const PeriodMean m = period_mean(run, 10.0);
     double d = 0.0;
     for (std::size_t j = 0; j < m.T.size(); ++j) d = std::max(d, std::abs(m.T[j] / avg.T[j] - 1.0));
     dz.push_back(std::abs(m.z_cm / avg.final_sample.centre_of_mass - 1.0));
     dT.push_back(d);
-    std::printf("A = %.3f: period-mean z_cm %.8g (rel. %.3g), max |dT/T| %.3g\n", A, m.z_cm, dz.back(), d);
+    std::printf("A = %.4f: period-mean z_cm %.8g (rel. %.3g), max |dT/T| %.3g\n", A, m.z_cm, dz.back(), d);
   }
+  // Observed 0.0375, 0.024, 0.0138 in z_cm and 0.093, 0.060, 0.035 in T: the thermal boundary layer
+  // of the wall's periodic response gives order 1/2 at large w, the wall cell order 1 below it.
+  for (std::size_t k = 1; k < dz.size(); ++k) {
+    EXPECT_GT(dz[k - 1] / dz[k], 1.4) << "z_cm, halving " << k;
+    EXPECT_GT(dT[k - 1] / dT[k], 1.4) << "T, halving " << k;
+  }
+  EXPECT_LT(dz.back(), 0.02);
+  EXPECT_LT(dT.back(), 0.05);
 }
 
 double z_cm_after(gc::DynamicParams p, double t_end) {
