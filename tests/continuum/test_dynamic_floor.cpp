@@ -148,8 +148,10 @@ double mass_of(const gc::DynamicSolution& s) {
 }
 
 TEST(MovingFloor, MassIsConservedAndTheEnergyBudgetClosesEveryPeriod) {
+  for (auto shape : {gc::FloorShape::sine, gc::FloorShape::biparabolic})
   for (bool resolved : {false, true}) {
     gc::DynamicParams p = bed(0.5, 10.0);
+    p.floor.shape = shape;
     p.floor_resolved = resolved;
     gc::DynamicRun run(p);
     const auto f = periods_of(run, 8);
@@ -164,8 +166,8 @@ TEST(MovingFloor, MassIsConservedAndTheEnergyBudgetClosesEveryPeriod) {
       worst = std::max(worst, std::abs(in - out - change) / (std::abs(in) + out));
       EXPECT_GT(out, 0.0);
     }
-    std::printf("%s floor: largest budget residual per period %.3g of the throughput\n",
-                resolved ? "resolved" : "instant", worst);
+    std::printf("%s %s floor: largest budget residual per period %.3g of the throughput\n",
+                shape == gc::FloorShape::sine ? "sine" : "biparabolic", resolved ? "resolved" : "instant", worst);
   }
 }
 
@@ -270,6 +272,21 @@ TEST(MovingFloor, ConvergesInTheCells) {
   std::printf("observed orders: %.3f %.3f\n", std::log2(e1 / e2), std::log2(e2 / e3));
   EXPECT_GT(std::log2(e2 / e3), 1.5);
   EXPECT_LT(e3, 1e-3 * z[3]);
+}
+
+TEST(MovingFloor, SteadySolverBalancesThePeriodAveragedHeat) {
+  // The steady solver's moving floor: the heat entering at the wall is <Q> at p = m g N and the
+  // wall temperature, and equals the total dissipation.
+  for (auto shape : {gc::FloorShape::sine, gc::FloorShape::biparabolic}) {
+    gc::DynamicParams p = bed(0.5, 10.0, 200);
+    p.floor.shape = shape;
+    const gc::SteadySolution st = gc::solve_steady(gc::steady_params(p));
+    const double J = gc::mean_floor_heat(p.floor, p.mass * p.gravity * p.filling, st.wall_temperature, p.mass);
+    EXPECT_NEAR(st.heat_flux_faces.back(), J, 1e-9 * J);
+    EXPECT_NEAR(st.total_dissipation, J, 1e-8 * J);
+    std::printf("%s: Tw = %.8g, <Q> = %.8g, dissipation %.8g\n", shape == gc::FloorShape::sine ? "sine" : "biparabolic",
+                st.wall_temperature, J, st.total_dissipation);
+  }
 }
 
 }  // namespace
