@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     if (cluster.worker()) return cluster.serve();
     const auto c = common.load_case();
     gw::studies::require_vibrated(c);  // before anything is created or run
+    gw::studies::check_lfo_continuum(c, cont);
     const auto dir = std::filesystem::path(common.output) / c.info.name;
     gw::ensure_writable_directory(dir);
     const gw::OutputLock lock(dir);

@@ -392,6 +392,19 @@ continuum::DynamicParams continuum_floor_params(const config::Case& c, const std
   return p;
 }
 
+void check_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o) {
+  if (!o.enabled) return;
+  const std::string closure = o.closure.empty() ? c.continuum.closures.front() : o.closure;
+  const continuum::DynamicParams p = continuum_floor_params(c, closure, o);
+  continuum::ClosureParams cp;
+  cp.dimension = p.dimension;
+  cp.diameter = p.diameter;
+  cp.mass = p.mass;
+  cp.restitution = p.restitution;
+  cp.prandtl = p.prandtl;
+  (void)continuum::make_closure(closure, cp);
+}
+
 LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length) {
   require_vibrated(c);
   LfoContinuum r;
@@ -536,6 +549,7 @@ std::vector<fs::path> write_lfo_plots(const fs::path& dir, const std::string& ti
 LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions options, std::size_t segment_length,
                   const std::string& command_line) {
   options.checkpoint_dir = dir / "checkpoint";
+  check_lfo_continuum(c, options.continuum);
   LfoResult r;
   r.ensemble = options.member_command.empty() ? run_lfo_ensemble(c, options) : run_lfo_members(c, dir, options);
   const LfoEnsemble& e = r.ensemble;

@@ -132,6 +132,8 @@ gw_add_script_test(cli.lfo.continuum LABEL validation TIMEOUT 120 COMMAND ${CMAK
   ${OUT}/lfo-continuum -- $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --continuum --continuum-cells 20)
 gw_cli_test(cli.lfo.continuum_needs_flag unit 2 "need --continuum" --absent ${OUT}/lfo-cells
   -- $<TARGET_FILE:lfo> --case column-lfo --continuum-cells 50 --output ${OUT}/lfo-cells)
+gw_cli_test(cli.lfo.continuum_bad_closure unit 2 "unknown closure set 'nosuch'" --absent ${OUT}/lfo-closure
+  -- $<TARGET_FILE:lfo> --case column-lfo --continuum --continuum-closure nosuch --output ${OUT}/lfo-closure)
 # Range errors name the value and the bound (not the largest double in 300 digits).
 gw_cli_test(cli.lfo.zero_runs unit 2 "--runs: '0' must be > 0$" --absent ${OUT}/lfo-zero
   -- $<TARGET_FILE:lfo> --runs 0 --output ${OUT}/lfo-zero)

@@ -100,6 +100,10 @@ std::vector<std::filesystem::path> write_lfo_plots(const std::filesystem::path& 
 continuum::DynamicParams continuum_floor_params(const config::Case& c, const std::string& closure,
                                                 const LfoContinuumOptions& o);
 
+/// Refuses (gw::InputError) a continuum that cannot run, before anything runs: the closure's name
+/// and dimension, the floor's row (drive.shape) and parameters. Nothing when o.enabled is false.
+void check_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o);
+
 /// The continuum's z_cm(t) and its analysis.
 struct LfoContinuum {
   std::string closure;
