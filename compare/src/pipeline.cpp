@@ -207,6 +207,7 @@ class ParticleRun {
     if (auto halves = cg_->half_results(prov))
       r.halves.emplace(units::to_case_units(std::move(halves->first), units::scale_of(c_)),
                        units::to_case_units(std::move(halves->second), units::scale_of(c_)));
+    if (r.halves) r.blocks = cg_->block_results(prov);
     return r;
   }
 };
@@ -215,7 +216,7 @@ class ParticleRun {
 
 double grid_height(const config::Case& c, const continuum::SteadySolution& sol) {
   const double N = sol.sigma_faces.back();
-  const double z = sol.z_of_sigma(1e-5 * N);
+  const double z = sol.z_of_sigma(1e-5 * N) + wall_offset(c);
   const double bin = c.coarsegrain.bin_width;
   const double automatic = (std::ceil(z / bin) + 2.0) * bin;
   if (!(c.coarsegrain.z_max > 0)) return automatic;
@@ -304,7 +305,8 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
   report.basis = c.check.basis;
   const Tolerances tol = o.check ? tolerances(c) : Tolerances{};
   if (pr.halves) {
-    report.stationarity = stationarity(pr.per_closure.front(), *pr.halves, stationarity_fields(), report.regions);
+    report.stationarity =
+        stationarity(pr.per_closure.front(), *pr.halves, pr.blocks, stationarity_fields(), report.regions);
     for (const auto& t : report.stationarity->tests)
       if (t.flagged) log::warn("{}: not stationary or errors too small: {}", c.info.name, describe(t));
   }
@@ -317,7 +319,7 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
 
   std::vector<fields::FieldSet> continuum_sets;
   for (std::size_t k = 0; k < cs.solutions.size(); ++k) {
-    fields::FieldSet cf = cs.solutions[k].fields(pr.per_closure[k].grid);
+    fields::FieldSet cf = continuum_fields(c, cs.solutions[k], pr.per_closure[k].grid);
     cf.provenance = provenance_for(c, o, "continuum");
     const fs::path file = o.output_dir / ("continuum-" + c.continuum.closures[k] + ".h5");
     fields::write(cf, file.string());

@@ -23,6 +23,9 @@ gw_add_gtest(test_continuum_composite LABEL unit SOURCES test_composite.cpp LIBS
 gw_add_gtest(test_continuum_dynamic_run LABEL validation
   SOURCES test_dynamic_run.cpp
   LIBS gw_continuum gw_fields)
+gw_add_gtest(test_continuum_wall LABEL validation
+  SOURCES test_wall.cpp
+  LIBS gw_continuum)
 gw_add_gtest(test_continuum_dynamic_floor LABEL validation
   SOURCES test_dynamic_floor.cpp
   LIBS gw_continuum)
