@@ -56,6 +56,10 @@ std::string describe(const DynamicParams& p) {
   os << "closure=" << p.closure << " D=" << p.dimension << " d=" << p.diameter << " m=" << p.mass
      << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution << " T0=" << p.T0;
   if (p.bottom == BottomWall::temperature_jump) os << " temperature-jump wall c=" << p.jump_coefficient;
+  if (p.bottom == BottomWall::moving_floor)
+    os << " moving floor " << (p.floor.shape == FloorShape::sine ? "sine" : "biparabolic") << " A=" << p.floor.amplitude
+       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution
+       << (p.floor_averaged ? " (period-averaged)" : p.floor_resolved ? " (resolved)" : "");
   os << " Pr=" << p.prandtl << " cells=" << p.cells << " initial=" << initial_name(p.initial)
      << " t_max=" << p.t_max << " max_steps=" << p.max_steps << " steady_tolerance=" << p.steady_tolerance;
   return os.str();
@@ -92,6 +96,12 @@ void validate(const DynamicParams& p) {
     bad("steady_tolerance", p.steady_tolerance, "must be at least 10 rtol (rtol = " + num(p.rtol) + ")");
   if (p.initial == InitialProfile::uniform) positive("initial_packing", p.initial_packing);
   if (!std::isfinite(p.initial_temperature)) bad("initial_temperature", p.initial_temperature, "must be finite");
+  if (p.bottom == BottomWall::moving_floor) {
+    positive("floor amplitude", p.floor.amplitude);
+    positive("floor frequency", p.floor.frequency);
+    if (!(p.floor.restitution > 0.0 && p.floor.restitution <= 1.0))
+      bad("floor restitution", p.floor.restitution, "must be in (0, 1]");
+  }
   if (p.initial == InitialProfile::file && p.initial_file.empty())
     throw gw::InputError("dynamic solver: initial = file needs initial_file (" + describe(p) + ")");
 }
@@ -128,6 +138,9 @@ struct Problem {
   std::vector<double> h_min;      // mu / n_max (0 for an ideal gas)
   std::int64_t evaluations = 0;
   std::int64_t failed_evaluations = 0;
+  bool moving_floor = false;
+  bool resolved_floor = false;  // moving floor whose displacement is resolved (floor_resolved)
+  double t = 0.0;  // time of the state evaluated last (the floor's velocity)
   struct JacobianWork {
     std::vector<double> y, f1, inc;
   } jac;  // work arrays of cvode_jacobian
@@ -137,6 +150,9 @@ struct Problem {
     std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
     std::vector<Density> rho;
     double T_wall = 0.0;  // gas temperature at the wall face (T0 for the thermal wall)
+    double pw = 0.0, Tw = 0.0;  // moving floor: gas pressure and temperature at the wall
+    double z_floor = 0.0;       // height of the lowest face (the resolved floor's position)
+    FloorFluxes floor;          // moving floor: the collision fluxes at the wall
   } s;
 
   /// The temperature-jump wall: T_w = T0 - L(n_w) dT/dsigma, L = c (n ell)_w, n_w = n(p_w, T_w),
@@ -184,7 +200,8 @@ struct Problem {
 
   /// Decodes y and computes every cell and face quantity. Returns false for an unusable state
   /// (CVODE then retries with a smaller step).
-  bool evaluate(const double* y) {
+  bool evaluate(const double* y, double at) {
+    t = at;
     ++evaluations;
     const bool ok = evaluate_impl(y);
     if (!ok) ++failed_evaluations;
@@ -196,6 +213,10 @@ struct Problem {
     s.I.resize(Mz); s.eta.resize(Mz); s.rho.resize(Mz);
     s.u.assign(Mz + 1, 0.0);
     s.q.assign(Mz + 1, 0.0);
+    s.floor = FloorFluxes{};
+    // A resolved floor carries the lowest face: it moves with the floor (impermeable).
+    s.z_floor = resolved_floor ? prm.floor.position(t) : 0.0;
+    if (resolved_floor) s.u[0] = prm.floor.velocity(t);
     const bool ideal = !std::isfinite(closure->n_max());
     try {
       for (std::size_t j = 0; j < Mz; ++j) {
@@ -235,7 +256,25 @@ struct Problem {
         const Density rf = closure->density_from_pressure(pf, Tf);
         s.q[k] = face_flux(rf, Tf, s.T[k - 1] - s.T[k], s.n[k - 1] - s.n[k], sc[k - 1] - sc[k]);
       }
-      {  // wall face: T = T0 (or T_w of the jump), pressure extrapolated linearly in sigma to sigma = N
+      if (moving_floor) {
+        // Floor: the collision heat of the floor (floor.hpp) at the gas state of the wall: p and
+        // ln T extrapolated linearly in sigma from the two lowest cells (second order; at rest p
+        // is m g N exactly, as in the steady solver).
+        const double ratio = (N - sc[0]) / (sc[0] - sc[1]);
+        s.pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * ratio, 0.0);
+        s.Tw = s.T[0] * std::pow(s.T[0] / s.T[1], ratio);
+        if (prm.floor_averaged) {
+          s.floor.heat = mean_floor_heat(prm.floor, s.pw, s.Tw, m);
+        } else if (resolved_floor) {
+          // The gas at the floor moves with it: no relative velocity, the heat is the inelastic
+          // loss Q(0); the floor's work enters through the moving face (-P_0 (u_1 - u_0)).
+          s.floor = floor_fluxes(0.0, s.pw, s.Tw, m, prm.floor.restitution);
+        } else {
+          s.floor = floor_fluxes(prm.floor.velocity(t), s.pw, s.Tw, m, prm.floor.restitution);
+        }
+        s.q[0] = s.floor.heat;
+        s.T_wall = s.Tw;
+      } else {  // wall face: T = T0 (or T_w of the jump), pressure extrapolated linearly in sigma to sigma = N
         const double pw = std::max(s.p[0] + (s.p[0] - s.p[1]) * (N - sc[0]) / (sc[0] - sc[1]), 0.0);
         double Tw = prm.T0;
         if (prm.bottom == BottomWall::temperature_jump) {
@@ -278,7 +317,13 @@ struct Problem {
     ydot[heat_index() + 1] = total_dissipation();
   }
 
-  double wall_heat_flux() const { return s.q[0]; }
+  /// Energy into the bed at the floor: the heat q_0, and with a resolved floor its work on the
+  /// gas, u_0 (P_0 + m g M_0) with M_0 = mu_0 / 2 (the summation by parts of docs/continuum-dynamic.md
+  /// with u_0 != 0: the lowest face's half cell is carried by the floor).
+  double wall_heat_flux() const {
+    if (!resolved_floor) return s.q[0];
+    return s.q[0] + s.u[0] * (s.P[0] + 0.5 * m * g * mu[0]);
+  }
   double total_dissipation() const {
     double acc = 0.0;
     for (std::size_t j = 0; j < s.I.size(); ++j) acc += s.I[j] * s.h[j];
@@ -317,7 +362,7 @@ struct Problem {
   /// Energies, centre of mass, Mach number of the state evaluated last.
   void describe_state(DynamicSample& out) const {
     const std::size_t Mz = static_cast<std::size_t>(M);
-    double z = 0.0, com = 0.0, ke = 0.0, ie = 0.0, pe = 0.0, mach = 0.0;
+    double z = s.z_floor, com = 0.0, ke = 0.0, ie = 0.0, pe = 0.0, mach = 0.0;
     for (std::size_t j = 0; j < Mz; ++j) {
       const double zc = z + 0.5 * s.h[j];
       com += mu[j] * zc;
@@ -336,10 +381,10 @@ struct Problem {
   }
 };
 
-int cvode_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
+int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   auto* P = static_cast<Problem*>(data);
   const double* yv = N_VGetArrayPointer(y);
-  if (!P->evaluate(yv)) return 1;  // recoverable: CVODE cuts the step
+  if (!P->evaluate(yv, t)) return 1;  // recoverable: CVODE cuts the step
   P->derivatives(yv, N_VGetArrayPointer(ydot));
   return 0;
 }
@@ -349,7 +394,7 @@ int cvode_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
 /// |y| and the absolute tolerance, which at rest (u -> 0, ln T -> 0) gives increments of 1e-20 and
 /// a Jacobian of round-off noise. The two running integrals get zero rows (nothing depends on them;
 /// Newton still converges for them in one step once the other unknowns have).
-int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
+int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
   Problem& P = *static_cast<Problem*>(data);
   Problem::JacobianWork* W = &P.jac;
   const sunindextype n = P.size(), nb = kBlock * P.M;
@@ -368,7 +413,7 @@ int cvode_jacobian(sunrealtype, N_Vector y, N_Vector fy, SUNMatrix J, void* data
   const sunindextype width = kLowerBand + kUpperBand + 1;
   for (sunindextype group = 0; group < width; ++group) {
     for (sunindextype j = group; j < nb; j += width) W->y[static_cast<std::size_t>(j)] += W->inc[static_cast<std::size_t>(j)];
-    if (!P.evaluate(W->y.data())) return 1;  // recoverable: CVODE retries with a smaller step
+    if (!P.evaluate(W->y.data(), t)) return 1;  // recoverable: CVODE retries with a smaller step
     P.derivatives(W->y.data(), W->f1.data());
     for (sunindextype j = group; j < nb; j += width) {
       const std::size_t ju = static_cast<std::size_t>(j);
@@ -647,6 +692,8 @@ void set_up(Problem& P, const DynamicParams& prm) {
   validate(prm);
   P.closure = detail::closure_of(prm, prm.restitution);  // validates name, dimension, d, m, r, Pr
   P.prm = prm;
+  P.moving_floor = prm.bottom == BottomWall::moving_floor;
+  P.resolved_floor = P.moving_floor && prm.floor_resolved && !prm.floor_averaged;
   P.M = prm.cells;
   P.D = prm.dimension;
   P.m = prm.mass;
@@ -680,13 +727,13 @@ DynamicSolution assemble(Problem& P, const double* y, const DynamicSample& sampl
   sol.params = prm;
   sol.closure_ = P.closure;
   sol.final_sample = sample;
-  if (!P.evaluate(y)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(sample.t));
+  if (!P.evaluate(y, sample.t)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(sample.t));
   const Closure& c = *P.closure;
   sol.cell_mass = P.mu;
   sol.sigma_faces = P.sfc;
   sol.u_faces = P.s.u;
   sol.q_faces = P.s.q;
-  sol.z_faces.assign(Mz + 1, 0.0);
+  sol.z_faces.assign(Mz + 1, P.s.z_floor);
   for (std::size_t j = 0; j < Mz; ++j) sol.z_faces[j + 1] = sol.z_faces[j] + P.s.h[j];
   for (std::size_t j = 0; j < Mz; ++j) {
     const double n = P.s.n[j], T = P.s.T[j];
@@ -717,16 +764,19 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
 
   Problem P;
   set_up(P, prm);
+  if (P.moving_floor && !prm.floor_averaged)
+    throw gw::InputError("dynamic solver: a moving floor has no steady state to run to (its fluxes change with the "
+                         "drive phase); use DynamicRun for a fixed duration, or floor_averaged (" + describe(prm) + ")");
   std::vector<double> y0 = initial_state(P);
   std::vector<double> ydot(y0.size());
-  if (!P.evaluate(y0.data()))
+  if (!P.evaluate(y0.data(), 0.0))
     throw gw::InputError("dynamic solver: the initial state cannot be evaluated by the closure (" + describe(prm) + ")");
 
   Cvode cv(P, y0);
   DynamicSample sample;
   std::string rate_where;
   auto take_sample = [&](const double* y, double t, std::int64_t step) {
-    if (!P.evaluate(y)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
+    if (!P.evaluate(y, t)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
     P.derivatives(y, ydot.data());
     sample.t = t;
     sample.step = step;
@@ -789,10 +839,36 @@ SteadyParams steady_params(const DynamicParams& p) {
   s.prandtl = p.prandtl;
   s.bottom = p.bottom;
   s.T0 = p.T0;
+  s.floor = p.floor;
+  s.wall_velocity = p.floor.velocity_amplitude();
   s.jump_coefficient = p.jump_coefficient;
   s.cells = p.cells;
   s.grid_stretch = p.grid_stretch;
   return s;
+}
+
+DynamicParams dynamic_params(const SteadyParams& s) {
+  DynamicParams p;
+  p.dimension = s.dimension;
+  p.diameter = s.diameter;
+  p.mass = s.mass;
+  p.gravity = s.gravity;
+  p.filling = s.filling;
+  p.restitution = s.restitution;
+  p.closure = s.closure;
+  p.prandtl = s.prandtl;
+  p.cells = s.cells;
+  p.grid_stretch = s.grid_stretch;
+  p.bottom = s.bottom;
+  p.jump_coefficient = s.jump_coefficient;
+  p.floor = s.floor;
+  if (s.bottom == BottomWall::moving_floor) {
+    const double u = s.floor.velocity_amplitude();
+    p.T0 = s.mass * u * u;
+  } else {
+    p.T0 = s.T0;
+  }
+  return p;
 }
 
 // ========================================= field output ==========================================
@@ -856,11 +932,20 @@ gw::fields::FieldSet DynamicSolution::fields(const gw::fields::Grid& grid) const
   md["solver"] = std::string("dynamic (Lagrangian mass coordinates, CVODE BDF, banded DQ Jacobian)");
   detail::put_column_parameters(md, params);
   md["prandtl"] = params.prandtl;
-  md["bottom_wall"] = std::string(params.bottom == BottomWall::temperature_jump ? "temperature-jump" : "thermal");
-  md["T0"] = params.T0;
-  if (params.bottom == BottomWall::temperature_jump) {
-    md["jump_coefficient"] = params.jump_coefficient;
-    md["wall_temperature"] = wall_temperature;
+  if (params.bottom == BottomWall::moving_floor) {
+    md["bottom_wall"] = std::string(params.floor_averaged ? "moving floor (period-averaged heat)" : "moving floor");
+    md["floor_shape"] = std::string(params.floor.shape == FloorShape::sine ? "sine" : "biparabolic");
+    md["floor_amplitude"] = params.floor.amplitude;
+    md["floor_frequency"] = params.floor.frequency;
+    md["floor_restitution"] = params.floor.restitution;
+    md["temperature_scale"] = params.T0;
+  } else {
+    md["bottom_wall"] = std::string(params.bottom == BottomWall::temperature_jump ? "temperature-jump" : "thermal");
+    md["T0"] = params.T0;
+    if (params.bottom == BottomWall::temperature_jump) {
+      md["jump_coefficient"] = params.jump_coefficient;
+      md["wall_temperature"] = wall_temperature;
+    }
   }
   md["initial_profile"] = std::string(initial_name(params.initial));
   md["temperature_convention"] = std::string("per degree of freedom: T = m <|v-u|^2> / D");
@@ -900,7 +985,7 @@ struct DynamicRun::Impl {
 
   /// Sample (energies, budgets, R) and frame of state y at time tt; leaves y evaluated in P.s.
   DynamicFrame frame_of(const double* y, double tt) {
-    if (!P.evaluate(y)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
+    if (!P.evaluate(y, tt)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
     ydot.resize(static_cast<std::size_t>(P.size()));
     P.derivatives(y, ydot.data());
     DynamicFrame f;
@@ -912,6 +997,11 @@ struct DynamicRun::Impl {
     f.sample.dissipated = y[P.heat_index() + 1];
     f.wall_heat_flux = P.wall_heat_flux();
     f.dissipation = P.total_dissipation();
+    if (P.moving_floor) {
+      f.floor_velocity = P.prm.floor.velocity(tt);
+      f.floor_force = P.s.floor.force;
+      f.wall_temperature = P.s.Tw;
+    }
     f.profile = assemble(P, y, f.sample, stats());
     return f;
   }
@@ -944,7 +1034,7 @@ DynamicRun::DynamicRun(const DynamicParams& params) : impl_(std::make_unique<Imp
   set_up(I.P, params);
   if (params.initial == InitialProfile::file) check_initial_file(params.initial_file);
   I.y0 = initial_state(I.P);
-  if (!I.P.evaluate(I.y0.data()))
+  if (!I.P.evaluate(I.y0.data(), 0.0))
     throw gw::InputError("dynamic solver: the initial state cannot be evaluated by the closure (" + describe(params) +
                          ")");
   I.cv = std::make_unique<Cvode>(I.P, I.y0);
@@ -962,7 +1052,7 @@ DynamicRun::DynamicRun(const DynamicParams& params, const DynamicState& state) :
     throw gw::InputError(os.str());
   }
   I.y0 = state.y;
-  if (!I.P.evaluate(I.y0.data()))
+  if (!I.P.evaluate(I.y0.data(), state.t))
     throw gw::InputError("dynamic solver: the saved state cannot be evaluated by the closure (" + describe(params) + ")");
   I.cv = std::make_unique<Cvode>(I.P, I.y0);
   I.cv->reinit(state.t, I.y0);
@@ -984,6 +1074,18 @@ DynamicState DynamicRun::state() const {
   s.steps = I.steps;
   s.y.assign(I.cv->y(), I.cv->y() + I.P.size());  // CVODE's vector holds the start state until the first step
   return s;
+}
+
+std::vector<double> DynamicRun::derivative(const DynamicState& state) {
+  Impl& I = *impl_;
+  if (state.y.size() != static_cast<std::size_t>(I.P.size()))
+    throw gw::InputError("dynamic solver: derivative of a state of " + std::to_string(state.y.size()) +
+                         " unknowns, the run has " + std::to_string(I.P.size()));
+  if (!I.P.evaluate(state.y.data(), state.t))
+    throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(state.t));
+  std::vector<double> ydot(state.y.size());
+  I.P.derivatives(state.y.data(), ydot.data());
+  return ydot;
 }
 
 DynamicFrame DynamicRun::frame() {

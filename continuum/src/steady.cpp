@@ -35,6 +35,9 @@ std::string describe(const SteadyParams& p) {
      << " g=" << p.gravity << " N=" << p.filling << " r=" << p.restitution;
   if (p.bottom == BottomWall::thermal)
     os << " thermal wall T0=" << p.T0;
+  else if (p.bottom == BottomWall::moving_floor)
+    os << " moving floor " << (p.floor.shape == FloorShape::sine ? "sine" : "biparabolic") << " A=" << p.floor.amplitude
+       << " w=" << p.floor.frequency << " e_floor=" << p.floor.restitution;
   else if (p.bottom == BottomWall::temperature_jump)
     os << " temperature-jump wall T0=" << p.T0 << " c=" << p.jump_coefficient;
   else
@@ -55,7 +58,14 @@ void validate(const SteadyParams& p) {
   if (p.cells < 4 || p.cells > 10000000) bad("cells", p.cells, "must be in [4, 1e7]");
   if (!(p.grid_stretch >= 0.0 && p.grid_stretch < 1.0)) bad("grid_stretch", p.grid_stretch, "must be in [0, 1)");
   if (!(p.tolerance > 0.0 && p.tolerance < 1e-3)) bad("tolerance", p.tolerance, "must be in (0, 1e-3)");
-  if (p.bottom != BottomWall::vibrating) {
+  if (p.bottom == BottomWall::moving_floor) {
+    if (!(p.floor.amplitude > 0.0) || !std::isfinite(p.floor.amplitude)) bad("amplitude", p.floor.amplitude, "must be > 0");
+    if (!(p.floor.frequency > 0.0) || !std::isfinite(p.floor.frequency)) bad("frequency", p.floor.frequency, "must be > 0");
+    if (!(p.floor.restitution > 0.0 && p.floor.restitution <= 1.0))
+      bad("floor_restitution", p.floor.restitution, "must be in (0, 1]");
+    if (p.restitution >= 1.0)
+      bad("restitution", p.restitution, "must be < 1 with a moving floor (no steady state without dissipation)");
+  } else if (p.bottom != BottomWall::vibrating) {
     if (!(p.T0 > 0.0) || !std::isfinite(p.T0)) bad("T0", p.T0, "must be > 0");
     if (p.bottom == BottomWall::temperature_jump && !(p.jump_coefficient >= 0.0 && std::isfinite(p.jump_coefficient)))
       bad("jump_coefficient", p.jump_coefficient, "must be >= 0");
@@ -126,6 +136,13 @@ struct Problem {
   double node_density(double s, double T) const { return closure->density_from_pressure(mg * s, T).n; }
   /// Energy injected by the vibrating wall, (5.29): J = n u^2 sqrt(2 m T).
   double injection(double Tw) const {
+    if (prm.bottom == BottomWall::moving_floor) {
+      // Period average of the collision heat (floor.hpp) at p = m g N; where the inelastic floor
+      // takes more than the drive gives (hot gas, <Q> <= 0) the smallest positive value keeps the
+      // logarithmic wall balance defined and on the side "the floor cannot sustain this Tw".
+      const double J = mean_floor_heat(prm.floor, mg * N, Tw, prm.mass);
+      return J > 0.0 ? J : std::numeric_limits<double>::min();
+    }
     const Density rho = closure->density_from_pressure(mg * N, Tw);
     const double u = prm.wall_velocity;
     return rho.n * u * u * std::sqrt(2.0 * prm.mass * Tw);
@@ -521,7 +538,8 @@ SteadySolution solve_steady(const SteadyParams& prm) {
   SteadyStats stats;
   int flag = 0;
   std::string why;
-  const bool vibrating = prm.bottom == BottomWall::vibrating;
+  // The moving floor's period-averaged heat is a flux condition like the vibrating wall's.
+  const bool vibrating = prm.bottom == BottomWall::vibrating || prm.bottom == BottomWall::moving_floor;
   Problem P = make_problem(prm, false);
   std::vector<double> u;
   std::unique_ptr<Problem> PV;  // coupled problem (vibrating wall), kept for the assembly below
@@ -910,9 +928,18 @@ gw::fields::FieldSet SteadySolution::fields_impl(const gw::fields::Grid& grid, c
   detail::put_column_parameters(md, params);
   md["bottom_wall"] = std::string(params.bottom == BottomWall::thermal            ? "thermal"
                                   : params.bottom == BottomWall::temperature_jump ? "temperature-jump"
-                                                                                  : "vibrating");
-  if (params.bottom != BottomWall::vibrating) md["T0"] = params.T0;
-  else md["wall_velocity"] = params.wall_velocity;
+                                  : params.bottom == BottomWall::vibrating        ? "vibrating"
+                                                                                  : "moving floor (period-averaged)");
+  if (params.bottom == BottomWall::moving_floor) {
+    md["floor_shape"] = std::string(params.floor.shape == FloorShape::sine ? "sine" : "biparabolic");
+    md["floor_amplitude"] = params.floor.amplitude;
+    md["floor_frequency"] = params.floor.frequency;
+    md["floor_restitution"] = params.floor.restitution;
+  } else if (params.bottom != BottomWall::vibrating) {
+    md["T0"] = params.T0;
+  } else {
+    md["wall_velocity"] = params.wall_velocity;
+  }
   if (params.bottom == BottomWall::temperature_jump) md["jump_coefficient"] = params.jump_coefficient;
   md["temperature_convention"] = std::string("per degree of freedom: Tx = m <|v-u|^2> / D");
   md["newton_iterations"] = stats.newton_iterations;
@@ -937,8 +964,8 @@ namespace detail {
 
 double steady_jacobian_mismatch(const SteadyParams& params, const std::vector<double>& u, double step) {
   validate(params);
-  if (params.bottom == BottomWall::vibrating)
-    throw gw::InputError("steady_jacobian_mismatch: no analytic Jacobian for the vibrating wall");
+  if (params.bottom == BottomWall::vibrating || params.bottom == BottomWall::moving_floor)
+    throw gw::InputError("steady_jacobian_mismatch: no analytic Jacobian for a flux wall (vibrating, moving floor)");
   Problem P = make_problem(params, false);
   P.Tref = params.T0;
   const int n = P.unknowns();

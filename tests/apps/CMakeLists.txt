@@ -62,8 +62,10 @@ gw_cli_test(cli.solve.dynamic unit 0 "t = 50, 6 frames.*energy budget residual" 
   $<TARGET_FILE:solve> --dynamic --set run.duration=50 --every 10 --output ${OUT}/solve-dynamic)
 gw_cli_test(cli.solve.dynamic_needs_flag unit 2 "--initial, --every, --resume and --stop-at need --dynamic"
   --absent ${OUT}/solve-no-flag -- $<TARGET_FILE:solve> --every 5 --output ${OUT}/solve-no-flag)
-gw_cli_test(cli.solve.dynamic_vibrated unit 2 "has only the thermal wall" --absent ${OUT}/solve-vibrated
-  -- $<TARGET_FILE:solve> --dynamic --case column-vibrated --output ${OUT}/solve-vibrated)
+# A vibrated case runs with the floor moving as its drive (bi-parabolic), from the period-averaged steady state.
+gw_cli_test(cli.solve.dynamic_vibrated unit 0 "closure kinetic: t = 1, 11 frames" --
+  $<TARGET_FILE:solve> --dynamic --case column-vibrated --set continuum.cells=40 --set run.duration=1 --every 0.1
+  --output ${OUT}/solve-vibrated)
 gw_cli_test(cli.solve.dynamic_too_many_frames unit 2 "--every 1e-06: .* frames" --absent ${OUT}/solve-frames
   -- $<TARGET_FILE:solve> --dynamic --every 1e-6 --output ${OUT}/solve-frames)
 gw_add_script_test(cli.solve.dynamic_interrupt LABEL unit TIMEOUT 120
@@ -125,6 +127,13 @@ gw_cli_test(cli.lfo.one_run_has_no_a0_error validation 0 "A0 = [-+0-9.e]+ \\+- n
 gw_cli_test(cli.lfo.thermal_refused validation 2 "drive.type = \"thermal\".*vibration" --absent ${OUT}/lfo-thermal
   -- $<TARGET_FILE:lfo> --case leidenfrost --output ${OUT}/lfo-thermal)
 gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
+# lfo --continuum: the continuum with the moving floor beside the particles, in the output and the plots.
+gw_add_script_test(cli.lfo.continuum LABEL validation TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_continuum.sh
+  ${OUT}/lfo-continuum -- $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --continuum --continuum-cells 20)
+gw_cli_test(cli.lfo.continuum_needs_flag unit 2 "need --continuum" --absent ${OUT}/lfo-cells
+  -- $<TARGET_FILE:lfo> --case column-lfo --continuum-cells 50 --output ${OUT}/lfo-cells)
+gw_cli_test(cli.lfo.continuum_bad_closure unit 2 "unknown closure set 'nosuch'" --absent ${OUT}/lfo-closure
+  -- $<TARGET_FILE:lfo> --case column-lfo --continuum --continuum-closure nosuch --output ${OUT}/lfo-closure)
 # Range errors name the value and the bound (not the largest double in 300 digits).
 gw_cli_test(cli.lfo.zero_runs unit 2 "--runs: '0' must be > 0$" --absent ${OUT}/lfo-zero
   -- $<TARGET_FILE:lfo> --runs 0 --output ${OUT}/lfo-zero)

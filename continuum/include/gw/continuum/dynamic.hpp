@@ -47,12 +47,21 @@ struct DynamicParams {
   /// N: particles per unit base length (2D) or base area (3D).
   double filling = 12.0;
   double restitution = 0.95;
-  double T0 = 30.0;  // thermal wall temperature (per degree of freedom)
-  /// BottomWall::thermal (T = T0 at the wall face) or BottomWall::temperature_jump (the gas at
+  double T0 = 30.0;  // thermal wall temperature (per degree of freedom); moving floor: the temperature scale
+  /// BottomWall::thermal (T = T0 at the wall face), BottomWall::temperature_jump (the gas at
   /// the wall face at T_w = T0 + c ell dT/dz, gw/continuum/wall.hpp, solved for T_w in every
-  /// evaluation); the dynamic solver has no vibrating wall.
+  /// evaluation) or BottomWall::moving_floor, a floor moving as `floor` whose collision heat
+  /// Q(V(t)) (floor.hpp) enters the gas at the wall at each instant; the floor's displacement is
+  /// not resolved (the gas ends at z = 0, see docs/continuum-dynamic.md). No vibrating wall.
   BottomWall bottom = BottomWall::thermal;
   double jump_coefficient = kTemperatureJumpCoefficient;  // c, temperature-jump wall only
+  FloorDrive floor;
+  /// Moving floor: the period-averaged heat <Q> instead (the fixed-wall limit, the steady solver's).
+  bool floor_averaged = false;
+  /// Moving floor: resolve its displacement instead. The lowest face rides on the floor (u_0 = V(t),
+  /// z_0 = z_w(t)), the gas at the floor moves with it, the floor's work is done by the moving face
+  /// and the collision heat is the loss Q(0) of an inelastic floor.
+  bool floor_resolved = false;
   std::string closure = "rivas2015";
   /// Prandtl number, passed to the closure (sets whose viscosity is eta = Pr m kappa use it).
   double prandtl = 1.0;
@@ -135,6 +144,11 @@ class DynamicSolution : public ColumnProfile {
 
 /// The steady problem with the same physics, wall and sigma grid, for comparisons.
 SteadyParams steady_params(const DynamicParams& params);
+
+/// The dynamic problem of a steady one: the same physics, sigma grid and bottom wall (a moving
+/// floor keeps its drive; T0, the temperature scale, is then m u^2 with u the floor's velocity
+/// amplitude). Initial profile and bounds are left at their defaults.
+DynamicParams dynamic_params(const SteadyParams& steady);
 
 /// Integrates from the initial profile to the steady state. Throws gw::InputError for invalid
 /// parameters or an unusable initial file, and gw::Error (naming the parameters, the time reached,

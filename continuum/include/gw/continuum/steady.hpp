@@ -18,6 +18,7 @@
 
 #include "gw/continuum/closure.hpp"
 #include "gw/continuum/column.hpp"
+#include "gw/continuum/floor.hpp"
 #include "gw/continuum/wall.hpp"
 #include "gw/fields/field_set.hpp"
 
@@ -29,6 +30,9 @@ enum class BottomWall {
   /// A thermal wall at T0 with the kinetic temperature jump of its Knudsen layer: the gas at the
   /// wall is at T_w = T0 + c ell dT/dz (gw/continuum/wall.hpp); T_w is one more unknown.
   temperature_jump,
+  // A floor moving with the drive (floor.hpp). The steady solver uses the period average of the
+  // collision heat at the gas state of the wall (q = <Q>); the dynamic solver its instant value.
+  moving_floor,
 };
 
 struct SteadyParams {
@@ -47,6 +51,7 @@ struct SteadyParams {
   /// c of T_w = T0 + c ell dT/dz, temperature-jump wall only (kinetic theory: wall.hpp; 0 gives
   /// the Dirichlet solution with T_w as an unknown).
   double jump_coefficient = kTemperatureJumpCoefficient;
+  FloorDrive floor;             // moving floor only
   int cells = 1000;
   /// Grid in sigma: faces sigma_k = N s(k/M), s(x) = (1 - beta) x + beta (3x^2 - 2x^3); beta = 0
   /// is uniform, beta -> 1 refines both the dilute top and the wall (end cells (1 - beta) times
