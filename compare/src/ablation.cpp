@@ -171,31 +171,21 @@ std::string ablation_markdown(const Ablation& a) {
                    a.base_deviations.at("packing_fraction").at(Region::dilute),
                    a.base_deviations.at("temperature").at(Region::dense),
                    a.base_deviations.at("temperature").at(Region::dilute));
-  for (const auto& r : a.rows) {
+  const auto row = [&](const auto& r, const std::string& label) {
     if (!r.failure.empty()) {
       // The solver's message names the parameters and the KINSOL flag; its first clause says enough.
       const std::string why = r.failure.substr(0, r.failure.find(';'));
-      o << fmt::format("| {} from `{}` | no steady state ({}) | | | |\n", r.ingredient, r.donor, why);
-      continue;
+      o << fmt::format("| {} | no steady state ({}) | | | |\n", label, why);
+      return;
     }
-    o << fmt::format("| {} from `{}` | {} | {} | {} | {} |\n", r.ingredient, r.donor,
+    o << fmt::format("| {} | {} | {} | {} | {} |\n", label,
                      cell(r.deviations, a.base_deviations, "packing_fraction", Region::dense),
                      cell(r.deviations, a.base_deviations, "packing_fraction", Region::dilute),
                      cell(r.deviations, a.base_deviations, "temperature", Region::dense),
                      cell(r.deviations, a.base_deviations, "temperature", Region::dilute));
-  }
-  for (const auto& r : a.boundary_rows) {
-    if (!r.failure.empty()) {
-      const std::string why = r.failure.substr(0, r.failure.find(';'));
-      o << fmt::format("| {} `{}` | no steady state ({}) | | | |\n", r.ingredient, r.donor, why);
-      continue;
-    }
-    o << fmt::format("| {} `{}` | {} | {} | {} | {} |\n", r.ingredient, r.donor,
-                     cell(r.deviations, a.base_deviations, "packing_fraction", Region::dense),
-                     cell(r.deviations, a.base_deviations, "packing_fraction", Region::dilute),
-                     cell(r.deviations, a.base_deviations, "temperature", Region::dense),
-                     cell(r.deviations, a.base_deviations, "temperature", Region::dilute));
-  }
+  };
+  for (const auto& r : a.rows) row(r, fmt::format("{} from `{}`", r.ingredient, r.donor));
+  for (const auto& r : a.boundary_rows) row(r, fmt::format("{} `{}`", r.ingredient, r.donor));
   if (!a.same.empty()) {
     o << "\nThe same as `" << a.base << "`'s on the particles' states, so not swapped: ";
     for (std::size_t i = 0; i < a.same.size(); ++i) o << (i ? ", " : "") << a.same[i];
