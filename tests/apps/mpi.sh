@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # mpi.sh MODE OUTDIR MPIEXEC COMPARE|SCALING -- ARGS... : multi-run programs under mpirun give the
 # same results bit for bit as the serial run (docs/cluster.md).
-#   ensemble: `compare --runs 2` under mpirun -np 2 and with --jobs 2 equals --jobs 1 (particles.h5
+#   ensemble: `compare --runs 4` under mpirun -np 3 and with --jobs 2 equals --jobs 1 (particles.h5
 #             compared dataset by dataset with h5diff, provenance excluded: it holds the command
 #             line and the time); another base seed differs (the comparison can fail).
 #   fault:    under mpirun, members stopped by --stop-at are named with their logs and the run
@@ -18,7 +18,7 @@
 #   series:   `compare --T0 15,30 --check` under mpirun -np 2: the same exit code, tables and
 #             summary as the serial series, and the same particles.h5 of each temperature.
 #   lfo:      `lfo --runs 2` under mpirun -np 2 (each run a member process) gives the serial lfo.h5.
-#   scaling:  a scaling study under mpirun -np 2: every member's particles.h5 and the report's
+#   scaling:  a two-member scaling study under mpirun -np 3: every member's particles.h5 and the report's
 #             plot data equal the serial study's.
 set -u
 mode=$1 out=$2 mpiexec=$3 program=$4
@@ -28,11 +28,13 @@ mkdir -p "$out"
 fail() { echo "FAIL: $*"; exit 1; }
 # Open MPI refuses to run as root without --allow-run-as-root and more ranks than cores without
 # --oversubscribe (this host has 2 cores shared with others).
-mpi=("$mpiexec" -np 2)
+opts=()
 if "$mpiexec" --version 2>&1 | grep -Eq "Open ?MPI|OpenRTE"; then
-  mpi+=(--oversubscribe)
-  [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
+  opts+=(--oversubscribe)
+  [ "$(id -u)" -eq 0 ] && opts+=(--allow-run-as-root)
 fi
+mpi=("$mpiexec" -np 2 "${opts[@]}")
+mpi3=("$mpiexec" -np 3 "${opts[@]}")  # rank 0 dispatches to two workers
 run() {  # run EXPECTED_CODE LOG COMMAND...
   local code=$1 log=$2
   shift 2
@@ -49,14 +51,14 @@ field=leidenfrost/particles.h5
 
 case $mode in
 ensemble)
-  run 0 "$out/serial.log" "$program" "$@" --runs 2 --jobs 1 --output "$out/serial"
-  run 0 "$out/mpi.log" "${mpi[@]}" "$program" "$@" --runs 2 --output "$out/mpi"
+  run 0 "$out/serial.log" "$program" "$@" --runs 4 --jobs 1 --output "$out/serial"
+  run 0 "$out/mpi.log" "${mpi3[@]}" "$program" "$@" --runs 4 --output "$out/mpi"
   grep -q "on rank 1" "$out/mpi.log" || fail "no member ran on rank 1"
   same_fields "$out/serial/$field" "$out/mpi/$field"
-  run 0 "$out/jobs2.log" "$program" "$@" --runs 2 --jobs 2 --output "$out/jobs2"
+  run 0 "$out/jobs2.log" "$program" "$@" --runs 4 --jobs 2 --output "$out/jobs2"
   same_fields "$out/serial/$field" "$out/jobs2/$field"
   [ -f "$out/mpi/leidenfrost/report.md" ] || fail "no report.md from rank 0"
-  run 0 "$out/other.log" "$program" "$@" --runs 2 --seed 7 --output "$out/other"
+  run 0 "$out/other.log" "$program" "$@" --runs 4 --seed 7 --output "$out/other"
   h5diff --exclude-path /provenance "$out/serial/$field" "$out/other/$field" >/dev/null \
     && fail "base seeds 1 and 7 gave the same fields: the comparison cannot tell runs apart"
   ;;
@@ -172,7 +174,7 @@ lfo)
   ;;
 scaling)
   run 0 "$out/serial.log" "$program" "$@" --jobs 1 --output "$out/serial"
-  run 0 "$out/mpi.log" "${mpi[@]}" "$program" "$@" --output "$out/mpi"
+  run 0 "$out/mpi.log" "${mpi3[@]}" "$program" "$@" --output "$out/mpi"
   grep -q "on rank 1" "$out/mpi.log" || fail "no member ran on rank 1"
   n=0
   for f in "$out"/serial/*/runs/*/particles.h5; do
