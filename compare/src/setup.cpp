@@ -175,7 +175,12 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
           .make({{"T0", c.drive.temperature}}, s);
       break;
     case config::DriveType::vibration:
-      bottom.at("vibrating").make({{"wall_velocity", c.drive.amplitude * c.drive.frequency}}, s);
+      // continuum.floor: the saw-tooth flux (5.29), or the collision heat of the drive's floor motion.
+      if (c.continuum.floor == config::ContinuumFloor::collisions)
+        continuum::set_moving_floor(s, c.drive.shape, c.drive.amplitude, c.drive.frequency,
+                                    c.collision.wall_restitution_floor);
+      else
+        bottom.at("vibrating").make({{"wall_velocity", c.drive.amplitude * c.drive.frequency}}, s);
       break;
     case config::DriveType::none:
       unsupported(c, "drive.type", "none", "a continuum steady state needs an energy source at the floor");

@@ -30,6 +30,7 @@ std::string_view to_string(ContinuumWall v) {
   return v == ContinuumWall::temperature_jump ? "temperature-jump" : "dirichlet";
 }
 std::string_view to_string(WallOffset v) { return v == WallOffset::centres ? "centres" : "wall"; }
+std::string_view to_string(ContinuumFloor v) { return v == ContinuumFloor::collisions ? "collisions" : "saw-tooth"; }
 
 double ModelChoice::operator[](std::string_view key) const {
   const auto it = values.find(key);

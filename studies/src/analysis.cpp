@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -80,6 +81,52 @@ Profile seed_mean(const std::vector<Profile>& runs) {
     out.error[i] = analysis::standard_error(x);
   }
   return out;
+}
+
+namespace {
+
+/// The jackknife variance over `runs` of f(mean of the runs): (K - 1)/K sum_k (f_(k) - mean f)^2.
+double jackknife_variance(const std::vector<Profile>& runs, const std::function<double(const Profile&)>& f) {
+  const std::size_t K = runs.size();
+  std::vector<double> loo;
+  for (std::size_t k = 0; k < K; ++k) {
+    std::vector<Profile> rest;
+    for (std::size_t j = 0; j < K; ++j)
+      if (j != k) rest.push_back(runs[j]);
+    loo.push_back(f(seed_mean(rest)));
+  }
+  const double m = analysis::mean(loo);
+  double s = 0;
+  for (double x : loo) s += (x - m) * (x - m);
+  return static_cast<double>(K - 1) / static_cast<double>(K) * s;
+}
+
+Profile without_errors(Profile p) {
+  p.error.clear();
+  return p;
+}
+
+}  // namespace
+
+Deviation seed_deviation(const std::vector<Profile>& a, const std::vector<Profile>& b, const std::vector<bool>& mask) {
+  if (a.empty() || b.empty()) throw Error("seed_deviation: a side without runs");
+  const Profile ma = seed_mean(a), mb = seed_mean(b);
+  Deviation d = relative_deviation(ma, mb, mask);
+  double var = 0;
+  if (a.size() >= 2) {
+    var += jackknife_variance(a, [&](const Profile& p) { return relative_l2(p.value, mb.value, mask); });
+  } else {
+    const double e = relative_deviation(ma, without_errors(mb), mask).error;
+    var += e * e;
+  }
+  if (b.size() >= 2) {
+    var += jackknife_variance(b, [&](const Profile& p) { return relative_l2(ma.value, p.value, mask); });
+  } else {
+    const double e = relative_deviation(without_errors(ma), mb, mask).error;
+    var += e * e;
+  }
+  d.error = d.value == 0 ? 0.0 : std::sqrt(var);
+  return d;
 }
 
 std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& phi, double wall_layer,
@@ -231,21 +278,21 @@ double bed_top(const fields::Grid& grid, const std::vector<bool>& mask) {
 
 /// One system of a thermal study: its seeds' profiles averaged, in k_B T / m for the temperature.
 struct SystemProfiles {
-  Profile phi, T;
+  Profile phi, T;                        // the seeds' means
+  std::vector<Profile> phi_runs, T_runs;  // each seed's own
   std::vector<double> total_dissipation, total_temperature;
 };
 
 SystemProfiles system_profiles(const std::vector<fields::FieldSet>& runs, double mass) {
   SystemProfiles sp;
-  std::vector<Profile> phi, T;
   for (const auto& fs : runs) {
-    phi.push_back(profile_of(fs.at(fields::names::packing_fraction), 1.0));
-    T.push_back(profile_of(fs.at(fields::names::temperature), 1.0 / mass));
+    sp.phi_runs.push_back(profile_of(fs.at(fields::names::packing_fraction), 1.0));
+    sp.T_runs.push_back(profile_of(fs.at(fields::names::temperature), 1.0 / mass));
     sp.total_dissipation.push_back(total_dissipation(fs));
     sp.total_temperature.push_back(total_temperature_per_mass(fs, mass));
   }
-  sp.phi = seed_mean(phi);
-  sp.T = seed_mean(T);
+  sp.phi = seed_mean(sp.phi_runs);
+  sp.T = seed_mean(sp.T_runs);
   return sp;
 }
 
@@ -319,9 +366,9 @@ StudyReport analyse(const Plan& plan) {
     r.r = m.system.r;
     r.mass = m.resolved.system.mass;
     r.seeds = groups[g].second - groups[g].first;
-    const Deviation pc = relative_deviation(sp.phi, phi_c, mask_c), tc = relative_deviation(sp.T, T_c, mask_c);
-    const Deviation pf = g == finest ? Deviation{} : relative_deviation(sp.phi, f.phi, mask_f);
-    const Deviation tf = g == finest ? Deviation{} : relative_deviation(sp.T, f.T, mask_f);
+    const Deviation pc = seed_deviation(sp.phi_runs, {phi_c}, mask_c), tc = seed_deviation(sp.T_runs, {T_c}, mask_c);
+    const Deviation pf = g == finest ? Deviation{} : seed_deviation(sp.phi_runs, f.phi_runs, mask_f);
+    const Deviation tf = g == finest ? Deviation{} : seed_deviation(sp.T_runs, f.T_runs, mask_f);
     std::tie(r.phi_vs_continuum, r.phi_vs_continuum_error) = std::pair{pc.value, pc.error};
     std::tie(r.T_vs_continuum, r.T_vs_continuum_error) = std::pair{tc.value, tc.error};
     std::tie(r.phi_vs_finest, r.phi_vs_finest_error) = std::pair{pf.value, pf.error};

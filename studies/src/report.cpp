@@ -160,7 +160,7 @@ std::string to_markdown(const StudyReport& r) {
   o << "\n| d | tau_int (samples) | blocks | blocks >= 10 tau_int | stationary |\n|---|---|---|---|---|\n";
   for (const auto& m : r.members)
     o << fmt::format("| {:.6g} | {:.3g} | {} | {} | {} |\n", m.d, m.tau_int, m.blocks, m.blocks_adequate ? "yes" : "**no**",
-                     m.stationarity_flags.empty() ? "yes" : fmt::format("**no** ({} tests)", m.stationarity_flags.size()));
+                     m.stationarity_flags.empty() ? "yes" : fmt::format("**no** ({} of its tests)", m.stationarity_flags.size()));
   for (const auto& m : r.members)
     for (const auto& f : m.stationarity_flags) o << "- **not stationary**: " << f << "\n";
   auto fit_line = [&](const char* what, const std::optional<analysis::PowerLawFit>& f) {

@@ -23,7 +23,9 @@ TEST(ContinuumWalls, WallKeySelectsTheBottomWallRow) {
   EXPECT_EQ(jump.bottom, continuum::BottomWall::temperature_jump);
   EXPECT_EQ(jump.T0, 30.0);
   EXPECT_EQ(jump.jump_coefficient, continuum::kTemperatureJumpCoefficient);
-  EXPECT_EQ(steady_params(config::load_case("column-vibrated"), "kinetic").bottom, continuum::BottomWall::vibrating);
+  EXPECT_EQ(steady_params(config::load_case("column-vibrated"), "kinetic").bottom, continuum::BottomWall::moving_floor);
+  EXPECT_EQ(steady_params(config::load_case("column-vibrated", {"continuum.floor=saw-tooth"}), "kinetic").bottom,
+            continuum::BottomWall::vibrating);
 }
 
 TEST(ContinuumWalls, OffsetShiftsTheProfileByHalfADiameterAndKeepsTheMass) {

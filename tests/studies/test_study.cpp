@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "gw/analysis/statistics.hpp"
 #include "gw/common/error.hpp"
 #include "gw/config/case.hpp"
 #include "gw/studies/analysis.hpp"
@@ -298,6 +299,38 @@ TEST(StudyAnalysis, DeviationErrorIsTheLinearPropagation) {
   EXPECT_NEAR(d.error, std::sqrt(var), 1e-8 * std::sqrt(var));
   EXPECT_EQ(st::relative_deviation(a, a, mask).error, 0.0) << "a profile against itself";
   EXPECT_TRUE(std::isnan(st::relative_deviation(a, {{0, 0, 0, 0}, {}}, mask).value)) << "no reference norm";
+}
+
+// Runs whose cells move together (a_k = b + c_k u): the deviation from b is |u| / |b| times the
+// mean c, so its seed-to-seed error is |u| / |b| times the standard error of the c_k, exactly (the
+// jackknife is exact for a linear statistic). Propagating the cells' own errors as independent
+// gives sqrt(cells) times less for a uniform u.
+TEST(StudyAnalysis, SeedDeviationKeepsTheCellsCorrelations) {
+  const std::vector<bool> mask(4, true);
+  const st::Profile b{{1.0, 2.0, 3.0, 4.0}, {}};
+  const std::vector<double> c{0.1, 0.3, 0.2, 0.25};
+  std::vector<st::Profile> runs;
+  for (double ck : c) {
+    st::Profile a{b.value, std::vector<double>(4, 0.0)};
+    for (double& v : a.value) v += ck;  // u = (1, 1, 1, 1)
+    runs.push_back(a);
+  }
+  const double nb = std::sqrt(1.0 + 4.0 + 9.0 + 16.0), nu = 2.0;
+  const auto d = st::seed_deviation(runs, {b}, mask);
+  EXPECT_NEAR(d.value, nu / nb * analysis::mean(c), 1e-14);
+  EXPECT_NEAR(d.error, nu / nb * analysis::standard_error(c), 1e-14);
+  const auto independent = st::relative_deviation(st::seed_mean(runs), b, mask);
+  EXPECT_NEAR(independent.error, d.error / 2.0, 1e-14) << "the propagation treats the 4 cells as independent";
+  // Both sides with runs: the two jackknife variances add (b's runs the same shape, shifted).
+  std::vector<st::Profile> b_runs;
+  for (double ck : c) {
+    st::Profile p = b;
+    for (double& v : p.value) v -= 0.01 * ck;
+    b_runs.push_back(p);
+  }
+  const auto both = st::seed_deviation(runs, b_runs, mask);
+  EXPECT_GT(both.error, d.error);
+  EXPECT_THROW(st::seed_deviation({}, {b}, mask), Error);
 }
 
 // Seeds are averaged cell by cell with the seed-to-seed standard error; one seed keeps its errors.

@@ -32,6 +32,10 @@ enum class ContinuumWall { dirichlet, temperature_jump };
 /// Where the continuum's domain starts when set against the particles: at the wall z = 0, or at
 /// z = d/2, the lowest position of a particle centre (the profiles are shifted up by d/2).
 enum class WallOffset { wall, centres };
+/// The continuum's energy input at a vibrating floor: eq. (5.29), the saw-tooth limit n u^2
+/// sqrt(2 m T) with u = A w ("saw-tooth"), or the period average of the collision heat of the
+/// drive's own floor motion with a half-Maxwellian gas ("collisions", rows moving-floor-<shape>).
+enum class ContinuumFloor { saw_tooth, collisions };
 
 /// The spelling used in case files.
 std::string_view to_string(Top v);
@@ -40,6 +44,7 @@ std::string_view to_string(InitialType v);
 std::string_view to_string(CheckBasis v);
 std::string_view to_string(ContinuumWall v);
 std::string_view to_string(WallOffset v);
+std::string_view to_string(ContinuumFloor v);
 
 /// A row of a module's model registry, by name, with its parameter values (case units, every
 /// parameter of the row resolved).
@@ -145,6 +150,7 @@ struct Continuum {
   double restitution = 1.0;  // restitution of the continuum model (default: collision.restitution)
   ContinuumWall wall = ContinuumWall::dirichlet;  // thermal drive only
   WallOffset wall_offset = WallOffset::wall;
+  ContinuumFloor floor = ContinuumFloor::collisions;  // vibration drive only
   bool operator==(const Continuum&) const = default;
 };
 

@@ -24,9 +24,18 @@ struct Deviation {
 };
 
 /// relative_l2(a.value, b.value, mask) with its error propagated to first order from the errors
-/// of both profiles (cells independent). Near the noise floor (a and b equal within their
-/// errors) the deviation is biased upward and the linear error is only a rough guide.
+/// of both profiles, cells independent: a lower bound where neighbouring cells fluctuate together
+/// (seed_deviation measures it over runs instead). Near the noise floor (a and b equal within
+/// their errors) the deviation is biased upward and the linear error is only a rough guide.
 Deviation relative_deviation(const Profile& a, const Profile& b, const std::vector<bool>& mask);
+
+/// The deviation of system a from system b, each given by its independent runs' profiles (b may
+/// be one exact profile, without errors, as the continuum): relative_l2 of the runs' means. Its
+/// error takes each side with two or more runs from the jackknife over those runs (the mean
+/// without run k; this keeps the cells' correlations, which the first-order propagation treats
+/// as independent and so underestimates), and a side with one run from the propagation of its
+/// errors; the two sides add in quadrature.
+Deviation seed_deviation(const std::vector<Profile>& a, const std::vector<Profile>& b, const std::vector<bool>& mask);
 
 /// The mean of independent runs' profiles, cell by cell, with the seed-to-seed standard error
 /// (two or more runs) or the single run's own error. A cell that is not finite in some run is NaN.
