@@ -401,6 +401,22 @@ ModelOptions CentredProfile::model_options(ModelOptions base) const {
   return base;
 }
 
+SeriesStationarity series_stationarity(const std::vector<double>& x, std::size_t blocks) {
+  SeriesStationarity st;
+  st.blocks = blocks;
+  st.tau_int = x.size() >= 2 ? integrated_autocorrelation_time(x) : 0.0;
+  if (blocks < 4 || x.size() < blocks) return st;
+  const std::size_t len = x.size() / blocks;
+  std::vector<double> first, second;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const auto begin = x.begin() + static_cast<std::ptrdiff_t>(b * len);
+    (b < blocks / 2 ? first : second).push_back(mean(std::vector<double>(begin, begin + static_cast<std::ptrdiff_t>(len))));
+  }
+  st.drift_z = (mean(first) - mean(second)) / std::hypot(standard_error(first), standard_error(second));
+  st.stationary = !(std::abs(st.drift_z) > 3.0);
+  return st;
+}
+
 Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt, const Profile* profile) {
   Analysis a;
   a.series.reserve(runs.size());
@@ -412,7 +428,11 @@ Analysis analyse(const std::vector<Series>& runs, const AnalysisOptions& opt, co
   a.peak_power = a.peak.power;
   a.I0 = a.intensity.I0;
   std::vector<double> sd;
-  for (const auto& r : a.series) sd.push_back(standard_deviation(r.value));
+  for (const auto& r : a.series) {
+    sd.push_back(standard_deviation(r.value));
+    // 8 blocks when each holds >= 16 samples, else as many as do (the test needs 4).
+    a.stationarity.push_back(series_stationarity(r.value, std::min<std::size_t>(8, r.value.size() / 16)));
+  }
   a.A0 = mean(sd);
   if (sd.size() > 1) a.A0_error = standard_error(sd);
   a.runs = a.spectrum.runs;
@@ -450,7 +470,7 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
                           " apart): run longer";
     }
   }
-  std::vector<double> a0s, w0s, means;
+  std::vector<double> a0s, w0s;
   for (std::size_t b = 0; b < blocks; ++b) {
     Series s;
     s.dt = a.dt;
@@ -459,20 +479,13 @@ LfoEstimate estimate_lfo(const Series& z, double t_transient, double omega_drive
                    a.value.begin() + static_cast<std::ptrdiff_t>((b + 1) * len));
     a0s.push_back(standard_deviation(s.value));
     if (e.w0_not_measured.empty()) w0s.push_back(find_lfo_peak(power_spectrum({s}), po).omega);  // one segment
-    means.push_back(analysis::mean(s.value));
   }
   e.a0 = analysis::mean(a0s);
   e.a0_error = standard_error(a0s);
   if (e.w0_not_measured.empty()) e.w0_error = standard_error(w0s);
-  if (blocks >= 4) {
-    const auto mid = means.begin() + static_cast<std::ptrdiff_t>(blocks / 2);
-    const std::vector<double> first(means.begin(), mid), second(mid, means.end());
-    e.drift_z = (analysis::mean(first) - analysis::mean(second)) /
-                std::hypot(standard_error(first), standard_error(second));
-    e.stationary = !(std::abs(e.drift_z) > 3.0);
-  } else {
-    e.drift_z = std::nan("");
-  }
+  const SeriesStationarity st = series_stationarity(a.value, blocks);
+  e.drift_z = st.drift_z;
+  e.stationary = st.stationary;
   return e;
 }
 
@@ -518,6 +531,13 @@ void write_layout(hid_t file, const Analysis& a, const Provenance* prov) {
                           H5Dclose);
       attr(ds.get(), "t0", a.series[r].t0);
       attr(ds.get(), "dt", a.series[r].dt);
+      if (r < a.stationarity.size()) {
+        const auto& st = a.stationarity[r];
+        attr(ds.get(), "tau_int_samples", st.tau_int);
+        attr(ds.get(), "drift_blocks", st.blocks);
+        attr(ds.get(), "drift_z", st.drift_z);
+        attr(ds.get(), "stationary", std::size_t{st.stationary ? 1u : 0u});
+      }
     }
   }
   {

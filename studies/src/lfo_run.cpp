@@ -600,6 +600,13 @@ std::string lfo_summary(const config::Case& c, const LfoResult& r, const fs::pat
   const std::string a0_error = a.runs > 1 ? fmt::format("{:.2g}", a.A0_error) : std::string("n/a (one run)");
   s += fmt::format("{}: w0 = {:.5g} (drive {:.5g}, w0/wf = {:.4g}), I0 = {:.4g}, A0 = {:.4g} +- {}\n", c.info.name,
                    a.omega0, e.omega_drive, a.omega0 / e.omega_drive, a.I0, a.A0, a0_error);
+  for (std::size_t k = 0; k < a.stationarity.size(); ++k) {
+    const auto& st = a.stationarity[k];
+    s += fmt::format("{}: z_cm of run {}: tau_int = {:.3g} samples; the halves of its {} blocks differ by {:+.2f} "
+                     "standard errors{}\n",
+                     c.info.name, k, st.tau_int, st.blocks, st.drift_z,
+                     st.stationary ? "" : " -- NOT STATIONARY: the bed was still settling, A0 includes the drift");
+  }
   if (a.model)
     s += fmt::format("{}: models: (2.23) sqrt(g rho_g / m_s) = {:.5g}, (2.25) sqrt(gamma g / h_g) = {:.5g} "
                      "(rho_g = {:.4g}, m_s = {:.4g}, h_g = {:.4g})\n",

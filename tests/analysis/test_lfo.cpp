@@ -580,6 +580,25 @@ TEST(LfoEstimate, SineSeriesGivesItsAmplitudeAndFrequency) {
   EXPECT_TRUE(e.w0_not_measured.empty());
 }
 
+// The drift test of a series: a stationary oscillation passes (its block means are equal), a
+// step of the mean between the halves fails with the sign of the step.
+TEST(LfoStationarity, AStepBetweenTheHalvesIsFlagged) {
+  std::vector<double> flat, step;
+  for (std::size_t i = 0; i < 8 * 64; ++i) {
+    const double wiggle = 0.1 * std::sin(2 * kPi * static_cast<double>(i) / 16.0) + 0.01 * std::sin(0.37 * static_cast<double>(i * i));
+    flat.push_back(1 + wiggle);
+    step.push_back((i < 4 * 64 ? 1.2 : 1.0) + wiggle);
+  }
+  const auto f = lfo::series_stationarity(flat, 8);
+  EXPECT_EQ(f.blocks, 8u);
+  EXPECT_TRUE(f.stationary) << f.drift_z;
+  EXPECT_GT(f.tau_int, 0.0);
+  const auto s = lfo::series_stationarity(step, 8);
+  EXPECT_FALSE(s.stationary);
+  EXPECT_GT(s.drift_z, 3.0) << "the first half is the higher one";
+  EXPECT_TRUE(std::isnan(lfo::series_stationarity(flat, 3).drift_z)) << "fewer than 4 blocks: not tested";
+}
+
 // Blocks too short for any frequency below the drive: w0 (and I0) are not measured, with the
 // reason; a0 is measured all the same. 8 blocks of 16 samples, dt = 0.01: bins 2 pi / 0.16 = 39
 // apart, all above the drive at 30.

@@ -81,8 +81,16 @@ gw_add_script_test(cli.solve.dynamic_initial LABEL unit TIMEOUT 120
 gw_cli_test(check.all.short validation 0 "summary" --
   $<TARGET_FILE:compare> --all --check ${SHORT} --output ${OUT}/all)
 gw_cli_test(check.no_tolerances unit 4 "check: no tolerances \\(the case declares no" --
-  $<TARGET_FILE:compare> --case column-vibrated --check --set run.equilibration=10 --set run.duration=50
+  $<TARGET_FILE:compare> --case column-lfo --check --set run.equilibration=10 --set run.duration=50
   --output ${OUT}/no-tolerances)
+# The vibrated column against its measured gap (2200 of its 5500 time units; ~10 s each), and the
+# saw-tooth floor flux (5.29) failing it in the temperature.
+gw_cli_test(check.vibrated validation 0 "PASS" --
+  $<TARGET_FILE:compare> --case column-vibrated --check --set run.equilibration=200 --set run.duration=2000
+  --output ${OUT}/check-vibrated)
+gw_cli_test(check.vibrated_saw_tooth_fails validation 3 "temperature (dense|dilute)" --
+  $<TARGET_FILE:compare> --case column-vibrated --check --set run.equilibration=200 --set run.duration=2000
+  --set continuum.floor=saw-tooth --output ${OUT}/check-vibrated-saw-tooth)
 gw_cli_test(check.wrong_model_fails validation 3 "temperature (dense|dilute)" --
   $<TARGET_FILE:compare> --check ${SHORT} --set continuum.restitution=0.8 --output ${OUT}/wrong)
 gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --check --output ${OUT}/all-long)

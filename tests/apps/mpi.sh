@@ -53,7 +53,8 @@ case $mode in
 ensemble)
   run 0 "$out/serial.log" "$program" "$@" --runs 4 --jobs 1 --output "$out/serial"
   run 0 "$out/mpi.log" "${mpi3[@]}" "$program" "$@" --runs 4 --output "$out/mpi"
-  grep -q "on rank 1" "$out/mpi.log" || fail "no member ran on rank 1"
+  # Which worker takes which member depends on who asks first; rank 0 only dispatches.
+  grep -Eq "on rank [12]" "$out/mpi.log" || fail "no member ran on a worker rank"
   same_fields "$out/serial/$field" "$out/mpi/$field"
   run 0 "$out/jobs2.log" "$program" "$@" --runs 4 --jobs 2 --output "$out/jobs2"
   same_fields "$out/serial/$field" "$out/jobs2/$field"
@@ -175,7 +176,7 @@ lfo)
 scaling)
   run 0 "$out/serial.log" "$program" "$@" --jobs 1 --output "$out/serial"
   run 0 "$out/mpi.log" "${mpi3[@]}" "$program" "$@" --output "$out/mpi"
-  grep -q "on rank 1" "$out/mpi.log" || fail "no member ran on rank 1"
+  grep -Eq "on rank [12]" "$out/mpi.log" || fail "no member ran on a worker rank"
   n=0
   for f in "$out"/serial/*/runs/*/particles.h5; do
     same_fields "$f" "${f/$out\/serial/$out/mpi}"

@@ -8,6 +8,7 @@
 // are ANGULAR, omega = 2 pi f, like the drive frequency omega_f of the thesis.
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -247,6 +248,18 @@ struct AnalysisOptions {
   ModelOptions model;
 };
 
+/// Is a series stationary? The first half of its blocks' means against the second half, in units
+/// of the difference's standard error (from the spread of the block means in each half; the
+/// blocks must be long against tau_int for that to hold), and the series' tau_int.
+struct SeriesStationarity {
+  double tau_int = 0.0;   // samples
+  std::size_t blocks = 0;
+  double drift_z = std::numeric_limits<double>::quiet_NaN();  // NaN with fewer than 4 blocks
+  bool stationary = true;  // |drift_z| <= 3 (true when not tested)
+};
+/// The drift test of `x` cut into `blocks` consecutive blocks (the rest dropped).
+SeriesStationarity series_stationarity(const std::vector<double>& x, std::size_t blocks);
+
 struct Analysis {
   Spectrum spectrum;
   Peak peak;
@@ -260,6 +273,7 @@ struct Analysis {
   std::size_t segments = 0;  // per run
   std::optional<TwoPhase> model;
   std::vector<Series> series;  // the analysed runs (after the transient)
+  std::vector<SeriesStationarity> stationarity;  // per run: 8 blocks (fewer for short series)
 };
 
 /// Discards the transient, computes the spectrum, peak, I_0, A_0 and, if a profile is given,
