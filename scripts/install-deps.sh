@@ -21,7 +21,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   g++ cmake ninja-build make pkg-config git \
-  libsundials-dev libfftw3-dev libhdf5-dev hdf5-tools libgsl-dev \
+  libsundials-dev libfftw3-dev libhdf5-dev hdf5-tools libgsl-dev libeigen3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libcli11-dev libtoml11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev librandom123-dev \
   libopenmpi-dev openmpi-bin gnuplot-nox >/dev/null

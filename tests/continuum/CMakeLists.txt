@@ -29,10 +29,9 @@ gw_add_gtest(test_continuum_wall LABEL validation
 gw_add_gtest(test_continuum_dynamic_floor LABEL validation
   SOURCES test_dynamic_floor.cpp
   LIBS gw_continuum)
-# The kicked bed against the linearised equations (Eigen's eigensolver); skipped without Eigen.
-find_package(Eigen3 3.3 QUIET NO_MODULE)
-if(TARGET Eigen3::Eigen)
-  gw_add_gtest(test_continuum_dynamic_kick LABEL validation
-    SOURCES test_dynamic_kick.cpp
-    LIBS gw_continuum Eigen3::Eigen)
-endif()
+# The kicked bed against the linearised equations (Eigen's eigensolver; scripts/install-deps.sh
+# installs libeigen3-dev, the tests need it).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+gw_add_gtest(test_continuum_dynamic_kick LABEL validation
+  SOURCES test_dynamic_kick.cpp
+  LIBS gw_continuum Eigen3::Eigen)

@@ -1,7 +1,10 @@
 // The member runner (gw/runs/members.hpp) without MPI: the start order, local processes at most
-// `jobs` at once, and a failed member named with its reason and log.
+// `jobs` at once, a failed member named with its reason and log, the parent named to a member.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -77,6 +80,32 @@ TEST(Members, FailedMembersAreNamedWithReasonAndLog) {
   EXPECT_NE(m.find("silent (exited without its outputs; see"), std::string::npos) << m;
   EXPECT_EQ(m.find("ok ("), std::string::npos) << m;
   EXPECT_NE(m.find("rerun the same command"), std::string::npos) << m;
+  fs::remove_all(dir);
+}
+
+TEST(Members, AMemberKilledBySignalIsNamedWithTheSignal) {
+  const fs::path dir = gw::test::scratch_path("gw_members");
+  fs::remove_all(dir);
+  const std::string m = message_of({shell_job("killed", "kill -KILL $$", dir)}, 1);
+  EXPECT_NE(m.find("killed (killed by signal 9; see " + (dir / "killed" / "log.txt").string() + ")"), std::string::npos)
+      << m;
+  fs::remove_all(dir);
+}
+
+// A member learns its parent's pid (stop_with_parent: it stops when that process dies), replacing
+// one it inherited.
+TEST(Members, AMemberIsToldItsParent) {
+  const fs::path dir = gw::test::scratch_path("gw_members");
+  fs::remove_all(dir);
+  ::setenv("GW_MEMBER_PARENT", "1", 1);
+  const MemberJob j = shell_job("child", "echo $GW_MEMBER_PARENT $PPID && touch " + (dir / "child" / "done").string(), dir);
+  EXPECT_EQ(message_of({j}, 1), "");
+  ::unsetenv("GW_MEMBER_PARENT");
+  std::ifstream log(j.log);
+  std::string parent, ppid;
+  log >> parent >> ppid;
+  EXPECT_EQ(parent, std::to_string(::getpid()));
+  EXPECT_EQ(parent, ppid);
   fs::remove_all(dir);
 }
 
