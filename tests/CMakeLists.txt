@@ -7,6 +7,10 @@ find_package(GTest REQUIRED)
 # of the binary are registered; PREFIX prepends to their ctest names.
 # Labels: `unit` (fast, exact), `validation` (physics vs known results, CI-sized),
 # `long` (opt-in full-length physics runs: ctest -L long).
+# GW_TEST_LABELS: the labels whose gtest binaries the default build makes (the sanitizer build
+# runs only `unit`, so it builds only those); a binary of another label is still defined, outside
+# `all`, and registers no tests.
+set(GW_TEST_LABELS "unit;validation;long" CACHE STRING "labels of the gtest binaries to build")
 function(gw_add_gtest target)
   cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;FILTER;PREFIX" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_LABEL)
@@ -14,6 +18,11 @@ function(gw_add_gtest target)
   endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
+  endif()
+  if(NOT ARG_LABEL IN_LIST GW_TEST_LABELS)
+    add_executable(${target} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+    target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main gw_warnings)
+    return()
   endif()
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main gw_warnings)
