@@ -35,15 +35,22 @@ fields::FieldSet full_set() {
   return fs;
 }
 
+/// Halves of `full` with temperatures `first` and `second`, each with error `e` in every cell.
+std::pair<fields::FieldSet, fields::FieldSet> halves_of(const fields::FieldSet& full, const std::vector<double>& first,
+                                                        const std::vector<double>& second, const std::vector<double>& e) {
+  fields::FieldSet a = full, b = full;
+  a.add(field("temperature", first, e));
+  b.add(field("temperature", second, e));
+  return {a, b};
+}
+
 TEST(Stationarity, ExactOnConstructedHalves) {
   const auto full = full_set();
   // First half above the second by exactly one error of each half in every cell:
   // z = e / sqrt(2 e^2) = 1/sqrt(2).
   std::vector<double> v(10, 2.0), e(10, 0.1), up(10);
   for (std::size_t i = 0; i < 10; ++i) up[i] = v[i] + e[i];
-  fields::FieldSet a = full, b = full;
-  a.add(field("temperature", up, e));
-  b.add(field("temperature", v, e));
+  auto [a, b] = halves_of(full, up, v, e);
   const RegionRule rule{1.0, 0.3, 0.01};  // cell 0 (centre 0.5) is in the wall layer
   const Stationarity s = stationarity(full, {a, b}, {}, {"temperature"}, rule);
   EXPECT_EQ(s.tau_int, 12.5);
@@ -99,9 +106,7 @@ TEST(Stationarity, CorrelatedCellsCountOnceInTheDriftTest) {
   const auto full = full_set();
   std::vector<double> v(10, 2.0), e(10, 0.1), up(10);
   for (std::size_t i = 0; i < 10; ++i) up[i] = v[i] + e[i];
-  fields::FieldSet a = full, b = full;
-  a.add(field("temperature", up, e));
-  b.add(field("temperature", v, e));
+  const auto [a, b] = halves_of(full, up, v, e);
   const RegionRule rule{1.0, 0.3, 0.01};
   // Every cell follows the same block sequence: one effective cell; the drift is the mean z.
   const auto together = blocks_of(full, 6, [](std::size_t, std::size_t blk) { return 0.1 * static_cast<double>(blk % 3); });
