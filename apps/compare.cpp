@@ -238,12 +238,7 @@ int main(int argc, char** argv) {
     }
 
     std::vector<std::string> extra;
-    if (!closures.empty()) {
-      // CLI11 has split the list on ','; hand it to the case as a TOML array of strings.
-      std::string arr;
-      for (const auto& cl : closures) arr += (arr.empty() ? "\"" : ", \"") + cl + "\"";
-      extra.push_back("continuum.closures=[" + arr + "]");
-    }
+    if (!closures.empty()) extra.push_back(gw::config::closures_override(closures));
 
     bool errors_inconsistent = false;
     std::vector<Planned> planned;

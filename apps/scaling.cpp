@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
   app.add_option("--member-fields", member_fields, "internal: z | xz, what a vibrated --member coarse-grains");
   app.add_option("--S", s_list,
                  "vibrated cases: shaking strengths, e.g. 5,10,15 (a family over d for each; implies --container wide)");
+  std::vector<std::string> closures;
+  app.add_option("--closure", closures,
+                 "thermal studies: closure sets whose gap the report extrapolates to d -> 0 (overrides "
+                 "continuum.closures; 'all': every registered set)")
+      ->delimiter(',');
   app.add_option("--container", container,
                  "column (base scales with d, D_e = 1) | wide (l_x fixed, D_e = 2) | auto (wide with --S or for a 3D box "
                  "with l_x >= 4 l_y, else column)");
@@ -63,6 +68,7 @@ int main(int argc, char** argv) {
     }
     gw::runs::Cluster cluster;  // MPI when started by mpirun with several ranks: members over the ranks
     if (cluster.worker()) return cluster.serve();
+    if (!closures.empty()) common.sets.push_back(gw::config::closures_override(closures));
     const auto reference = common.load_case();
     const auto ds = gw::studies::scaling::parse_d_list(d_list);
     const std::string name = gw::studies::study_name(reference, study_name);

@@ -1,4 +1,4 @@
-// Power-law fits in log-log with GSL's linear least squares.
+// Straight lines and power-law fits (in log-log) with GSL's linear least squares.
 #include "gw/analysis/fit.hpp"
 
 #include <gsl/gsl_fit.h>
@@ -24,10 +24,10 @@ std::vector<double> logs(const std::vector<double>& v, const char* what) {
   return out;
 }
 
-void check_x(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() != y.size() || x.size() < 2) throw Error("fit_power_law: need at least two (x, y) pairs");
+void check_x(const std::vector<double>& x, const std::vector<double>& y, const char* fit = "fit_power_law") {
+  if (x.size() != y.size() || x.size() < 2) throw Error(std::string(fit) + ": need at least two (x, y) pairs");
   if (std::all_of(x.begin(), x.end(), [&](double v) { return v == x.front(); }))
-    throw Error("fit_power_law: all x are equal");
+    throw Error(std::string(fit) + ": all x are equal");
 }
 
 PowerLawFit from_line(double c0, double c1, double cov00, double cov01, double cov11, std::size_t n) {
@@ -73,6 +73,25 @@ PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double
   PowerLawFit f = from_line(c0, c1, cov00, cov01, cov11, x.size());
   if (f.points > 2) f.chi2_per_dof = ssr / static_cast<double>(f.points - 2);
   f.scaled_error = f.exponent_error;
+  return f;
+}
+
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& y_error) {
+  check_x(x, y, "fit_line");
+  if (y_error.size() != x.size()) throw Error("fit_line: need one y_error per point");
+  std::vector<double> w(x.size());
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!(y_error[i] > 0) || !std::isfinite(y_error[i])) throw Error("fit_line: y_error must be positive and finite");
+    w[i] = 1.0 / (y_error[i] * y_error[i]);
+  }
+  LineFit f;
+  double cov00 = 0, cov11 = 0;
+  gsl_fit_wlinear(x.data(), 1, w.data(), 1, y.data(), 1, x.size(), &f.intercept, &f.slope, &cov00, &f.covariance,
+                  &cov11, &f.chi2);
+  f.intercept_error = std::sqrt(cov00);
+  f.slope_error = std::sqrt(cov11);
+  f.points = x.size();
+  if (f.points == 2) f.chi2 = 0.0;  // round-off of an exact line
   return f;
 }
 

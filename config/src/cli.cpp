@@ -51,6 +51,12 @@ std::vector<std::string> CommonOptions::overrides() const {
 
 Case CommonOptions::load_case() const { return config::load_case(case_name, overrides()); }
 
+std::string closures_override(const std::vector<std::string>& closures) {
+  std::string arr;
+  for (const auto& cl : closures) arr += (arr.empty() ? "\"" : ", \"") + cl + "\"";
+  return "continuum.closures=[" + arr + "]";
+}
+
 void add_common_options(CLI::App& app, CommonOptions& options) {
   app.add_option("--case", options.case_name, "case name (data/cases/NAME.toml) or path to a case file")
       ->type_name("NAME|FILE")

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "gw/analysis/fit.hpp"
 #include "gw/analysis/statistics.hpp"
 #include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
@@ -85,20 +86,27 @@ Profile seed_mean(const std::vector<Profile>& runs) {
 
 namespace {
 
-/// The jackknife variance over `runs` of f(mean of the runs): (K - 1)/K sum_k (f_(k) - mean f)^2.
-double jackknife_variance(const std::vector<Profile>& runs, const std::function<double(const Profile&)>& f) {
-  const std::size_t K = runs.size();
-  std::vector<double> loo;
-  for (std::size_t k = 0; k < K; ++k) {
-    std::vector<Profile> rest;
-    for (std::size_t j = 0; j < K; ++j)
-      if (j != k) rest.push_back(runs[j]);
-    loo.push_back(f(seed_mean(rest)));
-  }
-  const double m = analysis::mean(loo);
+/// The jackknife variance of K leave-one-out values: (K - 1)/K sum_k (x_k - mean x)^2.
+double jackknife_variance(const std::vector<double>& loo) {
+  const double K = static_cast<double>(loo.size()), m = analysis::mean(loo);
   double s = 0;
   for (double x : loo) s += (x - m) * (x - m);
-  return static_cast<double>(K - 1) / static_cast<double>(K) * s;
+  return (K - 1) / K * s;
+}
+
+/// The runs without run k.
+std::vector<Profile> without_run(const std::vector<Profile>& runs, std::size_t k) {
+  std::vector<Profile> rest;
+  for (std::size_t j = 0; j < runs.size(); ++j)
+    if (j != k) rest.push_back(runs[j]);
+  return rest;
+}
+
+/// The jackknife variance over `runs` of f(mean of the runs).
+double jackknife_variance(const std::vector<Profile>& runs, const std::function<double(const Profile&)>& f) {
+  std::vector<double> loo;
+  for (std::size_t k = 0; k < runs.size(); ++k) loo.push_back(f(seed_mean(without_run(runs, k))));
+  return jackknife_variance(loo);
 }
 
 Profile without_errors(Profile p) {
@@ -127,6 +135,61 @@ Deviation seed_deviation(const std::vector<Profile>& a, const std::vector<Profil
   }
   d.error = d.value == 0 ? 0.0 : std::sqrt(var);
   return d;
+}
+
+Extrapolated extrapolate_to_zero(const std::vector<double>& d, const std::vector<Profile>& systems,
+                                 const std::vector<bool>& mask) {
+  if (d.size() != systems.size() || d.size() < 2) throw Error("extrapolate_to_zero: need two or more sizes");
+  const std::size_t n = systems.front().value.size();
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  Extrapolated out;
+  out.profile.value.assign(n, nan);
+  out.profile.error.assign(n, nan);
+  std::vector<double> y(d.size()), e(d.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    bool usable = true;
+    for (std::size_t g = 0; g < d.size() && usable; ++g) {
+      const Profile& p = systems[g];
+      y[g] = i < p.value.size() ? p.value[i] : nan;
+      e[g] = i < p.error.size() ? p.error[i] : nan;
+      usable = std::isfinite(y[g]) && std::isfinite(e[g]) && e[g] > 0;
+    }
+    if (!usable) continue;
+    const analysis::LineFit f = analysis::fit_line(d, y, e);
+    out.profile.value[i] = f.intercept;
+    out.profile.error[i] = f.intercept_error;
+    if (i < mask.size() && mask[i]) {
+      out.chi2 += f.chi2;
+      out.dof += d.size() - 2;
+    }
+  }
+  return out;
+}
+
+Deviation extrapolated_deviation(const std::vector<double>& d, const std::vector<std::vector<Profile>>& runs,
+                                 const Profile& b, const std::vector<bool>& mask) {
+  if (runs.size() != d.size()) throw Error("extrapolated_deviation: need the runs of every size");
+  std::vector<Profile> means;
+  for (const auto& r : runs) {
+    if (r.empty()) throw Error("extrapolated_deviation: a size without runs");
+    means.push_back(seed_mean(r));
+  }
+  const Profile limit = extrapolate_to_zero(d, means, mask).profile;
+  Deviation dev = relative_deviation(limit, b, mask);
+  const std::size_t K = runs.front().size();
+  const bool paired = K >= 2 && std::all_of(runs.begin(), runs.end(), [&](const auto& r) { return r.size() == K; });
+  if (!paired || dev.value == 0) return dev;
+  // Leave run k of every size out; the fit keeps the whole set's weights, so each replicate is the
+  // same linear estimator of the cells.
+  std::vector<double> loo;
+  for (std::size_t k = 0; k < K; ++k) {
+    std::vector<Profile> rest_means;
+    for (std::size_t g = 0; g < runs.size(); ++g)
+      rest_means.push_back({seed_mean(without_run(runs[g], k)).value, means[g].error});
+    loo.push_back(relative_l2(extrapolate_to_zero(d, rest_means, mask).profile.value, b.value, mask));
+  }
+  dev.error = std::sqrt(jackknife_variance(loo));
+  return dev;
 }
 
 std::vector<bool> bed_mask(const fields::Grid& grid, const std::vector<double>& phi, double wall_layer,
@@ -166,14 +229,15 @@ std::vector<double> per_mass(std::vector<double> T, double m) {
   return T;
 }
 
-/// Relative L2 norm of the standard errors against the values: the statistical size of a
-/// deviation between two profiles (about sqrt(2) times this for two independent runs).
-double relative_error_norm(const Profile& f, const std::vector<bool>& mask) {
+/// The norm of a's errors against b's values, over the mask where both are finite: the relative
+/// L2 deviation from b that a's noise alone gives (about sqrt(2) times error_norm_against(a, a)
+/// for two independent runs like a).
+double error_norm_against(const Profile& a, const Profile& b, const std::vector<bool>& mask) {
   double num = 0, den = 0;
-  for (std::size_t i = 0; i < f.value.size(); ++i) {
-    if (!mask[i] || f.error.empty() || !std::isfinite(f.error[i])) continue;
-    num += f.error[i] * f.error[i];
-    den += f.value[i] * f.value[i];
+  for (std::size_t i = 0; i < a.error.size() && i < b.value.size() && i < mask.size(); ++i) {
+    if (!mask[i] || !std::isfinite(a.error[i]) || !std::isfinite(b.value[i])) continue;
+    num += a.error[i] * a.error[i];
+    den += b.value[i] * b.value[i];
   }
   return den > 0 ? std::sqrt(num / den) : std::numeric_limits<double>::quiet_NaN();
 }
@@ -310,6 +374,49 @@ std::optional<analysis::PowerLawFit> convergence_fit(const std::vector<double>& 
   }
 }
 
+/// One closure's continuum on the study's grid (reference units, with the wall offset) and its bed.
+struct ContinuumProfiles {
+  std::string closure;
+  Profile phi, T;  // T: k_B T / m
+  std::vector<bool> mask;
+  double total_temperature = 0.0;
+};
+
+ContinuumProfiles continuum_profiles(const config::Case& reference, const std::string& closure,
+                                     const fields::Grid& grid, double wall_layer, double min_packing) {
+  const auto sol = continuum::solve_steady(compare::steady_params(reference, closure));
+  const fields::FieldSet cont = compare::continuum_fields(reference, sol, grid);
+  ContinuumProfiles c;
+  c.closure = closure;
+  c.phi = {cont.at(fields::names::packing_fraction).value, {}};
+  c.T = {per_mass(cont.at(fields::names::temperature).value, reference.system.mass), {}};
+  c.mask = bed_mask(grid, c.phi.value, wall_layer, min_packing);
+  c.total_temperature = total_temperature_per_mass(cont, reference.system.mass);
+  return c;
+}
+
+/// A closure's gap at every size (runs[g]: the runs of size d[g]) and, with two or more sizes (the
+/// d -> 0 profiles given), at d -> 0.
+ClosureGap closure_gap(const ContinuumProfiles& c, const std::vector<double>& d,
+                       const std::vector<std::vector<Profile>>& phi_runs, const std::vector<std::vector<Profile>>& T_runs,
+                       const std::optional<Extrapolated>& phi0, const std::optional<Extrapolated>& T0) {
+  ClosureGap g;
+  g.closure = c.closure;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    g.phi.push_back(seed_deviation(phi_runs[k], {c.phi}, c.mask));
+    g.T.push_back(seed_deviation(T_runs[k], {c.T}, c.mask));
+  }
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  g.phi_limit = g.T_limit = {nan, nan};
+  g.phi_floor = g.T_floor = nan;
+  if (!phi0 || !T0) return g;
+  g.phi_limit = extrapolated_deviation(d, phi_runs, c.phi, c.mask);
+  g.T_limit = extrapolated_deviation(d, T_runs, c.T, c.mask);
+  g.phi_floor = error_norm_against(phi0->profile, c.phi, c.mask);
+  g.T_floor = error_norm_against(T0->profile, c.T, c.mask);
+  return g;
+}
+
 }  // namespace
 
 StudyReport analyse(const Plan& plan) {
@@ -338,15 +445,15 @@ StudyReport analyse(const Plan& plan) {
     systems.push_back(system_profiles(runs, plan.members[b].resolved.system.mass));
   }
 
-  // The continuum once, for the reference, on the common grid (reference units).
-  const auto sol = continuum::solve_steady(compare::steady_params(plan.reference, rep.closure));
-  const fields::FieldSet cont = compare::continuum_fields(plan.reference, sol, *grid);  // with the wall offset
-  const Profile phi_c{cont.at(fields::names::packing_fraction).value, {}};
-  const Profile T_c{per_mass(cont.at(fields::names::temperature).value, plan.reference.system.mass), {}};
-  rep.continuum_total_temperature = total_temperature_per_mass(cont, plan.reference.system.mass);
-
+  // The continuum once per closure, for the reference, on the common grid (reference units).
   const double wall = plan.reference.check.wall_layer, min_phi = plan.reference.check.min_packing;
-  const auto mask_c = bed_mask(*grid, phi_c.value, wall, min_phi);
+  std::vector<ContinuumProfiles> conts;
+  for (const auto& closure : plan.reference.continuum.closures)
+    conts.push_back(continuum_profiles(plan.reference, closure, *grid, wall, min_phi));
+  const Profile& phi_c = conts.front().phi;
+  const Profile& T_c = conts.front().T;
+  const auto& mask_c = conts.front().mask;
+  rep.continuum_total_temperature = conts.front().total_temperature;
   // The finest system: smallest d.
   std::size_t finest = 0;
   for (std::size_t g = 1; g < groups.size(); ++g)
@@ -354,9 +461,31 @@ StudyReport analyse(const Plan& plan) {
   const SystemProfiles& f = systems[finest];
   const auto mask_f = bed_mask(*grid, f.phi.value, wall, min_phi);
 
-  std::vector<Profile> phi_cols, T_cols;
+  // Every closure's gap at each size and at d -> 0 (through the d -> 0 profiles, if >= 2 sizes).
+  std::vector<double> d;
+  std::vector<std::vector<Profile>> phi_runs, T_runs;
+  std::vector<Profile> phi_means, T_means;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    d.push_back(plan.members[groups[g].first].system.d);
+    phi_runs.push_back(systems[g].phi_runs);
+    T_runs.push_back(systems[g].T_runs);
+    phi_means.push_back(systems[g].phi);
+    T_means.push_back(systems[g].T);
+  }
+  std::optional<Extrapolated> phi0, T0;
+  if (d.size() >= 2) {
+    phi0 = extrapolate_to_zero(d, phi_means, mask_c);
+    T0 = extrapolate_to_zero(d, T_means, mask_c);
+    const auto per_dof = [](const Extrapolated& e) {
+      return e.dof > 0 ? e.chi2 / static_cast<double>(e.dof) : std::numeric_limits<double>::quiet_NaN();
+    };
+    rep.phi_extrapolation_chi2_per_dof = per_dof(*phi0);
+    rep.T_extrapolation_chi2_per_dof = per_dof(*T0);
+  }
+  for (const auto& c : conts) rep.gaps.push_back(closure_gap(c, d, phi_runs, T_runs, phi0, T0));
+
   std::vector<std::string> labels;
-  std::vector<double> d, dphi, dphi_e, dT, dT_e;
+  std::vector<double> dphi, dphi_e, dT, dT_e;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const auto& m = plan.members[groups[g].first];
     const SystemProfiles& sp = systems[g];
@@ -366,14 +495,14 @@ StudyReport analyse(const Plan& plan) {
     r.r = m.system.r;
     r.mass = m.resolved.system.mass;
     r.seeds = groups[g].second - groups[g].first;
-    const Deviation pc = seed_deviation(sp.phi_runs, {phi_c}, mask_c), tc = seed_deviation(sp.T_runs, {T_c}, mask_c);
+    const Deviation pc = rep.gaps.front().phi[g], tc = rep.gaps.front().T[g];
     const Deviation pf = g == finest ? Deviation{} : seed_deviation(sp.phi_runs, f.phi_runs, mask_f);
     const Deviation tf = g == finest ? Deviation{} : seed_deviation(sp.T_runs, f.T_runs, mask_f);
     std::tie(r.phi_vs_continuum, r.phi_vs_continuum_error) = std::pair{pc.value, pc.error};
     std::tie(r.T_vs_continuum, r.T_vs_continuum_error) = std::pair{tc.value, tc.error};
     std::tie(r.phi_vs_finest, r.phi_vs_finest_error) = std::pair{pf.value, pf.error};
     std::tie(r.T_vs_finest, r.T_vs_finest_error) = std::pair{tf.value, tf.error};
-    r.phi_error = relative_error_norm(sp.phi, mask_c);
+    r.phi_error = error_norm_against(sp.phi, sp.phi, mask_c);  // the statistical size of a deviation
     std::tie(r.total_dissipation, r.total_dissipation_error) = over_seeds(sp.total_dissipation);
     std::tie(r.total_temperature, r.total_temperature_error) = over_seeds(sp.total_temperature);
     for (std::size_t k = groups[g].first; k < groups[g].second; ++k) {
@@ -389,22 +518,31 @@ StudyReport analyse(const Plan& plan) {
       }
     }
     rep.members.push_back(r);
-    d.push_back(r.d);
     dphi.push_back(r.phi_vs_continuum);
     dphi_e.push_back(r.phi_vs_continuum_error);
     dT.push_back(r.T_vs_continuum);
     dT_e.push_back(r.T_vs_continuum_error);
-    phi_cols.push_back(sp.phi);
-    T_cols.push_back(sp.T);
     labels.push_back(fmt::format("d = {:.6g} (N = {})", m.system.d, m.system.N));
   }
   rep.phi_convergence = convergence_fit(d, dphi, dphi_e);
   rep.T_convergence = convergence_fit(d, dT, dT_e);
-  phi_cols.push_back(phi_c);
-  T_cols.push_back(T_c);
+
+  // The plot: every system, the d -> 0 profiles, then every closure's continuum.
+  std::vector<Profile> phi_cols = phi_means, T_cols = T_means;
+  if (phi0) {
+    phi_cols.push_back(phi0->profile);
+    T_cols.push_back(T0->profile);
+    labels.push_back("d -> 0 (extrapolated)");
+  }
+  std::vector<std::string> closure_names;
+  for (const auto& c : conts) {
+    phi_cols.push_back(c.phi);
+    T_cols.push_back(c.T);
+    closure_names.push_back(c.closure);
+  }
 
   write_report(plan.dir, rep, [&] {
-    StudyPlot sp{plan.name, labels, grid->z_centres(), bed_top(*grid, mask_c), phi_cols, T_cols, rep.closure};
+    StudyPlot sp{plan.name, labels, grid->z_centres(), bed_top(*grid, mask_c), phi_cols, T_cols, closure_names};
     auto plots = write_study_plots(plan.dir, sp);
     for (auto& p : write_totals_plot(plan.dir, plan.name, rep.members, rep.continuum_total_temperature))
       plots.push_back(std::move(p));
@@ -572,7 +710,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
   write_report(plan.dir, rep, [&] {
     auto plots = write_lfo_scaling_plot(plan.dir, rep);
     if (!labels.empty()) {
-      StudyPlot sp{plan.name, labels, z_grid->z_centres(), bed_top(*z_grid, z_mask), phi_cols, T_cols, ""};
+      StudyPlot sp{plan.name, labels, z_grid->z_centres(), bed_top(*z_grid, z_mask), phi_cols, T_cols, {}};
       for (auto& p : write_study_plots(plan.dir, sp)) plots.push_back(std::move(p));
     }
     if (!ds.empty())

@@ -70,9 +70,9 @@ std::vector<fs::path> write_study_plots(const fs::path& dir, const StudyPlot& p)
                        "'{}' using 1:{} with linespoints pt 7 ps 0.5 lc {} title '{}'",
                        k ? ", " : "", file, v, e, v, e, k + 1, file, v, k + 1, p.labels[k]);
     }
-    if (!p.closure.empty())
-      s << fmt::format(", '{}' using 1:{} with lines lw 2 lc 'black' title 'continuum ({})'", file,
-                       2 + 2 * p.labels.size(), p.closure);
+    for (std::size_t c = 0; c < p.closures.size(); ++c)
+      s << fmt::format(", '{}' using 1:{} with lines lw 2 dt {} lc 'black' title 'continuum ({})'", file,
+                       2 + 2 * (p.labels.size() + c), c + 1, p.closures[c]);
     s << "\n";
   }
   s << "unset multiplot\n";

@@ -15,14 +15,14 @@ std::vector<std::filesystem::path> write_totals_plot(const std::filesystem::path
                                                      const std::vector<MemberResult>& members, double continuum_T);
 
 /// The profiles of a study: one packing fraction and one k_B T / m per system (`labels`), each
-/// with its errors, and the continuum after them when `closure` is not empty.
+/// with its errors, and after them one continuum per name in `closures`.
 struct StudyPlot {
   std::string title;
   std::vector<std::string> labels;
   std::vector<double> z;  // cell centres
   double z_top = 0.0;     // the plot ends here (the top of the bed); <= 0: the whole grid
   std::vector<Profile> phi, T;
-  std::string closure;
+  std::vector<std::string> closures;
 };
 
 /// Packing fraction and k_B T / m against z, each system with its error band: profiles.{png,svg}.

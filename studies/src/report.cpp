@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -59,6 +61,82 @@ void provenance_markdown(std::ostringstream& o, const Provenance& p) {
   o << "Reference case (resolved):\n\n```toml\n" << p.case_toml << "\n```\n";
 }
 
+/// The errors of a thermal study's deviations.
+std::string deviation_errors(std::size_t seeds) {
+  return seeds > 1 ? "deviations' errors: the jackknife over the seeds"
+                   : "deviations' errors: propagated to first order with the cells independent (a lower bound)";
+}
+
+const char* verdict(const Deviation& limit, double floor) {
+  if (!std::isfinite(limit.value)) return "n/a";
+  return is_closure_error(limit, floor) ? "closure error" : "within noise";
+}
+
+nlohmann::json deviation_json(const Deviation& d) { return {{"value", jnum(d.value)}, {"error", jnum(d.error)}}; }
+
+nlohmann::json gaps_json(const StudyReport& r) {
+  nlohmann::json j;
+  j["extrapolation"] = "every cell's seed mean against d, a weighted straight line; its value at d = 0";
+  j["verdict_rule"] = "closure error: the d -> 0 gap exceeds twice its error and twice the noise floor; else within noise";
+  j["packing_fraction_chi2_per_dof"] = jnum(r.phi_extrapolation_chi2_per_dof);
+  j["temperature_chi2_per_dof"] = jnum(r.T_extrapolation_chi2_per_dof);
+  j["closures"] = nlohmann::json::array();
+  for (const auto& g : r.gaps) {
+    nlohmann::json by_size = nlohmann::json::array();
+    for (std::size_t k = 0; k < g.phi.size() && k < r.members.size(); ++k)
+      by_size.push_back({{"d", r.members[k].d},
+                         {"packing_fraction", deviation_json(g.phi[k])},
+                         {"temperature", deviation_json(g.T[k])}});
+    j["closures"].push_back(
+        {{"closure", g.closure},
+         {"by_size", by_size},
+         {"limit",
+          {{"packing_fraction", deviation_json(g.phi_limit)},
+           {"packing_fraction_noise_floor", jnum(g.phi_floor)},
+           {"packing_fraction_verdict", verdict(g.phi_limit, g.phi_floor)},
+           {"temperature", deviation_json(g.T_limit)},
+           {"temperature_noise_floor", jnum(g.T_floor)},
+           {"temperature_verdict", verdict(g.T_limit, g.T_floor)}}}});
+  }
+  return j;
+}
+
+/// The gaps' table: each closure's deviation at every size and at d -> 0, with the verdict.
+void gaps_markdown(std::ostringstream& o, const StudyReport& r) {
+  if (r.gaps.empty()) return;
+  o << "\n## Closure error or finite number\n\nEach closure's deviation from the particles at every size and from "
+       "the particles' profiles extrapolated to d -> 0 (every cell's seed mean against d, a weighted straight line; "
+       "its value at d = 0). Noise floor: the deviation that the d -> 0 profile's errors alone give. Verdict: a "
+       "**closure error** when the d -> 0 gap exceeds twice its error and twice the noise floor; else the gap at "
+       "finite d is within noise of a finite-number effect. Remaining: the d -> 0 gap over the gap at the largest d.\n\n";
+  o << "| closure | field |";
+  for (const auto& m : r.members) o << fmt::format(" d = {:.6g} |", m.d);
+  o << " d -> 0 | noise floor | remaining | verdict |\n|---|---|";
+  for (std::size_t k = 0; k < r.members.size(); ++k) o << "---|";
+  o << "---|---|---|---|\n";
+  const auto largest = static_cast<std::size_t>(
+      std::max_element(r.members.begin(), r.members.end(), [](const auto& a, const auto& b) { return a.d < b.d; }) -
+      r.members.begin());
+  for (const auto& g : r.gaps) {
+    const std::tuple<const char*, const std::vector<Deviation>&, const Deviation&, double> rows[] = {
+        {"packing fraction", g.phi, g.phi_limit, g.phi_floor}, {"k_B T / m", g.T, g.T_limit, g.T_floor}};
+    for (const auto& [field, by_size, limit, floor] : rows) {
+      o << fmt::format("| {} | {} |", g.closure, field);
+      for (const auto& dev : by_size) o << " " << pm(dev.value, dev.error) << " |";
+      const double remaining = largest < by_size.size() ? limit.value / by_size[largest].value
+                                                        : std::numeric_limits<double>::quiet_NaN();
+      o << fmt::format(" {} | {} | {} | {} |\n", pm(limit.value, limit.error), json_num(floor),
+                       std::isfinite(remaining) ? fmt::format("{:.0f} %", 100 * remaining) : std::string("n/a"),
+                       verdict(limit, floor));
+    }
+  }
+  if (std::isfinite(r.phi_extrapolation_chi2_per_dof))
+    o << fmt::format("\nThe cells' straight lines: chi2/dof = {} (packing fraction), {} (k_B T / m) over the bed; "
+                     "much above 1, the profiles are not linear in d over these sizes and the d -> 0 values are "
+                     "uncertain beyond their errors.\n",
+                     json_num(r.phi_extrapolation_chi2_per_dof), json_num(r.T_extrapolation_chi2_per_dof));
+}
+
 template <class Report>
 void write_report_files(const fs::path& dir, Report& rep, const MakePlots& make_plots) {
   write_text_atomically(dir / "report.json", to_json(rep));
@@ -73,6 +151,10 @@ void write_report_files(const fs::path& dir, Report& rep, const MakePlots& make_
 }
 
 }  // namespace
+
+bool is_closure_error(const Deviation& limit, double floor) {
+  return std::isfinite(limit.value) && limit.value > 2.0 * limit.error && limit.value > 2.0 * floor;
+}
 
 void write_report(const fs::path& dir, StudyReport& rep, const MakePlots& make_plots) {
   write_report_files(dir, rep, make_plots);
@@ -118,11 +200,11 @@ std::string to_json(const StudyReport& r) {
                             {"stationarity_flags", m.stationarity_flags}});
   }
   j["seeds"] = r.seeds;
-  j["errors"] = error_source(r.seeds, "block errors of one run per system") +
-                "; deviations' errors propagated to first order";
+  j["errors"] = error_source(r.seeds, "block errors of one run per system") + "; " + deviation_errors(r.seeds);
   j["convergence"] = {{"packing_fraction", wfit_json(r.phi_convergence)},
                       {"temperature", wfit_json(r.T_convergence)}};
   j["continuum_total_temperature_per_mass"] = jnum(r.continuum_total_temperature);
+  j["gaps"] = gaps_json(r);
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
   j["provenance"] = provenance_json(r.provenance);
@@ -134,8 +216,7 @@ std::string to_markdown(const StudyReport& r) {
   o << "# Scaling study " << r.name << "\n\nReference case: `" << r.reference_case << "`, continuum closure `"
     << r.closure << "`. Reference units (d_ref, m_ref, g). Deviations: relative L2 over the bed "
     << "(above the wall layer, packing >= min_packing), k_B T / m for the temperature. Errors: "
-    << error_source(r.seeds, "the block errors of one run per system") << "; a deviation's error is propagated "
-    << "from the profiles' errors to first order.\n\n";
+    << error_source(r.seeds, "the block errors of one run per system") << "; " << deviation_errors(r.seeds) << ".\n\n";
   const auto finest = std::min_element(r.members.begin(), r.members.end(),
                                        [](const auto& a, const auto& b) { return a.d < b.d; });
   if (finest != r.members.end())
@@ -180,6 +261,7 @@ std::string to_markdown(const StudyReport& r) {
   };
   fit_line("the packing fraction", r.phi_convergence);
   fit_line("k_B T / m", r.T_convergence);
+  gaps_markdown(o, r);
   if (!r.plots.empty()) o << "\n![profiles](profiles.png)\n\n![totals vs d](totals.png)\n";
   provenance_markdown(o, r.provenance);
   return o.str();

@@ -1,5 +1,5 @@
-// Power-law fits (gw/analysis/fit.hpp) against exact data and the closed forms of the
-// straight-line least-squares covariance.
+// Straight-line and power-law fits (gw/analysis/fit.hpp) against exact data and the closed forms
+// of the straight-line least-squares covariance.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -164,4 +164,49 @@ TEST(PowerLawFitUnweighted, StandardErrorOfTheExponent) {
   EXPECT_TRUE(std::isnan(ga::fit_power_law({1, 2}, {1, 4}).exponent_error));
   EXPECT_THROW(ga::fit_power_law({1}, {1}), Error);
   EXPECT_THROW(ga::fit_power_law({1, 2}, {1, 0}), Error);
+}
+
+TEST(LineFit, ClosedFormOfTheWeightedLine) {
+  // y = c0 + c1 x with weights w = 1 / e^2: S = sum w, Sx = sum w x, Sxx = sum w x^2,
+  // D = S Sxx - Sx^2; c1 = (S Sxy - Sx Sy) / D, c0 = (Sxx Sy - Sx Sxy) / D,
+  // var c0 = Sxx / D, var c1 = S / D, cov = -Sx / D.
+  const std::vector<double> x{0.25, 0.5, 1.0, 2.0}, y{0.31, 0.42, 0.55, 0.97}, e{0.01, 0.02, 0.05, 0.04};
+  double S = 0, Sx = 0, Sxx = 0, Sy = 0, Sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double w = 1 / (e[i] * e[i]);
+    S += w;
+    Sx += w * x[i];
+    Sxx += w * x[i] * x[i];
+    Sy += w * y[i];
+    Sxy += w * x[i] * y[i];
+  }
+  const double D = S * Sxx - Sx * Sx, c1 = (S * Sxy - Sx * Sy) / D, c0 = (Sxx * Sy - Sx * Sxy) / D;
+  const auto f = ga::fit_line(x, y, e);
+  EXPECT_NEAR(f.intercept, c0, 1e-13);
+  EXPECT_NEAR(f.slope, c1, 1e-13);
+  EXPECT_NEAR(f.intercept_error, std::sqrt(Sxx / D), 1e-13);
+  EXPECT_NEAR(f.slope_error, std::sqrt(S / D), 1e-13);
+  EXPECT_NEAR(f.covariance, -Sx / D, 1e-13);
+  double chi2 = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) chi2 += std::pow((y[i] - c0 - c1 * x[i]) / e[i], 2);
+  EXPECT_NEAR(f.chi2, chi2, 1e-10 * chi2);
+  EXPECT_EQ(f.points, 4u);
+}
+
+TEST(LineFit, TwoPointsAreAnExactLine) {
+  // Through (1, 3) and (1/2, 2): intercept 1; its error from the two errors, var c0 =
+  // (x2^2 e1^2 + x1^2 e2^2) / (x1 - x2)^2 for an exact line through two points.
+  const auto f = ga::fit_line({1.0, 0.5}, {3.0, 2.0}, {0.1, 0.2});
+  EXPECT_NEAR(f.intercept, 1.0, 1e-14);
+  EXPECT_NEAR(f.slope, 2.0, 1e-14);
+  EXPECT_NEAR(f.intercept_error, std::sqrt((0.25 * 0.01 + 1.0 * 0.04) / 0.25), 1e-14);
+  EXPECT_EQ(f.chi2, 0.0);
+}
+
+TEST(LineFit, RejectsInvalidInput) {
+  EXPECT_THROW(ga::fit_line({1, 2}, {1, 2}, {0.1}), Error);                    // sizes differ
+  EXPECT_THROW(ga::fit_line({1}, {1}, {0.1}), Error);                          // one point
+  EXPECT_THROW(ga::fit_line({1, 1}, {1, 2}, {0.1, 0.1}), Error);               // all x equal
+  EXPECT_THROW(ga::fit_line({1, 2}, {1, 2}, {0.1, 0.0}), Error);               // zero error
+  EXPECT_THROW(ga::fit_line({1, 2}, {1, 2}, {0.1, std::nan("")}), Error);      // NaN error
 }

@@ -347,6 +347,78 @@ TEST(StudyAnalysis, SeedMeanGivesTheSeedToSeedStandardError) {
   EXPECT_TRUE(std::isnan(m.value[2]) && std::isnan(m.error[2])) << "a cell empty in one seed";
 }
 
+// Profiles linear in d extrapolate to their d = 0 values exactly; with equal errors s at
+// d = 1, 1/2, 1/4 the intercept's error is s sqrt(sum d^2 / (n sum d^2 - (sum d)^2)) = s sqrt(1.5).
+TEST(StudyAnalysis, ExtrapolationToZeroIsExactForProfilesLinearInD) {
+  const std::vector<double> d{1.0, 0.5, 0.25}, c{0.4, 0.3, 0.1}, g{-0.2, 0.05, 0.02};
+  std::vector<st::Profile> systems;
+  for (double dk : d) {
+    st::Profile p{{}, {0.01, 0.01, 0.0}};  // the last cell has no usable error
+    for (std::size_t i = 0; i < c.size(); ++i) p.value.push_back(c[i] + dk * g[i]);
+    systems.push_back(p);
+  }
+  const std::vector<bool> mask{true, true, false};
+  const auto e = st::extrapolate_to_zero(d, systems, mask);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(e.profile.value[i], c[i], 1e-14);
+    EXPECT_NEAR(e.profile.error[i], 0.01 * std::sqrt(1.5), 1e-15);
+  }
+  EXPECT_TRUE(std::isnan(e.profile.value[2]));
+  EXPECT_NEAR(e.chi2, 0.0, 1e-20);
+  EXPECT_EQ(e.dof, 2u) << "one degree of freedom in each of the two cells of the mask";
+  EXPECT_THROW(st::extrapolate_to_zero({1.0}, {systems[0]}, mask), Error);
+}
+
+// Runs shifted along u = (1, 1, 1, 1) by E + s d + c_gk: the d -> 0 profile is b + (E + sum_g
+// w_g mean_k c_gk) u, with w_g the weighted line's intercept coefficients, so the deviation is
+// |E + sum_g w_g mean c_g| |u| / |b| and its jackknife error |u| / |b| times the standard error
+// of z_k = sum_g w_g c_gk over the seeds k (a linear statistic: the jackknife is exact).
+TEST(StudyAnalysis, ExtrapolatedDeviationAndItsJackknifeError) {
+  const std::vector<bool> mask(4, true);
+  const st::Profile b{{1.0, 2.0, 3.0, 4.0}, {}};
+  const std::vector<double> d{1.0, 0.5, 0.25};
+  const double s = 0.3;
+  const std::vector<std::vector<double>> c{{0.01, -0.02, 0.03, 0.0}, {0.02, 0.0, -0.01, 0.015}, {-0.005, 0.01, 0.02, 0.0}};
+  const double nb = std::sqrt(30.0), nu = 2.0;
+  // Weighted intercept coefficients: w_g = W_g (Sxx - d_g Sx) / D, W_g = 1 / se(c_g)^2.
+  std::vector<double> W;
+  double S = 0, Sx = 0, Sxx = 0;
+  for (std::size_t g = 0; g < d.size(); ++g) {
+    const double se = analysis::standard_error(c[g]);
+    W.push_back(1.0 / (se * se));
+    S += W[g];
+    Sx += W[g] * d[g];
+    Sxx += W[g] * d[g] * d[g];
+  }
+  const double D = S * Sxx - Sx * Sx;
+  std::vector<double> w;
+  for (std::size_t g = 0; g < d.size(); ++g) w.push_back(W[g] * (Sxx - d[g] * Sx) / D);
+  for (const double E : {0.0, 0.2}) {
+    std::vector<std::vector<st::Profile>> runs(d.size());
+    for (std::size_t g = 0; g < d.size(); ++g)
+      for (double ck : c[g]) {
+        st::Profile p = b;
+        for (double& v : p.value) v += E + s * d[g] + ck;
+        runs[g].push_back(p);
+      }
+    std::vector<double> z(4, 0.0);
+    double zbar = 0;
+    for (std::size_t k = 0; k < 4; ++k)
+      for (std::size_t g = 0; g < d.size(); ++g) z[k] += w[g] * c[g][k];
+    for (std::size_t g = 0; g < d.size(); ++g) zbar += w[g] * analysis::mean(c[g]);
+    const auto dev = st::extrapolated_deviation(d, runs, b, mask);
+    EXPECT_NEAR(dev.value, std::abs(E + zbar) * nu / nb, 1e-13) << "E = " << E;
+    EXPECT_NEAR(dev.error, analysis::standard_error(z) * nu / nb, 1e-13) << "E = " << E;
+    // The gap at d = 1 is mostly the s d term; only E survives d -> 0.
+    const auto at_one = st::seed_deviation(runs[0], {b}, mask);
+    EXPECT_GT(at_one.value, 0.25 * nu / nb);
+    EXPECT_EQ(st::is_closure_error(dev, 0.0), E > 0) << "E = " << E;
+  }
+  // A floor of noise above the d -> 0 gap is no closure error.
+  EXPECT_FALSE(st::is_closure_error({0.05, 0.001}, 0.03));
+  EXPECT_TRUE(st::is_closure_error({0.05, 0.001}, 0.02));
+}
+
 // --seeds K: K consecutive members per system, seeds run.seed + k, one table row per system.
 TEST(StudyPlan, SeedsMakeConsecutiveMembersOfOneGroup) {
   const auto ref = config::load_case("column-quasielastic", {"run.seed=7"});

@@ -1,6 +1,6 @@
 #pragma once
-// Power-law fits y = a x^b as straight lines ln y = ln a + b ln x (GSL's gsl_fit_wlinear and
-// gsl_fit_linear; docs/analysis.md).
+// Weighted straight lines y = c0 + c1 x, and power-law fits y = a x^b as straight lines
+// ln y = ln a + b ln x (GSL's gsl_fit_wlinear and gsl_fit_linear; docs/analysis.md).
 #include <cstddef>
 #include <limits>
 #include <vector>
@@ -38,5 +38,19 @@ PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double
 /// Unweighted fit. Throws gw::Error for sizes that differ, fewer than two points, non-positive
 /// x or y, or all x equal.
 PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
+
+/// Weighted straight line y = intercept + slope x, weights 1 / y_error^2. The covariance is the
+/// formal one from the given errors; chi2 is the weighted sum of squared residuals, with
+/// points - 2 degrees of freedom (chi2 = 0 and no check for two points: the line is exact).
+struct LineFit {
+  double intercept = 0.0, slope = 0.0;
+  double intercept_error = 0.0, slope_error = 0.0, covariance = 0.0;
+  double chi2 = 0.0;
+  std::size_t points = 0;
+};
+
+/// Throws gw::Error for sizes that differ, fewer than two points, a y_error that is not positive
+/// and finite, or all x equal.
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& y_error);
 
 }  // namespace gw::analysis

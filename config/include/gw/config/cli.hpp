@@ -42,6 +42,10 @@ struct CommonOptions {
   Case load_case() const;
 };
 
+/// The --set override "continuum.closures=[...]" of a --closure list (CLI11 has split it on ','),
+/// for the programs that take --closure NAME,... (the name "all" is resolved by the case parser).
+std::string closures_override(const std::vector<std::string>& closures);
+
 /// Option checks for numbers >= 0 and > 0 whose messages name the value and the bound
 /// ("--runs: '0' must be > 0"); CLI11's own print the largest double in full.
 CLI::Validator non_negative_number();

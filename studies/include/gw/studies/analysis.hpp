@@ -18,11 +18,6 @@ struct Profile {
   std::vector<double> value, error;
 };
 
-/// A relative L2 deviation with its first-order error.
-struct Deviation {
-  double value = 0.0, error = 0.0;
-};
-
 /// relative_l2(a.value, b.value, mask) with its error propagated to first order from the errors
 /// of both profiles, cells independent: a lower bound where neighbouring cells fluctuate together
 /// (seed_deviation measures it over runs instead). Near the noise floor (a and b equal within
@@ -36,6 +31,28 @@ Deviation relative_deviation(const Profile& a, const Profile& b, const std::vect
 /// as independent and so underestimates), and a side with one run from the propagation of its
 /// errors; the two sides add in quadrature.
 Deviation seed_deviation(const std::vector<Profile>& a, const std::vector<Profile>& b, const std::vector<bool>& mask);
+
+/// Profiles of several sizes extrapolated to d -> 0 cell by cell: in every cell a weighted straight
+/// line in d through the systems' values (weights 1 / error^2), its intercept and the intercept's
+/// error. Both leading finite-size corrections of a column at a fixed hydrodynamic state are
+/// linear in d: the excluded volume at the wall and the 1 / N ~ d of the fluctuations. A cell
+/// without a positive, finite error in every system is NaN. chi2 and dof sum the cells' fits over
+/// `mask` (dof = 0 for two sizes).
+struct Extrapolated {
+  Profile profile;
+  double chi2 = 0.0;
+  std::size_t dof = 0;
+};
+Extrapolated extrapolate_to_zero(const std::vector<double>& d, const std::vector<Profile>& systems,
+                                 const std::vector<bool>& mask);
+
+/// The deviation from b of the d -> 0 profile of systems given by their independent runs
+/// (runs[g]: the runs of size d[g]). Its error is the jackknife over the seed index when every
+/// system has the same number (>= 2) of runs: run k of every size is left out together, with the
+/// cells' weights of the whole set, so the cells' correlations are kept. Otherwise the first-order
+/// propagation of the extrapolated profile's errors (a lower bound, as in relative_deviation).
+Deviation extrapolated_deviation(const std::vector<double>& d, const std::vector<std::vector<Profile>>& runs,
+                                 const Profile& b, const std::vector<bool>& mask);
 
 /// The mean of independent runs' profiles, cell by cell, with the seed-to-seed standard error
 /// (two or more runs) or the single run's own error. A cell that is not finite in some run is NaN.
@@ -52,8 +69,10 @@ double total_dissipation(const fields::FieldSet& fs);
 double total_temperature_per_mass(const fields::FieldSet& fs, double mass);
 
 /// Reads every member's particle field file (checks the common grid), averages the seeds of each
-/// system, solves the continuum once for the reference (first closure), computes the report and writes report.json, report.md and
-/// profiles.{png,svg} (if gnuplot is there) into the study directory.
+/// system, solves the continuum once per closure of the reference, computes the report (the
+/// members' deviations against the first closure; every closure's gap at each d and at d -> 0)
+/// and writes report.json, report.md, profiles.{png,svg} and totals.{png,svg} (if gnuplot is
+/// there) into the study directory.
 StudyReport analyse(const Plan& plan);
 
 /// Reads every vibrated member (member.json, fields.h5), averages the seeds of each system,

@@ -18,6 +18,26 @@ namespace gw::studies {
 
 // ---- Thermal-wall studies ---------------------------------------------------------------------
 
+/// A relative L2 deviation with its error.
+struct Deviation {
+  double value = 0.0, error = 0.0;
+};
+
+/// The gap between the particles and one continuum closure set: its deviation from every system
+/// (member order) and from the particles' profiles extrapolated to d -> 0 (docs/scaling.md
+/// "Closure error or finite number"). `floor` is the relative L2 norm of the extrapolated
+/// profile's errors, the deviation that noise alone would give.
+struct ClosureGap {
+  std::string closure;
+  std::vector<Deviation> phi, T;
+  Deviation phi_limit, T_limit;
+  double phi_floor = 0.0, T_floor = 0.0;
+};
+
+/// What a d -> 0 gap says: a closure error if it exceeds twice its error and twice the noise floor,
+/// else it is within noise and the gap at finite d is a finite-number effect.
+bool is_closure_error(const Deviation& limit, double floor);
+
 /// One system of a thermal study, over its seeds: profiles averaged over the seeds, errors the
 /// seed-to-seed standard errors (seeds >= 2) or the run's own block errors (one seed). Every
 /// *_error of a deviation is propagated from the profiles' errors to first order.
@@ -52,6 +72,12 @@ struct StudyReport {
   /// Deviation from the continuum vs d, weighted by the deviations' errors (unweighted when a
   /// deviation has no usable error).
   std::optional<analysis::PowerLawFit> phi_convergence, T_convergence;
+  /// Every closure of the reference case (the first is `closure`). The d -> 0 profiles are
+  /// weighted straight lines in d through each cell (>= 2 sizes); chi2/dof of those cell fits over
+  /// the bed (NaN with two sizes: the lines are exact).
+  std::vector<ClosureGap> gaps;
+  double phi_extrapolation_chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
+  double T_extrapolation_chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
   double continuum_total_temperature = 0.0;
   std::vector<std::filesystem::path> plots;
   Provenance provenance;  // the study's reference case, base seed, program and command
