@@ -60,6 +60,11 @@ gw_cli_test(cli.solve.writes_fields unit 0 "Newton iterations" -- $<TARGET_FILE:
 # solve --dynamic: a fixed-duration run, its checkpoint and resume, its initial files.
 gw_cli_test(cli.solve.dynamic unit 0 "t = 50, 6 frames.*energy budget residual" --
   $<TARGET_FILE:solve> --dynamic --set run.duration=50 --every 10 --output ${OUT}/solve-dynamic)
+# The temperature-jump wall in the time-dependent solver: from the uniform state the bed relaxes to
+# the jump wall's steady state (z_cm 12.7718; the Dirichlet wall's is 13.7928).
+gw_cli_test(cli.solve.dynamic_temperature_jump unit 0 "z_cm 15.708 -> 12.77(18|19)," --
+  $<TARGET_FILE:solve> --dynamic --initial uniform --set continuum.wall=temperature-jump --set run.duration=300
+  --every 100 --output ${OUT}/solve-dynamic-jump)
 gw_cli_test(cli.solve.dynamic_needs_flag unit 2 "--initial, --every, --resume and --stop-at need --dynamic"
   --absent ${OUT}/solve-no-flag -- $<TARGET_FILE:solve> --every 5 --output ${OUT}/solve-no-flag)
 # A vibrated case runs with the floor moving as its drive (bi-parabolic), from the period-averaged steady state.
