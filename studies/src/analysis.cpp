@@ -450,9 +450,7 @@ StudyReport analyse(const Plan& plan) {
   std::vector<ContinuumProfiles> conts;
   for (const auto& closure : plan.reference.continuum.closures)
     conts.push_back(continuum_profiles(plan.reference, closure, *grid, wall, min_phi));
-  const Profile& phi_c = conts.front().phi;
-  const Profile& T_c = conts.front().T;
-  const auto& mask_c = conts.front().mask;
+  const auto& mask_c = conts.front().mask;  // the first closure's bed: members' noise level and the plot
   rep.continuum_total_temperature = conts.front().total_temperature;
   // The finest system: smallest d.
   std::size_t finest = 0;

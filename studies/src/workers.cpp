@@ -24,6 +24,24 @@ std::string marker_text(const config::Case& c, const std::string& fields) {
   return t;
 }
 
+/// Whether a done marker's case ran the same particles as `c`: equal but for the continuum and
+/// check sections, which the particle outputs do not depend on (the study's report takes both
+/// from the reference case). So a study rerun with other closures or another wall condition
+/// reuses its runs and only analyses again.
+bool same_particles(const std::string& marker, const config::Case& c, const std::string& fields) {
+  if (c.drive.type == config::DriveType::vibration && !marker.ends_with("# member fields: " + fields + "\n"))
+    return false;
+  try {
+    config::Case ran = config::parse_case(marker, "done");
+    ran.continuum = c.continuum;
+    ran.check = c.check;
+    ran.info = c.info;  // the file name the marker is parsed as is not the member's
+    return ran == c;
+  } catch (const InputError&) {
+    return false;  // a marker of another version of the schema: run again
+  }
+}
+
 }  // namespace
 
 fs::path done_marker(const Member& m) { return m.output_dir / "done"; }
@@ -37,7 +55,7 @@ bool member_done(const Member& m) {
     return false;
   std::ostringstream text;
   text << in.rdbuf();
-  return text.str() == marker_text(m.resolved, m.vibrated ? m.fields : "z");
+  return same_particles(text.str(), m.resolved, m.vibrated ? m.fields : "z");
 }
 
 void run_member(const fs::path& case_file, const fs::path& output_dir, const std::string& fields) {

@@ -57,7 +57,7 @@ TEST(Ablation, SharedIngredientsAreNotSwapped) {
 TEST(Ablation, BoundaryRowsSwapTheWallConditionAndTheWallOffset) {
   // The base set's own solution as the "particles": each boundary swap moves it away, and the
   // table names the swapped setting; a case that has the jump swaps back to Dirichlet.
-  const auto c = config::load_case("leidenfrost");
+  const auto c = config::load_case("leidenfrost", {"continuum.wall=dirichlet"});
   const auto grid = fields::Grid::uniform_1d(0.0, 41.0, 41);
   const fields::FieldSet own = continuum::solve_steady(steady_params(c, "rivas2015")).fields(grid);
   const RegionRule rule = region_rule(c);

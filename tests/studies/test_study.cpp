@@ -419,6 +419,28 @@ TEST(StudyAnalysis, ExtrapolatedDeviationAndItsJackknifeError) {
   EXPECT_TRUE(st::is_closure_error({0.05, 0.001}, 0.02));
 }
 
+// A finished member counts as done for a case that differs only in its continuum or check
+// sections (the particle outputs do not depend on them), not for other particle parameters.
+TEST(StudyPlan, DoneMembersAreReusedForAnotherContinuumOnly) {
+  const auto ref = config::load_case("column-quasielastic");
+  const auto plan = st::make_plan(ref, {1.0}, scratch("reuse"), "reuse");
+  st::Member m = plan.members.front();
+  fs::create_directories(m.output_dir);
+  std::ofstream(m.output_dir / "particles.h5") << "";
+  std::ofstream(st::done_marker(m)) << config::to_toml(m.resolved);
+  EXPECT_TRUE(st::member_done(m));
+  st::Member other_closure = m;
+  other_closure.resolved.continuum.closures = {"kinetic"};
+  other_closure.resolved.check.min_packing = 0.02;
+  EXPECT_TRUE(st::member_done(other_closure));
+  st::Member other_run = m;
+  other_run.resolved.run.duration *= 2;
+  EXPECT_FALSE(st::member_done(other_run));
+  st::Member other_seed = m;
+  other_seed.resolved.run.seed += 1;
+  EXPECT_FALSE(st::member_done(other_seed));
+}
+
 // --seeds K: K consecutive members per system, seeds run.seed + k, one table row per system.
 TEST(StudyPlan, SeedsMakeConsecutiveMembersOfOneGroup) {
   const auto ref = config::load_case("column-quasielastic", {"run.seed=7"});

@@ -12,7 +12,8 @@
 namespace gw::studies {
 
 /// A member is complete when its marker file exists (written after all its outputs) and holds the
-/// member's resolved case (so a rerun with other parameters does not reuse old outputs).
+/// member's resolved case but for its continuum and check sections (a rerun with other particle
+/// parameters does not reuse old outputs; one with other closures or walls reuses them).
 bool member_done(const Member& m);
 std::filesystem::path done_marker(const Member& m);
 
