@@ -29,6 +29,10 @@ Deriv Closure::pressure(const Density& rho, double T) const {
 
 Deriv Closure::density_heat_flux_coefficient(const Density&, double) const { return Deriv{}; }
 
+Density Closure::density_from_pressure_near(double p, double T, const Density&) const {
+  return density_from_pressure(p, T);
+}
+
 Deriv Closure::contact_value(const Density& rho) const {
   // chi = (Z - 1)/(2^(D-1) phi); its n -> 0 limit is dZ/dn at 0 over 2^(D-1) v.
   const double w = std::ldexp(1.0, params_.dimension - 1) * packing_fraction(1.0);
@@ -71,6 +75,14 @@ double HardCoreClosure::nZ_second_derivative(const Density& rho) const {
   return (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_;
 }
 
+Deriv HardCoreClosure::sound_speed_squared(const Density& rho, double T) const {
+  const double f = fraction(rho), m = params_.mass;
+  const Shape s = shape(f, rho.gap);
+  // h = n Z: h' = Z + f dZ/df, h'' as in nZ_second_derivative.
+  const double hp = s.Z + f * s.dZ_df, hpp = (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_;
+  return Deriv{T * hp / m, T * hpp / m, hp / m};
+}
+
 Deriv HardCoreClosure::chemical_potential(const Density& rho) const {
   const double f = fraction(rho);
   const Shape s = shape(f, rho.gap);
@@ -90,11 +102,22 @@ Density HardCoreClosure::density_from_pressure(double p, double T) const {
     throw gw::Error(os.str());
   }
   if (p == 0.0) return Density{0.0, 1.0};
+  const double target = std::log(p / (T * n_max_));
+  return invert(target, target);  // from the ideal-gas guess
+}
+
+Density HardCoreClosure::density_from_pressure_near(double p, double T, const Density& near) const {
+  if (!(near.n > 0.0) || !(near.gap > 0.0) || !(p > 0.0)) return density_from_pressure(p, T);
+  if (!(T > 0.0) || !std::isfinite(p) || !std::isfinite(T)) return density_from_pressure(p, T);  // its error
+  return invert(std::log(p / (T * n_max_)), std::log(fraction(near) / near.gap));
+}
+
+Density HardCoreClosure::invert(double target, double x0) const {
   // Solve F(x) = ln(f Z(f)) - ln(p / (n_max T)) = 0 in x = logit(f) = ln(f / gap): both f and gap
   // are then computed without cancellation, and ln(f Z) ~ x (dilute) or ~ 2..3 x (dense), so F is
   // increasing and nearly linear over the whole range.
-  const double target = std::log(p / T) - std::log(n_max_);
-  auto eval = [&](double x, double& F, double& dF, double& f, double& g) {
+  double f = 0, g = 0;
+  auto logistic = [&](double x) {
     // f = 1 / (1 + e^-x), g = 1 / (1 + e^x), evaluated stably on both sides.
     if (x >= 0.0) {
       const double e = std::exp(-x);
@@ -105,31 +128,40 @@ Density HardCoreClosure::density_from_pressure(double p, double T) const {
       f = e / (1.0 + e);
       g = 1.0 / (1.0 + e);
     }
-    const Shape s = shape(f, g);
-    F = std::log(f * s.Z) - target;
-    // d ln(fZ)/dx = (1/f + Z'/Z) f g.
-    dF = (1.0 + f * s.dZ_df / s.Z) * g;
   };
-  // Newton from the ideal-gas guess; dF/dx lies in ~[g, 3] so plain Newton converges in a few
-  // steps. The iterates bracket the root as they go (F increasing); a step leaving the bracket is
-  // replaced by bisection (or by a doubling step while one side is still open).
-  double x = target;
-  double F = 0, dF = 0, f = 0, g = 0;
+  // Halley steps (F'' from the shape's Z''): dF/dx lies in ~[g, 3] and F'' is of order one, so
+  // from the ideal-gas guess it converges in a few steps and from a neighbouring cell's density in
+  // two. The iterates bracket the root as they go (F increasing); a step leaving the bracket is
+  // replaced by bisection (or by a doubling step while one side is still open). A Halley step below
+  // 1e-6 (a Newton step below 1e-9) leaves an error of order 1e-18, below round-off: it is the last.
+  double x = x0;
   double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
   for (int it = 0; it < 400; ++it) {
-    eval(x, F, dF, f, g);
+    logistic(x);
+    const Shape s = shape(f, g);
+    const double F = std::log(f * s.Z) - target;
     if (F == 0.0) break;
+    // d ln(fZ)/dx = g + fg Z'/Z, and its x-derivative with d/dx = fg d/df.
+    const double fg = f * g, L = s.dZ_df / s.Z;
+    const double dF = g + fg * L;
+    const double d2F = -fg + fg * (g - f) * L + fg * fg * (s.d2Z_df2 / s.Z - L * L);
     if (F < 0.0) lo = x; else hi = x;
-    double xn = x - F / dF;
+    // Where the Halley correction is large (far from the root), a plain Newton step.
+    const double newton = F / dF, den = 1.0 - 0.5 * newton * d2F / dF;
+    const bool halley = den > 0.5;
+    double xn = x - (halley ? newton / den : newton);
+    // The error left after a step of size s: ~s^3 (Halley), ~s^2 (Newton), unknown (bisection).
+    double last = halley ? 1e-6 : 1e-9;
     if (!(xn > lo && xn < hi)) {
       if (std::isfinite(lo) && std::isfinite(hi)) xn = 0.5 * (lo + hi);
       else if (std::isfinite(lo)) xn = lo + std::max(1.0, std::abs(lo));
       else xn = hi - std::max(1.0, std::abs(hi));
+      last = 0.0;
     }
-    const double tol = 4e-16 * std::max(1.0, std::abs(x));
-    if (std::abs(xn - x) <= tol || hi - lo <= tol) {
+    const double scale = std::max(1.0, std::abs(x));
+    if (std::abs(xn - x) <= last * scale || hi - lo <= 4e-16 * scale) {
       x = xn;
-      eval(x, F, dF, f, g);
+      logistic(x);
       break;
     }
     x = xn;

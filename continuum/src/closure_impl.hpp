@@ -22,6 +22,9 @@ class HardCoreClosure : public Closure {
   Deriv compressibility(const Density& rho) const override;
   Deriv chemical_potential(const Density& rho) const override;
   Density density_from_pressure(double p, double T) const override;
+  Density density_from_pressure_near(double p, double T, const Density& near) const override;
+  /// Closure::sound_speed_squared from one evaluation of the shape.
+  Deriv sound_speed_squared(const Density& rho, double T) const override;
 
  protected:
   struct Shape {
@@ -42,6 +45,10 @@ class HardCoreClosure : public Closure {
   }
 
   double n_max_;
+
+ private:
+  /// The root of ln(f Z(f)) = target in x = logit(f), iterated from x0 (density_from_pressure).
+  Density invert(double target, double x0) const;
 };
 
 }  // namespace gw::continuum::internal

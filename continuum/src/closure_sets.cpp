@@ -157,7 +157,18 @@ class EnskogEos : public HardCoreClosure {
 
 class Kinetic final : public EnskogEos {
  public:
-  explicit Kinetic(const ClosureParams& p) : EnskogEos(p) {}
+  explicit Kinetic(const ClosureParams& p) : EnskogEos(p) {
+    // The factors that depend on D, d, m, r only, once: the closure is evaluated at every cell and
+    // face of every right-hand side of the dynamic solver.
+    const int D = p.dimension;
+    const double d = p.diameter, m = p.mass, r = p.restitution;
+    kappa_ = {(two_d() ? 2.0 / d : 75.0 / (64.0 * d * d)) / std::sqrt(kPi * m), 3.0 * std::pow(2.0, D - 1) / (D + 2.0),
+              std::pow(2.0, 2 * D + 2) * (D - 1.0) / ((D + 2.0) * (D + 2.0) * kPi)};
+    eta_ = {(two_d() ? 1.0 / (2.0 * d) : 5.0 / (16.0 * d * d)) * std::sqrt(m / kPi), std::pow(2.0, D) / (D + 2.0),
+            D * std::pow(2.0, 2 * D + 2) / ((D + 2.0) * (D + 2.0) * kPi)};
+    const double zc = two_d() ? std::sqrt(kPi) : 4.0 * std::sqrt(kPi) / 3.0;
+    dissipation_ = 0.5 * D * zc * (1.0 - r * r) * std::pow(d, D - 1) / std::sqrt(m);
+  }
   std::string name() const override { return "kinetic"; }
 
   /// (1 + A phi chi)^2/chi + C phi^2 chi and its phi-derivative.
@@ -169,44 +180,32 @@ class Kinetic final : public EnskogEos {
     return Deriv{v, dv, 0.0};
   }
 
-  Deriv transport(const Density& rho, double base, double A, double C) const {
+  /// A transport coefficient base sqrt(T) F(phi): base, and A, C of its Enskog factor.
+  struct Transport {
+    double base = 0, A = 0, C = 0;
+  };
+  Deriv transport(const Density& rho, double T, const Transport& t) const {
     const double f = fraction(rho), g = rho.gap;
-    const Deriv F = enskog_factor(f, chi(f, g), A, C);
-    // d/dn = (1/n_max) d/dphi; base ~ sqrt(T).
-    return Deriv{base * F.value, base * F.d_n / n_max_, 0.0};
+    const Deriv F = enskog_factor(f, chi(f, g), t.A, t.C);
+    // d/dn = (1/n_max) d/dphi; the base ~ sqrt(T).
+    const double base = t.base * std::sqrt(T), v = base * F.value;
+    return Deriv{v, base * F.d_n / n_max_, 0.5 * v / T};
   }
 
-  Deriv conductivity(const Density& rho, double T) const override {
-    const int D = params_.dimension;
-    const double d = params_.diameter, m = params_.mass;
-    const double k0 = (two_d() ? 2.0 / d : 75.0 / (64.0 * d * d)) * std::sqrt(T / (kPi * m));
-    const double A = 3.0 * std::pow(2.0, D - 1) / (D + 2.0);
-    const double C = std::pow(2.0, 2 * D + 2) * (D - 1.0) / ((D + 2.0) * (D + 2.0) * kPi);
-    Deriv k = transport(rho, k0, A, C);
-    k.d_T = 0.5 * k.value / T;
-    return k;
-  }
-  Deriv viscosity(const Density& rho, double T) const override {
-    const int D = params_.dimension;
-    const double d = params_.diameter, m = params_.mass;
-    const double e0 = (two_d() ? 1.0 / (2.0 * d) : 5.0 / (16.0 * d * d)) * std::sqrt(m * T / kPi);
-    const double A = std::pow(2.0, D) / (D + 2.0);
-    const double C = D * std::pow(2.0, 2 * D + 2) / ((D + 2.0) * (D + 2.0) * kPi);
-    Deriv e = transport(rho, e0, A, C);
-    e.d_T = 0.5 * e.value / T;
-    return e;
-  }
+  Deriv conductivity(const Density& rho, double T) const override { return transport(rho, T, kappa_); }
+  Deriv viscosity(const Density& rho, double T) const override { return transport(rho, T, eta_); }
   Deriv dissipation(const Density& rho, double T) const override {
-    const int D = params_.dimension;
-    const double d = params_.diameter, m = params_.mass, r = params_.restitution;
-    const double zc = two_d() ? std::sqrt(kPi) : 4.0 * std::sqrt(kPi) / 3.0;
-    const double pre = 0.5 * D * zc * (1.0 - r * r) * std::pow(d, D - 1) * T * std::sqrt(T / m);
+    const double pre = dissipation_ * T * std::sqrt(T);
     const double f = fraction(rho), n = rho.n;
     const Chi c = chi(f, rho.gap);
     const double v = pre * n * n * c.v;
     const double dv = pre * (2.0 * n * c.v + n * n * c.d / n_max_);
     return Deriv{v, dv, 1.5 * v / T};
   }
+
+ private:
+  Transport kappa_, eta_;
+  double dissipation_ = 0;  // I = dissipation_ T^(3/2) n^2 chi
 };
 
 // ============================== garzo-dufty: Enskog, inelastic, first Sonine =====================

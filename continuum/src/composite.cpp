@@ -31,6 +31,9 @@ class CompositeClosure final : public Closure {
   Deriv chemical_potential(const Density& rho) const override { return eos_.chemical_potential(rho); }
   Deriv contact_value(const Density& rho) const override { return eos_.contact_value(rho); }
   Density density_from_pressure(double p, double T) const override { return eos_.density_from_pressure(p, T); }
+  Density density_from_pressure_near(double p, double T, const Density& near) const override {
+    return eos_.density_from_pressure_near(p, T, near);
+  }
   Deriv conductivity(const Density& rho, double T) const override {
     return part("conductivity").conductivity(own("conductivity", rho), T);
   }

@@ -147,7 +147,7 @@ struct Problem {
 
   // Work arrays filled by evaluate().
   struct State {
-    std::vector<double> h, n, T, u, p, P, c2, q, I, eta;
+    std::vector<double> h, excess, n, T, u, p, P, c2, q, I, eta;  // excess = h - h_min
     std::vector<Density> rho;
     double T_wall = 0.0;  // gas temperature at the wall face (T0 for the thermal wall)
     double pw = 0.0, Tw = 0.0;  // moving floor: gas pressure and temperature at the wall
@@ -209,7 +209,7 @@ struct Problem {
   }
   bool evaluate_impl(const double* y) {
     const std::size_t Mz = static_cast<std::size_t>(M);
-    s.h.resize(Mz); s.n.resize(Mz); s.T.resize(Mz); s.p.resize(Mz); s.P.resize(Mz); s.c2.resize(Mz);
+    s.h.resize(Mz); s.excess.resize(Mz); s.n.resize(Mz); s.T.resize(Mz); s.p.resize(Mz); s.P.resize(Mz); s.c2.resize(Mz);
     s.I.resize(Mz); s.eta.resize(Mz); s.rho.resize(Mz);
     s.u.assign(Mz + 1, 0.0);
     s.q.assign(Mz + 1, 0.0);
@@ -223,6 +223,7 @@ struct Problem {
         const double yv = y[kBlock * j + kY], wv = y[kBlock * j + kW];
         if (!(std::abs(yv) < 690.0) || !(std::abs(wv) < 690.0)) return false;
         const double excess = std::exp(yv);
+        s.excess[j] = excess;
         s.h[j] = h_min[j] + excess;
         s.n[j] = mu[j] / s.h[j];
         // gap = 1 - n/n_max = excess/h, exact however close the cell is to close packing.
@@ -253,7 +254,11 @@ struct Problem {
         const double wgt = (sfc[k] - sc[k]) / (sc[k - 1] - sc[k]);
         const double pf = std::max(s.p[k] + (s.p[k - 1] - s.p[k]) * wgt, 0.0);
         const double Tf = 0.5 * (s.T[k - 1] + s.T[k]);
-        const Density rf = closure->density_from_pressure(pf, Tf);
+        // The inversion starts from the cells' densities interpolated to the face.
+        const Density& a = s.rho[k - 1];
+        const Density& b = s.rho[k];
+        const Density near{b.n + (a.n - b.n) * wgt, b.gap + (a.gap - b.gap) * wgt};
+        const Density rf = closure->density_from_pressure_near(pf, Tf, near);
         s.q[k] = face_flux(rf, Tf, s.T[k - 1] - s.T[k], s.n[k - 1] - s.n[k], sc[k - 1] - sc[k]);
       }
       if (moving_floor) {
@@ -282,11 +287,11 @@ struct Problem {
           // gradients at the wall (steady.cpp, Problem::jump_depth).
           if (!jump_wall_temperature(pw, s.T[0], s.T[1], Tw)) return false;
           const auto w = wall_gradient_weights();
-          const Density rw = closure->density_from_pressure(pw, Tw);
+          const Density rw = closure->density_from_pressure_near(pw, Tw, s.rho[0]);
           s.q[0] = face_flux(rw, Tw, w[0] * Tw + w[1] * s.T[0] + w[2] * s.T[1],
                              w[0] * rw.n + w[1] * s.n[0] + w[2] * s.n[1], 1.0);
         } else {
-          const Density rw = closure->density_from_pressure(pw, Tw);
+          const Density rw = closure->density_from_pressure_near(pw, Tw, s.rho[0]);
           s.q[0] = face_flux(rw, Tw, Tw - s.T[0], rw.n - s.n[0], N - sc[0]);
         }
         s.T_wall = Tw;
@@ -301,13 +306,12 @@ struct Problem {
   }
 
   /// Time derivatives from the state evaluated last.
-  void derivatives(const double* y, double* ydot) const {
+  void derivatives(double* ydot) const {
     const std::size_t Mz = static_cast<std::size_t>(M);
     const double Dh = 0.5 * D;
     for (std::size_t j = 0; j < Mz; ++j) {
       const double du = s.u[j + 1] - s.u[j];
-      const double excess = std::exp(y[kBlock * j + kY]);
-      ydot[kBlock * j + kY] = du / excess;  // d(h - h_min)/dt = u_top - u_bottom
+      ydot[kBlock * j + kY] = du / s.excess[j];  // d(h - h_min)/dt = u_top - u_bottom
       const double power = -s.P[j] * du + s.q[j] - s.q[j + 1] - s.I[j] * s.h[j];
       ydot[kBlock * j + kW] = power / (Dh * mu[j] * s.T[j]);
       const double P_above = (j + 1 < Mz) ? s.P[j + 1] : 0.0;  // face j+1: cell j below, j+1 above
@@ -385,7 +389,7 @@ int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   auto* P = static_cast<Problem*>(data);
   const double* yv = N_VGetArrayPointer(y);
   if (!P->evaluate(yv, t)) return 1;  // recoverable: CVODE cuts the step
-  P->derivatives(yv, N_VGetArrayPointer(ydot));
+  P->derivatives(N_VGetArrayPointer(ydot));
   return 0;
 }
 
@@ -414,7 +418,7 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* da
   for (sunindextype group = 0; group < width; ++group) {
     for (sunindextype j = group; j < nb; j += width) W->y[static_cast<std::size_t>(j)] += W->inc[static_cast<std::size_t>(j)];
     if (!P.evaluate(W->y.data(), t)) return 1;  // recoverable: CVODE retries with a smaller step
-    P.derivatives(W->y.data(), W->f1.data());
+    P.derivatives(W->f1.data());
     for (sunindextype j = group; j < nb; j += width) {
       const std::size_t ju = static_cast<std::size_t>(j);
       W->y[ju] = yv[j];
@@ -483,6 +487,12 @@ class Cvode {
   /// BDF history is not part of a checkpoint, so a resumed run agrees to the tolerances only.
   void reinit(double t0, const std::vector<double>& y) {
     std::copy(y.begin(), y.end(), N_VGetArrayPointer(y_));
+    restart(t0);
+  }
+  /// The same from the state reached (t0: the time of the last step). CVodeReInit zeroes CVODE's
+  /// counters; fill() goes on counting from those before the restart.
+  void restart(double t0) {
+    counted(before_);
     check(CVodeReInit(mem_, t0, y_), "CVodeReInit");
   }
   /// The state at t inside the last step, from CVODE's interpolating polynomial.
@@ -495,14 +505,16 @@ class Cvode {
     check(flag, "CVodeGetDky");
   }
   void fill(DynamicStats& st) const {
-    long v = 0;
+    DynamicStats c = before_;
+    counted(c);
+    st.steps = c.steps;
+    st.jacobian_evaluations = c.jacobian_evaluations;
+    st.nonlinear_iterations = c.nonlinear_iterations;
+    st.error_test_failures = c.error_test_failures;
+    st.convergence_failures = c.convergence_failures;
     double d = 0.0;
-    CVodeGetNumSteps(mem_, &v); st.steps = v;
-    CVodeGetNumJacEvals(mem_, &v); st.jacobian_evaluations = v;
-    CVodeGetNumNonlinSolvIters(mem_, &v); st.nonlinear_iterations = v;
-    CVodeGetNumErrTestFails(mem_, &v); st.error_test_failures = v;
-    CVodeGetNumNonlinSolvConvFails(mem_, &v); st.convergence_failures = v;
-    CVodeGetLastStep(mem_, &d); st.last_step = d;
+    CVodeGetLastStep(mem_, &d);
+    st.last_step = d;
   }
   const std::string& last_error() const { return last_error_; }
 
@@ -510,7 +522,17 @@ class Cvode {
   void check(int flag, const char* what) {
     if (flag != 0) throw gw::Error(std::string("dynamic solver: ") + what + " failed: " + cvode_flag_name(flag));
   }
+  /// Adds CVODE's counters since the last (re)initialisation to st.
+  void counted(DynamicStats& st) const {
+    long v = 0;
+    CVodeGetNumSteps(mem_, &v); st.steps += v;
+    CVodeGetNumJacEvals(mem_, &v); st.jacobian_evaluations += v;
+    CVodeGetNumNonlinSolvIters(mem_, &v); st.nonlinear_iterations += v;
+    CVodeGetNumErrTestFails(mem_, &v); st.error_test_failures += v;
+    CVodeGetNumNonlinSolvConvFails(mem_, &v); st.convergence_failures += v;
+  }
   sunindextype n_;
+  DynamicStats before_;  // counters up to the last restart
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr, atol_ = nullptr;
   void* mem_ = nullptr;
@@ -777,7 +799,7 @@ DynamicSolution solve_dynamic(const DynamicParams& prm, const DynamicObserver& o
   std::string rate_where;
   auto take_sample = [&](const double* y, double t, std::int64_t step) {
     if (!P.evaluate(y, t)) throw gw::Error("dynamic solver: accepted state cannot be evaluated at t = " + num(t));
-    P.derivatives(y, ydot.data());
+    P.derivatives(ydot.data());
     sample.t = t;
     sample.step = step;
     sample.rate = P.rate(ydot.data(), &rate_where);
@@ -980,6 +1002,7 @@ struct DynamicRun::Impl {
   double t = 0.0;
   std::int64_t steps = 0;
   int flag = CV_SUCCESS;
+  bool at_restart = true;  // CVODE was (re)started at t: no history behind it
   std::vector<double> y0, ydot, yi;  // start state, work arrays
   std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now();
 
@@ -987,7 +1010,7 @@ struct DynamicRun::Impl {
   DynamicFrame frame_of(const double* y, double tt) {
     if (!P.evaluate(y, tt)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
     ydot.resize(static_cast<std::size_t>(P.size()));
-    P.derivatives(y, ydot.data());
+    P.derivatives(ydot.data());
     DynamicFrame f;
     f.sample.t = tt;
     f.sample.step = steps;
@@ -1065,6 +1088,11 @@ DynamicRun::~DynamicRun() = default;
 const DynamicParams& DynamicRun::params() const { return impl_->P.prm; }
 double DynamicRun::time() const { return impl_->t; }
 std::int64_t DynamicRun::steps() const { return impl_->steps; }
+bool DynamicRun::at_restart() const { return impl_->at_restart; }
+bool DynamicRun::restarts_at_kinks() const {
+  const DynamicParams& p = impl_->P.prm;
+  return impl_->P.moving_floor && !p.floor_averaged && std::isfinite(p.floor.next_kink(0.0));
+}
 DynamicStats DynamicRun::stats() const { return impl_->stats(); }
 
 DynamicState DynamicRun::state() const {
@@ -1084,7 +1112,7 @@ std::vector<double> DynamicRun::derivative(const DynamicState& state) {
   if (!I.P.evaluate(state.y.data(), state.t))
     throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(state.t));
   std::vector<double> ydot(state.y.size());
-  I.P.derivatives(state.y.data(), ydot.data());
+  I.P.derivatives(ydot.data());
   return ydot;
 }
 
@@ -1102,11 +1130,18 @@ bool DynamicRun::advance(double t_end, const std::vector<double>& output_times, 
     throw gw::InputError("dynamic solver: output times must be in increasing order");
   auto next = std::upper_bound(output_times.begin(), output_times.end(), I.t);
   if (t_end == I.t) return true;
-  I.cv->set_stop_time(t_end);
+  // A kink of the floor's velocity (the bi-parabolic drive) is a kink of the right-hand side in
+  // time: BDF steps across it fail their error tests until the order and the step have dropped.
+  // Stopping on the kink and restarting there (order 1, a new Jacobian) costs fewer steps (about
+  // 10 % at 400 cells, docs/benchmarks.md) and keeps the history from mixing the two sides.
+  const bool kinks = I.P.moving_floor && !I.P.prm.floor_averaged;
+  double kink = kinks ? I.P.prm.floor.next_kink(I.t) : std::numeric_limits<double>::infinity();
+  I.cv->set_stop_time(std::min(t_end, kink));
   while (I.t < t_end) {
     I.flag = I.cv->step(t_end, I.t);
     if (I.flag < 0) I.fail("CVODE failed");
     ++I.steps;
+    I.at_restart = false;
     // Output times this step passed: CVODE's interpolant is valid over the last step.
     for (; next != output_times.end() && *next <= I.t && *next <= t_end; ++next) {
       if (*next == I.t) {
@@ -1115,6 +1150,12 @@ bool DynamicRun::advance(double t_end, const std::vector<double>& output_times, 
       }
       I.cv->interpolate(*next, I.yi);
       if (on_output) on_output(I.frame_of(I.yi.data(), *next));
+    }
+    if (I.t >= kink) {  // also when the kink is t_end: the next advance starts fresh
+      I.cv->restart(I.t);
+      I.at_restart = true;
+      kink = I.P.prm.floor.next_kink(I.t);
+      I.cv->set_stop_time(std::min(t_end, kink));
     }
     if (I.t >= t_end) break;
     if (I.steps >= I.P.prm.max_steps) I.fail("max_steps = " + std::to_string(I.P.prm.max_steps) + " reached before t = " + num(t_end));

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace gw::continuum {
@@ -26,6 +27,14 @@ double FloorDrive::velocity(double t) const {
   const double k = std::floor(t / half), s = t - k * half;
   const double sgn = std::fmod(k, 2.0) == 0.0 ? 1.0 : -1.0;
   return sgn * (c1 - 2.0 * c2 * s);
+}
+
+double FloorDrive::next_kink(double t) const {
+  if (shape == FloorShape::sine) return std::numeric_limits<double>::infinity();
+  const double half = 0.5 * period();
+  double k = std::floor(t / half) + 1.0;
+  if (k * half <= t) k += 1.0;  // round-off of t / half
+  return k * half;
 }
 
 double FloorDrive::velocity_amplitude() const {

@@ -83,6 +83,10 @@ class Closure {
   /// Newton with a bisection safeguard in a variable in which p/T is nearly linear; converged to
   /// round-off.  p >= 0, T > 0 (throws gw::Error otherwise).
   virtual Density density_from_pressure(double p, double T) const = 0;
+  /// The same inverse started from `near`, a density close to the answer (the dynamic solver's
+  /// faces start from their neighbouring cells): the same root to round-off, in fewer iterations
+  /// where the inverse is iterative. Default: the guess is not needed (closed-form inverses).
+  virtual Density density_from_pressure_near(double p, double T, const Density& near) const;
 
   // --- Transport and dissipation ----------------------------------------------------------------
   /// Thermal conductivity kappa(n, T) (heat flux q = -kappa grad T).
@@ -109,7 +113,7 @@ class Closure {
 
   // --- Derived -----------------------------------------------------------------------------------
   /// Isothermal sound speed squared c^2 = (1/m) (dp/dn)_T, with derivatives.
-  Deriv sound_speed_squared(const Density& rho, double T) const;
+  virtual Deriv sound_speed_squared(const Density& rho, double T) const;
   Deriv sound_speed_squared(double n, double T) const { return sound_speed_squared(density(n), T); }
   /// Packing fraction phi = n v_D with v_2 = pi d^2/4, v_3 = pi d^3/6 (same for every set).
   double packing_fraction(double n) const;

@@ -9,7 +9,9 @@
 // A run can be stopped between steps (keep_going) and continued from its DynamicState in another
 // process: CVODE is then restarted from the saved unknowns with CVodeReInit (order 1, a new initial
 // step), because its BDF history is not saved. A continued run therefore agrees with an
-// uninterrupted one to the integration tolerances, not bit for bit.
+// uninterrupted one to the integration tolerances, not bit for bit, unless it was saved where the
+// uninterrupted run restarts CVODE itself: at the kinks of a bi-parabolic floor's velocity
+// (at_restart()), where it continues bit for bit.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -61,6 +63,12 @@ class DynamicRun {
   const DynamicParams& params() const;
   double time() const;
   std::int64_t steps() const;
+  /// True when CVODE was (re)started at time(): at the start, on continuing a saved state, and on a
+  /// kink of the floor's velocity (the moving floor with the bi-parabolic drive: advance() stops on
+  /// every kink and restarts there). A state saved then continues exactly as this run does.
+  bool at_restart() const;
+  /// True for the runs advance() restarts on kinks (at_restart() comes every half period).
+  bool restarts_at_kinks() const;
   /// The state at time() (an accepted step, or the start).
   DynamicState state() const;
   /// The frame at time().

@@ -37,6 +37,10 @@ struct FloorDrive {
   double period() const;
   double position(double t) const;
   double velocity(double t) const;
+  /// The first time after t at which the velocity has a kink (the bi-parabolic curve's turning
+  /// points at the multiples of half a period; the velocity is continuous there, its slope
+  /// changes sign); +inf for the sine.
+  double next_kink(double t) const;
   /// max |V|: A w (sine), 4 A w / pi (bi-parabolic).
   double velocity_amplitude() const;
   /// <V^2> over a period: (A w)^2 / 2 (sine), (4 A w / pi)^2 / 3 (bi-parabolic).
