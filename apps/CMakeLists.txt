@@ -2,7 +2,7 @@
 add_executable(compare compare.cpp)
 target_link_libraries(compare PRIVATE gw_studies gw_runs gw_compare gw_config gw_common fmt::fmt nlohmann_json::nlohmann_json gw_warnings)
 add_executable(solve solve.cpp)
-target_link_libraries(solve PRIVATE gw_compare gw_config gw_common fmt::fmt gw_warnings)
+target_link_libraries(solve PRIVATE gw_studies gw_compare gw_config gw_common fmt::fmt gw_warnings)
 add_executable(scaling scaling.cpp)
 target_link_libraries(scaling PRIVATE gw_studies gw_runs gw_compare gw_config gw_common fmt::fmt gw_warnings)
 add_executable(simulate simulate.cpp)

@@ -30,6 +30,7 @@
 #include "gw/continuum/steady.hpp"
 #include "gw/fields/field_set.hpp"
 #include "gw/runs/run.hpp"
+#include "gw/studies/dynamic_checkpoint.hpp"
 
 namespace {
 
@@ -176,83 +177,8 @@ class StepProgress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
 };
 
-/// The checkpoint of one closure's run in <output>/<case>/checkpoint-dynamic-<closure>/:
-/// dynamic-<g>.h5 (CVODE unknowns, t, steps, the frames so far) and runs::Manifest (format,
-/// version, key, generation), with the particle runs' resume policy (runs/run.hpp).
-class DynamicCheckpoint {
- public:
-  DynamicCheckpoint(fs::path dir, std::string label, std::string key)
-      : dir_(std::move(dir)), label_(std::move(label)), key_(std::move(key)) {}
-
-  /// The saved state and history if --resume finds a checkpoint of this run; refuses another
-  /// run's (gw::InputError, nothing deleted); without --resume replaces any checkpoint.
-  bool resume(bool requested, gc::DynamicState& state, gc::DynamicHistory& history) {
-    const bool present = fs::exists(dir_ / "manifest.json");
-    if (requested && present) {
-      gw::runs::Manifest m = gw::runs::read_manifest(dir_);
-      if (m.format != gw::runs::kManifestFormat)
-        throw gw::InputError(fmt::format("checkpoint {} has manifest format {}, this program reads format {}; "
-                                         "remove it or run without --resume to start afresh",
-                                         (dir_ / "manifest.json").string(), m.format, gw::runs::kManifestFormat));
-      if (m.version != gw::version())
-        throw gw::InputError(fmt::format("checkpoint {} was written by version {}, this is version {}; finish it "
-                                         "with that version, or run without --resume to start afresh",
-                                         dir_.string(), m.version, gw::version()));
-      if (m.key != key_)
-        throw gw::InputError("checkpoint " + dir_.string() + " belongs to a different case than '" + label_ +
-                             "' as resolved now (" + gw::runs::first_difference(m.key, key_) +
-                             "); use the same case and settings, or run without --resume to start afresh");
-      if (m.git_commit != gw::git_commit())
-        gw::log::warn("{}: the checkpoint was written by commit {}, this is {}", label_, m.git_commit,
-                      gw::git_commit());
-      gc::load_dynamic_checkpoint(dir_ / m.engine, state, history);
-      last_ = std::move(m);
-      gw::log::info("{}: resuming at t = {:.6g} from {} (CVODE restarted from the saved state)", label_, state.t,
-                    dir_.string());
-      return true;
-    }
-    if (requested) gw::log::info("{}: no checkpoint in {}; starting from the beginning", label_, dir_.string());
-    if (!requested && present)
-      gw::log::warn("{}: replacing the checkpoint in {} (use --resume to continue it instead)", label_,
-                    dir_.string());
-    if (fs::exists(dir_)) gw::runs::remove_checkpoint(dir_);
-    return false;
-  }
-
-  double value(const std::string& name) const {
-    const auto it = last_.values.find(name);
-    return it == last_.values.end() ? 0.0 : it->second;
-  }
-
-  /// Generation g+1: the state file, then the manifest (the commit point), then g's file goes.
-  void save(const gc::DynamicState& state, const gc::DynamicHistory& history, double restarts, double wall_seconds) {
-    fs::create_directories(dir_);
-    gw::runs::Manifest m;
-    m.version = gw::version();
-    m.git_commit = gw::git_commit();
-    m.key = key_;
-    m.generation = last_.generation + 1;
-    m.stage = "dynamic";
-    m.engine = fmt::format("dynamic-{}.h5", m.generation);
-    m.values["steps"] = static_cast<double>(state.steps);
-    m.values["frames"] = static_cast<double>(history.frames());
-    m.values["restarts"] = restarts;
-    m.time = state.t;
-    m.wall_seconds = last_.wall_seconds + wall_seconds;
-    gc::save_dynamic_checkpoint(dir_ / m.engine, state, history);
-    gw::runs::write_manifest(dir_, m);
-    if (last_.generation > 0 && last_.engine != m.engine) fs::remove(dir_ / last_.engine);
-    last_ = std::move(m);
-  }
-
-  void remove() const { gw::runs::remove_checkpoint(dir_); }
-  const fs::path& dir() const { return dir_; }
-
- private:
-  fs::path dir_;
-  std::string label_, key_;
-  gw::runs::Manifest last_;
-};
+/// The checkpoint of one closure's run is <output>/<case>/checkpoint-dynamic-<closure>/.
+using gw::studies::DynamicCheckpoint;
 
 /// Grid of the frames: the particle side's bins (coarsegrain.bin_width up to coarsegrain.z_max,
 /// or compare's automatic height from the steady bed when z_max = 0).

@@ -80,16 +80,21 @@ DynamicHistory::DynamicHistory(gw::fields::Grid grid) : grid_(std::move(grid)) {
   if (grid_.dimension() != 1 || grid_.nz() == 0) throw gw::Error("dynamic history: needs a 1D z grid");
 }
 
+DynamicHistory DynamicHistory::series_only() { return DynamicHistory(); }
+
 void DynamicHistory::add(const DynamicFrame& frame) {
   if (!rows_.empty() && !(frame.sample.t > rows_.back().t))
     throw gw::Error("dynamic history: frame at t = " + exact(frame.sample.t) + " is not after the last one");
-  const gw::fields::FieldSet fs = frame.profile.fields(grid_);
-  if (fields_.empty())
-    for (const auto& f : fs.fields) fields_.push_back({f.name, f.units, f.description, {}});
-  if (fs.fields.size() != fields_.size()) throw gw::Error("dynamic history: frames with different fields");
-  for (std::size_t k = 0; k < fields_.size(); ++k)
-    fields_[k].value.insert(fields_[k].value.end(), fs.fields[k].value.begin(), fs.fields[k].value.end());
-  z_faces_.push_back(frame.profile.z_faces);
+  gw::fields::FieldSet fs;
+  if (has_profiles()) {
+    fs = frame.profile.fields(grid_);
+    if (fields_.empty())
+      for (const auto& f : fs.fields) fields_.push_back({f.name, f.units, f.description, {}});
+    if (fs.fields.size() != fields_.size()) throw gw::Error("dynamic history: frames with different fields");
+    for (std::size_t k = 0; k < fields_.size(); ++k)
+      fields_[k].value.insert(fields_[k].value.end(), fs.fields[k].value.begin(), fs.fields[k].value.end());
+    z_faces_.push_back(frame.profile.z_faces);
+  }
 
   const DynamicSample& s = frame.sample;
   HistoryRow r;
@@ -106,6 +111,10 @@ void DynamicHistory::add(const DynamicFrame& frame) {
   r.dissipated = s.dissipated;
   r.max_mach = s.max_mach;
   r.free_surface = frame.profile.z_faces.back();
+  if (!has_profiles()) {
+    rows_.push_back(r);
+    return;
+  }
   const auto& n = fs.at(gw::fields::names::number_density).value;
   for (std::size_t i = 0; i < grid_.nz(); ++i) r.mass_on_grid += n[i] * (grid_.z_edges[i + 1] - grid_.z_edges[i]);
   // The grid is the particle side's (it may stop below the free surface): what lies above it is
@@ -119,6 +128,7 @@ void DynamicHistory::add(const DynamicFrame& frame) {
 
 gw::fields::FieldSet DynamicHistory::frame_fields(std::size_t i) const {
   if (i >= frames()) throw gw::Error("dynamic history: no frame " + std::to_string(i));
+  if (!has_profiles()) throw gw::Error("dynamic history: a series-only history has no fields");
   gw::fields::FieldSet fs;
   fs.grid = grid_;
   const std::size_t nz = grid_.nz();
@@ -138,13 +148,25 @@ gw::fields::FieldSet DynamicHistory::frame_fields(std::size_t i) const {
 void DynamicHistory::write(hid_t group) const {
   const hsize_t F = frames(), nz = grid_.nz();
   if (F == 0) throw gw::Error("dynamic history: no frames to write");
+  std::vector<double> t(F);
+  for (std::size_t i = 0; i < F; ++i) t[i] = rows_[i].t;
+  h5::write_dataset(group, "time", t, {F});
+  {
+    h5::Handle g = h5::create_group(group, "timeseries");
+    for (const Column& c : double_columns()) {
+      std::vector<double> v(F);
+      for (std::size_t i = 0; i < F; ++i) v[i] = rows_[i].*(c.member);
+      h5::write_dataset(g.get(), c.name, v, {F});
+    }
+    std::vector<std::int64_t> steps(F);
+    for (std::size_t i = 0; i < F; ++i) steps[i] = rows_[i].steps;
+    h5::write_dataset(g.get(), "steps", steps, {F});
+  }
+  if (!has_profiles()) return;  // no /grid: read() knows a series-only history by that
   {
     h5::Handle g = h5::create_group(group, "grid");
     h5::write_dataset(g.get(), "z_edges", grid_.z_edges, {nz + 1});
   }
-  std::vector<double> t(F);
-  for (std::size_t i = 0; i < F; ++i) t[i] = rows_[i].t;
-  h5::write_dataset(group, "time", t, {F});
   {
     h5::Handle g = h5::create_group(group, "fields");
     for (const FieldHistory& f : fields_) {
@@ -161,23 +183,23 @@ void DynamicHistory::write(hid_t group) const {
     for (const auto& z : z_faces_) flat.insert(flat.end(), z.begin(), z.end());
     h5::write_dataset(g.get(), "z_faces", flat, {F, faces});
   }
-  {
-    h5::Handle g = h5::create_group(group, "timeseries");
-    for (const Column& c : double_columns()) {
-      std::vector<double> v(F);
-      for (std::size_t i = 0; i < F; ++i) v[i] = rows_[i].*(c.member);
-      h5::write_dataset(g.get(), c.name, v, {F});
-    }
-    std::vector<std::int64_t> steps(F);
-    for (std::size_t i = 0; i < F; ++i) steps[i] = rows_[i].steps;
-    h5::write_dataset(g.get(), "steps", steps, {F});
-  }
 }
 
 DynamicHistory DynamicHistory::read(hid_t group, const std::string& where) {
   const std::vector<double> t = h5::read_doubles(group, "time", where + "/time");
   const hsize_t F = t.size();
   DynamicHistory h;
+  {
+    h5::Handle g = h5::open_group(group, "timeseries", where + "/timeseries");
+    h.rows_.resize(F);
+    for (const Column& c : double_columns()) {
+      const std::vector<double> v = h5::read_double_dataset(g.get(), c.name, {F}, where + "/timeseries/" + c.name);
+      for (std::size_t i = 0; i < F; ++i) h.rows_[i].*(c.member) = v[i];
+    }
+    const auto steps = h5::read_int_dataset(g.get(), "steps", {F}, where + "/timeseries/steps");
+    for (std::size_t i = 0; i < F; ++i) h.rows_[i].steps = steps[i];
+  }
+  if (H5Lexists(group, "grid", H5P_DEFAULT) <= 0) return h;  // series only
   {
     h5::Handle g = h5::open_group(group, "grid", where + "/grid");
     h.grid_.z_edges = h5::read_doubles(g.get(), "z_edges", where + "/grid/z_edges");
@@ -204,16 +226,6 @@ DynamicHistory DynamicHistory::read(hid_t group, const std::string& where) {
     for (hsize_t i = 0; i < F; ++i)
       h.z_faces_.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i * shape[1]),
                               flat.begin() + static_cast<std::ptrdiff_t>((i + 1) * shape[1]));
-  }
-  {
-    h5::Handle g = h5::open_group(group, "timeseries", where + "/timeseries");
-    h.rows_.resize(F);
-    for (const Column& c : double_columns()) {
-      const std::vector<double> v = h5::read_double_dataset(g.get(), c.name, {F}, where + "/timeseries/" + c.name);
-      for (std::size_t i = 0; i < F; ++i) h.rows_[i].*(c.member) = v[i];
-    }
-    const auto steps = h5::read_int_dataset(g.get(), "steps", {F}, where + "/timeseries/steps");
-    for (std::size_t i = 0; i < F; ++i) h.rows_[i].steps = steps[i];
   }
   return h;
 }

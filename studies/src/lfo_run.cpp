@@ -5,6 +5,7 @@
 #include <fstream>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <numbers>
 #include <sstream>
 #include <utility>
@@ -22,11 +23,13 @@
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
 #include "gw/continuum/dynamic_run.hpp"
+#include "gw/continuum/history.hpp"
 #include "gw/continuum/models.hpp"
 #include "gw/fields/hdf5.hpp"
 #include "gw/particles/simulation.hpp"
 #include "gw/runs/members.hpp"
 #include "gw/runs/run.hpp"
+#include "gw/studies/dynamic_checkpoint.hpp"
 
 namespace gw::studies {
 namespace fs = std::filesystem;
@@ -405,7 +408,8 @@ void check_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o) {
   (void)continuum::make_closure(closure, cp);
 }
 
-LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length) {
+LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length,
+                               const LfoContinuumCheckpoint& cp) {
   require_vibrated(c);
   LfoContinuum r;
   r.closure = o.closure.empty() ? c.continuum.closures.front() : o.closure;
@@ -419,26 +423,67 @@ LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions&
   log::info("{}: continuum ({}, {} cells, moving floor{}): {} periods", c.info.name, r.closure, o.cells,
             o.resolved ? ", resolved" : "", t_end / T);
   const auto t0 = std::chrono::steady_clock::now();
-  continuum::DynamicRun run(r.params);
-  const continuum::DynamicFrame first = run.frame();
+
+  // The series and the energies of every sample: a series-only history, which is also what the
+  // checkpoint keeps beside the CVODE unknowns.
+  const std::string label = c.info.name + " continuum";
+  const std::string key = config::to_toml(c) + fmt::format("\n# lfo --continuum\nclosure = \"{}\"\ncells = {}\n"
+                                                          "rtol = {:.17g}\nresolved = {}\n",
+                                                          r.closure, o.cells, o.rtol, o.resolved);
+  std::optional<DynamicCheckpoint> checkpoint;
+  if (!cp.dir.empty()) checkpoint.emplace(cp.dir, label, key);
+  continuum::DynamicState saved;
+  continuum::DynamicHistory history = continuum::DynamicHistory::series_only();
+  double restarts = 0;
+  std::unique_ptr<continuum::DynamicRun> run;
+  if (checkpoint && checkpoint->resume(cp.resume, saved, history)) {
+    if (history.has_profiles() || history.frames() == 0)
+      throw InputError("checkpoint " + cp.dir.string() + " is not one of lfo --continuum (it holds profiles)");
+    run = std::make_unique<continuum::DynamicRun>(r.params, saved);
+    restarts = checkpoint->value("restarts") + 1;
+  } else {
+    run = std::make_unique<continuum::DynamicRun>(r.params);
+    history.add(run->frame());
+  }
+
+  // A checkpoint falls due on time, on Ctrl-C or at stop_at, and is written at the next restart
+  // of the integration when the run has them (see LfoContinuumCheckpoint).
+  const bool stop_defined = std::isfinite(cp.stop_at) && run->time() < cp.stop_at;
+  auto last_save = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point a) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  };
+  bool stopping = false, stopped_at = false;
+  const auto keep_going = [&](double t, std::int64_t) {
+    if (!checkpoint) return !interrupted();
+    if (stop_defined && t >= cp.stop_at) stopped_at = stopping = true;
+    if (interrupted()) stopping = true;
+    const bool due = stopping || (c.run.checkpoint_interval > 0 && since(last_save) >= c.run.checkpoint_interval);
+    if (!due || (run->restarts_at_kinks() && !run->at_restart())) return true;
+    checkpoint->save(run->state(), history, restarts, since(last_save));
+    last_save = std::chrono::steady_clock::now();
+    return !stopping;
+  };
+  const bool done = run->advance(
+      times.empty() ? 0.0 : times.back(), times, [&](const continuum::DynamicFrame& f) { history.add(f); },
+      keep_going);
+  if (!done) {
+    if (!checkpoint)
+      throw Error(fmt::format("{}: the continuum run was interrupted at t = {:.6g} (it keeps no checkpoint)",
+                              c.info.name, run->time()));
+    throw Error(fmt::format("{}: interrupted at t = {:.6g}{}; checkpoint in {}; run the same command with --resume to "
+                            "continue",
+                            label, run->time(), stopped_at ? " (--stop-at)" : "", cp.dir.string()));
+  }
+  r.steps = run->steps();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const continuum::HistoryRow& row : history.rows()) r.series.value.push_back(row.centre_of_mass);
   r.series.t0 = 0.0;
   r.series.dt = dt;
-  r.series.value.push_back(first.sample.centre_of_mass);
-  continuum::DynamicSample last = first.sample;
-  const bool done = run.advance(
-      times.empty() ? 0.0 : times.back(), times,
-      [&](const continuum::DynamicFrame& f) {
-        r.series.value.push_back(f.sample.centre_of_mass);
-        last = f.sample;
-      },
-      [](double, std::int64_t) { return !interrupted(); });
-  if (!done)
-    throw Error(fmt::format("{}: the continuum run was interrupted at t = {:.6g} (it keeps no checkpoint)", c.info.name,
-                            run.time()));
-  r.steps = run.steps();
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.heat_in = last.wall_heat_in - first.sample.wall_heat_in;
-  r.budget_residual = (last.total_energy - first.sample.total_energy) - r.heat_in + (last.dissipated - first.sample.dissipated);
+  const continuum::HistoryRow& first = history.rows().front();
+  const continuum::HistoryRow& last = history.rows().back();
+  r.heat_in = last.wall_heat_in - first.wall_heat_in;
+  r.budget_residual = (last.total_energy - first.total_energy) - r.heat_in + (last.dissipated - first.dissipated);
 
   lfo::AnalysisOptions ao;
   ao.t_transient = c.run.equilibration;
@@ -554,7 +599,9 @@ LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions opti
   r.ensemble = options.member_command.empty() ? run_lfo_ensemble(c, options) : run_lfo_members(c, dir, options);
   const LfoEnsemble& e = r.ensemble;
   r.analysis = analyse_ensemble(e, segment_length);
-  if (options.continuum.enabled) r.continuum = run_lfo_continuum(c, options.continuum, segment_length);
+  const LfoContinuumCheckpoint continuum_checkpoint{dir / "checkpoint-continuum", options.resume, options.stop_at};
+  if (options.continuum.enabled)
+    r.continuum = run_lfo_continuum(c, options.continuum, segment_length, continuum_checkpoint);
   if (e.profile_outside_fraction > 1e-3)
     log::warn("{}: {:.2g} of the particles fell outside the centred profile", c.info.name,
               e.profile_outside_fraction);
@@ -583,6 +630,7 @@ LfoResult run_lfo(const config::Case& c, const fs::path& dir, LfoRunOptions opti
   }
   result.commit();
   runs::remove_checkpoint(options.checkpoint_dir);
+  if (r.continuum) runs::remove_checkpoint(continuum_checkpoint.dir);
   return r;
 }
 

@@ -138,6 +138,10 @@ gw_cli_test(cli.lfo.help unit 0 "--runs" -- $<TARGET_FILE:lfo> --help)
 # lfo --continuum: the continuum with the moving floor beside the particles, in the output and the plots.
 gw_add_script_test(cli.lfo.continuum LABEL validation TIMEOUT 120 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lfo_continuum.sh
   ${OUT}/lfo-continuum -- $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --continuum --continuum-cells 20)
+# lfo --continuum stopped in its continuum part and resumed: the same continuum series and spectrum.
+gw_add_script_test(cli.lfo.continuum_resume LABEL validation TIMEOUT 300 COMMAND
+  ${CMAKE_CURRENT_SOURCE_DIR}/lfo_continuum_resume.sh ${OUT}/lfo-continuum-resume --
+  $<TARGET_FILE:lfo> --case column-lfo --runs 1 ${LFO_SHORT} --continuum --continuum-cells 20)
 gw_cli_test(cli.lfo.continuum_needs_flag unit 2 "need --continuum" --absent ${OUT}/lfo-cells
   -- $<TARGET_FILE:lfo> --case column-lfo --continuum-cells 50 --output ${OUT}/lfo-cells)
 gw_cli_test(cli.lfo.continuum_bad_closure unit 2 "unknown closure set 'nosuch'" --absent ${OUT}/lfo-closure

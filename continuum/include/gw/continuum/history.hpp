@@ -53,6 +53,10 @@ class DynamicHistory {
   DynamicHistory() = default;
   /// Frames go onto `grid` (1D, z from the wall).
   explicit DynamicHistory(gw::fields::Grid grid);
+  /// A history of the time series alone (rows(); no fields, no face heights): for runs that
+  /// record many frames and need only their centre of mass and energies (lfo --continuum).
+  static DynamicHistory series_only();
+  bool has_profiles() const { return grid_.nz() > 0; }
 
   /// Appends a frame (its time must be later than the last one's).
   void add(const DynamicFrame& frame);
@@ -63,7 +67,7 @@ class DynamicHistory {
   const std::vector<FieldHistory>& fields() const { return fields_; }
   /// Lagrangian face heights of each frame (M + 1 each, wall first).
   const std::vector<std::vector<double>>& z_faces() const { return z_faces_; }
-  /// Frame i as a FieldSet on grid().
+  /// Frame i as a FieldSet on grid() (gw::Error for a series-only history).
   gw::fields::FieldSet frame_fields(std::size_t i) const;
 
   /// Into / from an HDF5 group (the output file's root, or a checkpoint's /history).

@@ -116,10 +116,24 @@ struct LfoContinuum {
   double heat_in = 0.0;              // heat into the bed over the run
 };
 
+/// Where run_lfo_continuum checkpoints: like solve --dynamic (studies/dynamic_checkpoint.hpp), in
+/// `dir` (empty: no checkpoint), every run.checkpoint_interval wall seconds, on Ctrl-C and at
+/// `stop_at` (for tests: as if interrupted at this simulated time; NaN: never), resumed when `resume`.
+/// With the bi-parabolic drive each checkpoint waits for the next kink of the floor's velocity
+/// (at most half a period), where the run restarts CVODE anyway: a resumed run then gives the
+/// same series bit for bit; with the sine it agrees to the integration tolerances.
+struct LfoContinuumCheckpoint {
+  std::filesystem::path dir;
+  bool resume = false;
+  double stop_at = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// Runs the continuum of the case for run.equilibration + run.duration and analyses its z_cm like
 /// the particles' (one series; Welch segments of `segment_length` samples). Throws gw::Error when
-/// interrupted (Ctrl-C: no checkpoint of the continuum part) or when CVODE fails.
-LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length);
+/// interrupted (Ctrl-C or stop_at, after saving the checkpoint) or when CVODE fails. The
+/// checkpoint is left for the caller to remove once the results are written.
+LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions& o, std::size_t segment_length,
+                               const LfoContinuumCheckpoint& checkpoint = {});
 
 /// What the `lfo` program produces: the ensemble, its analysis, and which plots were written.
 struct LfoResult {
@@ -134,8 +148,9 @@ struct LfoResult {
 /// fell outside the centred profile or the spectral peak sits on the edge of the search range,
 /// then lfo.h5 (provenance with `command_line`) and the plots as one result (an OutputTransaction),
 /// and the checkpoint removed. With options.continuum.enabled also the continuum
-/// (run_lfo_continuum), written to lfo-continuum.h5 and overlaid in the plots. Throws as
-/// run_lfo_ensemble.
+/// (run_lfo_continuum, its checkpoint in dir/checkpoint-continuum, resumed and stopped with the
+/// same options.resume and options.stop_at), written to lfo-continuum.h5 and overlaid in the
+/// plots. Throws as run_lfo_ensemble.
 LfoResult run_lfo(const config::Case& c, const std::filesystem::path& dir, LfoRunOptions options,
                   std::size_t segment_length, const std::string& command_line);
 
