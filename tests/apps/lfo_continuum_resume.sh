@@ -11,15 +11,7 @@ out=$1; shift
 [ "$1" = "--" ] && shift
 rm -rf "$out"
 mkdir -p "$out"
-fail() { echo "FAIL: $*"; exit 1; }
-run() {  # run EXPECTED_CODE LOG ARGS...
-  local code=$1 log=$2
-  shift 2
-  "$@" >"$log" 2>&1
-  local rc=$?
-  tail -n 4 "$log"
-  [ "$rc" -eq "$code" ] || fail "exit code $rc, expected $code: $*"
-}
+. "$(dirname "$0")/resume_lib.sh"
 run 0 "$out/whole.log" "$@" --output "$out/whole"
 whole=$out/whole/column-lfo/lfo-continuum.h5
 [ -f "$whole" ] || fail "no $whole"

@@ -106,6 +106,37 @@ TEST(Closures, PressureInversionRoundTrips) {
   }
 }
 
+TEST(Closures, InversionFromANearbyDensityFindsTheSameRoot) {
+  // density_from_pressure_near (the dynamic solver's faces, started from the neighbouring cells)
+  // must give the root of density_from_pressure to round-off from any guess: close ones (a few
+  // per cent, the faces' case), far ones on either side, and near close packing, where the gap
+  // carries the answer.
+  for (const auto& cs : kCases) {
+    auto c = make(cs);
+    const bool hard = std::isfinite(c->n_max());
+    for (double n : densities(*c)) {
+      for (double T : {1e-3, 1.0, 500.0}) {
+        const double p = c->pressure(n, T).value;
+        const Density exact = c->density_from_pressure(p, T);
+        for (double factor : {1.0, 0.97, 1.005, 1e-3, 0.5}) {
+          const Density near = c->density(n * factor);
+          const Density rho = c->density_from_pressure_near(p, T, near);
+          expect_rel(rho.n, exact.n, 1e-14, cs.name + " n from a guess");
+          expect_rel(rho.gap, exact.gap, hard ? 1e-13 : 0.0, cs.name + " gap from a guess");
+        }
+      }
+    }
+    if (!hard) continue;
+    for (double P : {1e2, 1e10, 1e40}) {
+      const Density exact = c->density_from_pressure(P, 1.0);
+      for (double g : {exact.gap * 3.0, exact.gap / 3.0, 0.5}) {
+        const Density rho = c->density_from_pressure_near(P, 1.0, Density{c->n_max() * (1.0 - g), g});
+        expect_rel(rho.gap, exact.gap, 1e-13, cs.name + " dense gap from a guess");
+      }
+    }
+  }
+}
+
 TEST(Closures, InversionKeepsTheGapNearClosePacking) {
   // Cold dense layers: p/T up to 1e40 must give a gap 1 - n/n_max that is positive and accurate,
   // with p(n(p)) = p to round-off although n itself equals n_max in double precision.
