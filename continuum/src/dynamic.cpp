@@ -1006,6 +1006,13 @@ struct DynamicRun::Impl {
   std::vector<double> y0, ydot, yi;  // start state, work arrays
   std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now();
 
+  /// The first kink of the floor's velocity after tt (a kink of the right-hand side in time), +inf
+  /// for a run without (no moving floor, the period-averaged heat, the sine).
+  double next_kink(double tt) const {
+    if (!P.moving_floor || P.prm.floor_averaged) return std::numeric_limits<double>::infinity();
+    return P.prm.floor.next_kink(tt);
+  }
+
   /// Sample (energies, budgets, R) and frame of state y at time tt; leaves y evaluated in P.s.
   DynamicFrame frame_of(const double* y, double tt) {
     if (!P.evaluate(y, tt)) throw gw::Error("dynamic solver: state cannot be evaluated at t = " + num(tt));
@@ -1089,10 +1096,7 @@ const DynamicParams& DynamicRun::params() const { return impl_->P.prm; }
 double DynamicRun::time() const { return impl_->t; }
 std::int64_t DynamicRun::steps() const { return impl_->steps; }
 bool DynamicRun::at_restart() const { return impl_->at_restart; }
-bool DynamicRun::restarts_at_kinks() const {
-  const DynamicParams& p = impl_->P.prm;
-  return impl_->P.moving_floor && !p.floor_averaged && std::isfinite(p.floor.next_kink(0.0));
-}
+bool DynamicRun::restarts_at_kinks() const { return std::isfinite(impl_->next_kink(0.0)); }
 DynamicStats DynamicRun::stats() const { return impl_->stats(); }
 
 DynamicState DynamicRun::state() const {
@@ -1134,9 +1138,12 @@ bool DynamicRun::advance(double t_end, const std::vector<double>& output_times, 
   // time: BDF steps across it fail their error tests until the order and the step have dropped.
   // Stopping on the kink and restarting there (order 1, a new Jacobian) costs fewer steps (about
   // 10 % at 400 cells, docs/benchmarks.md) and keeps the history from mixing the two sides.
-  const bool kinks = I.P.moving_floor && !I.P.prm.floor_averaged;
-  double kink = kinks ? I.P.prm.floor.next_kink(I.t) : std::numeric_limits<double>::infinity();
-  I.cv->set_stop_time(std::min(t_end, kink));
+  // A kink within round-off of t_end (the end computed as a multiple of another fraction of the
+  // period) is t_end: CVODE cannot step across a gap of a few ulps.
+  const double at_kink = FloorDrive::kKinkTolerance * 0.5 * I.P.prm.floor.period();
+  auto stop_for = [&](double kink) { return kink < t_end - at_kink ? kink : t_end; };
+  double kink = I.next_kink(I.t);
+  I.cv->set_stop_time(stop_for(kink));
   while (I.t < t_end) {
     I.flag = I.cv->step(t_end, I.t);
     if (I.flag < 0) I.fail("CVODE failed");
@@ -1151,11 +1158,11 @@ bool DynamicRun::advance(double t_end, const std::vector<double>& output_times, 
       I.cv->interpolate(*next, I.yi);
       if (on_output) on_output(I.frame_of(I.yi.data(), *next));
     }
-    if (I.t >= kink) {  // also when the kink is t_end: the next advance starts fresh
+    if (I.t >= kink - at_kink) {  // also when the kink is t_end: the next advance starts fresh
       I.cv->restart(I.t);
       I.at_restart = true;
-      kink = I.P.prm.floor.next_kink(I.t);
-      I.cv->set_stop_time(std::min(t_end, kink));
+      kink = I.next_kink(I.t);
+      I.cv->set_stop_time(stop_for(kink));
     }
     if (I.t >= t_end) break;
     if (I.steps >= I.P.prm.max_steps) I.fail("max_steps = " + std::to_string(I.P.prm.max_steps) + " reached before t = " + num(t_end));

@@ -31,9 +31,9 @@ double FloorDrive::velocity(double t) const {
 
 double FloorDrive::next_kink(double t) const {
   if (shape == FloorShape::sine) return std::numeric_limits<double>::infinity();
-  const double half = 0.5 * period();
+  const double half = 0.5 * period(), at_t = kKinkTolerance * half;
   double k = std::floor(t / half) + 1.0;
-  if (k * half <= t) k += 1.0;  // round-off of t / half
+  if (k * half <= t + at_t) k += 1.0;  // a kink within round-off of t is at t
   return k * half;
 }
 

@@ -438,7 +438,7 @@ LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions&
   std::unique_ptr<continuum::DynamicRun> run;
   if (checkpoint && checkpoint->resume(cp.resume, saved, history)) {
     if (history.has_profiles() || history.frames() == 0)
-      throw InputError("checkpoint " + cp.dir.string() + " is not one of lfo --continuum (it holds profiles)");
+      throw InputError("checkpoint " + cp.dir.string() + " holds no z_cm series of lfo --continuum");
     run = std::make_unique<continuum::DynamicRun>(r.params, saved);
     restarts = checkpoint->value("restarts") + 1;
   } else {
@@ -448,7 +448,7 @@ LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions&
 
   // A checkpoint falls due on time, on Ctrl-C or at stop_at, and is written at the next restart
   // of the integration when the run has them (see LfoContinuumCheckpoint).
-  const bool stop_defined = std::isfinite(cp.stop_at) && run->time() < cp.stop_at;
+  const bool stop_ahead = std::isfinite(cp.stop_at) && run->time() < cp.stop_at;  // as the particle runs'
   auto last_save = std::chrono::steady_clock::now();
   auto since = [](std::chrono::steady_clock::time_point a) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
@@ -456,7 +456,7 @@ LfoContinuum run_lfo_continuum(const config::Case& c, const LfoContinuumOptions&
   bool stopping = false, stopped_at = false;
   const auto keep_going = [&](double t, std::int64_t) {
     if (!checkpoint) return !interrupted();
-    if (stop_defined && t >= cp.stop_at) stopped_at = stopping = true;
+    if (stop_ahead && t >= cp.stop_at) stopped_at = stopping = true;
     if (interrupted()) stopping = true;
     const bool due = stopping || (c.run.checkpoint_interval > 0 && since(last_save) >= c.run.checkpoint_interval);
     if (!due || (run->restarts_at_kinks() && !run->at_restart())) return true;

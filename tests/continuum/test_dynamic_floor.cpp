@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <vector>
 
@@ -290,3 +291,83 @@ TEST(MovingFloor, SteadySolverBalancesThePeriodAveragedHeat) {
 }
 
 }  // namespace
+
+// The kinks of the bi-parabolic velocity, where DynamicRun::advance restarts CVODE: every half
+// period, none for the sine.
+TEST(FloorDrive, KinksOfTheBiparabolicVelocity) {
+  const gc::FloorDrive b{gc::FloorShape::biparabolic, 1.0, 12.0, 0.9};
+  const double half = 0.5 * b.period();
+  EXPECT_DOUBLE_EQ(b.next_kink(0.0), half);
+  EXPECT_DOUBLE_EQ(b.next_kink(0.3 * half), half);
+  EXPECT_DOUBLE_EQ(b.next_kink(half), 2.0 * half);  // strictly after t
+  EXPECT_DOUBLE_EQ(b.next_kink(7.9 * half), 8.0 * half);
+  // A time a few ulps off a kink (k T/20 against k T/2) is at it: the next kink is the one after.
+  const double near = 150.0 * (0.05 * b.period());
+  EXPECT_NE(near, 15.0 * half);  // the case this guards against does occur
+  EXPECT_DOUBLE_EQ(b.next_kink(near), 16.0 * half);
+  // The slope of V changes sign there: one-sided differences of opposite sign.
+  for (double k : {1.0, 2.0, 7.0}) {
+    const double t = k * half, h = 1e-6 * half;
+    const double left = (b.velocity(t) - b.velocity(t - h)) / h, right = (b.velocity(t + h) - b.velocity(t)) / h;
+    EXPECT_LT(left * right, 0.0) << "kink " << k;
+  }
+  EXPECT_TRUE(std::isinf(gc::FloorDrive{gc::FloorShape::sine, 1.0, 12.0, 0.9}.next_kink(0.3)));
+}
+
+/// z_cm every 0.05 T of `run` up to t_end from its time on, stopping (false) at the first step after
+/// `stop` where `when` holds.
+std::vector<double> zcm_series(gc::DynamicRun& run, double t_end, double stop, const std::function<bool()>& when,
+                               bool& finished) {
+  const double dt = 0.05 * run.params().floor.period();
+  std::vector<double> times;
+  for (int k = 1; k * dt <= t_end * (1 + 1e-12); ++k)
+    if (k * dt > run.time()) times.push_back(k * dt);
+  std::vector<double> z;
+  finished = run.advance(times.back(), times, [&](const gc::DynamicFrame& f) { z.push_back(f.sample.centre_of_mass); },
+                         [&](double t, std::int64_t) { return !(t >= stop && when()); });
+  return z;
+}
+
+// A bi-parabolic run saved on a kink (at_restart) and continued from its state takes the same
+// steps as the uninterrupted run, bit for bit; saved between kinks it agrees to the tolerance only
+// (CVODE's history is not saved), which the same comparison detects.
+TEST(MovingFloor, ContinuedOnAKinkIsBitForBit) {
+  gc::DynamicParams p = bed(0.5, 10.0, 30);
+  p.floor.shape = gc::FloorShape::biparabolic;
+  const double T = p.floor.period(), t_end = 3.0 * T;
+  gc::DynamicRun whole(p);
+  ASSERT_TRUE(whole.restarts_at_kinks());
+  bool done = false;
+  const std::vector<double> reference = zcm_series(whole, t_end, 1e300, [] { return false; }, done);
+  ASSERT_TRUE(done);
+  // CVODE's counters go on across the restarts (CVodeReInit zeroes them): every step takes a
+  // Newton iteration, every restart a Jacobian.
+  const gc::DynamicStats st = whole.stats();
+  EXPECT_GE(st.nonlinear_iterations, whole.steps());
+  EXPECT_GE(st.jacobian_evaluations, 6);
+
+  for (const bool on_kink : {true, false}) {
+    gc::DynamicRun first(p);
+    const std::vector<double> a =
+        zcm_series(first, t_end, 1.3 * T, [&] { return first.at_restart() == on_kink; }, done);
+    ASSERT_FALSE(done);
+    if (on_kink) {
+      EXPECT_DOUBLE_EQ(first.time(), 1.5 * T);
+    }
+    gc::DynamicRun second(p, first.state());
+    EXPECT_TRUE(second.at_restart());
+    const std::vector<double> b = zcm_series(second, t_end, 1e300, [] { return false; }, done);
+    ASSERT_TRUE(done);
+    std::vector<double> joined = a;
+    joined.insert(joined.end(), b.begin(), b.end());
+    ASSERT_EQ(joined.size(), reference.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < joined.size(); ++i) worst = std::max(worst, std::abs(joined[i] - reference[i]));
+    if (on_kink) {
+      EXPECT_EQ(joined, reference);
+    } else {
+      EXPECT_GT(worst, 0.0) << "a restart between kinks should change the steps";
+      EXPECT_LT(worst, 1e-3) << "but only to the tolerance";
+    }
+  }
+}

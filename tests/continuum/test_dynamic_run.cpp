@@ -257,6 +257,36 @@ TEST(DynamicRun, RefusesUnusableInitialFiles) {
   std::filesystem::remove(text);
 }
 
+// A series-only history (lfo --continuum's) keeps the rows alone and comes back from a checkpoint
+// file as written, still series-only.
+TEST(DynamicHistory, SeriesOnlyKeepsTheRowsThroughACheckpoint) {
+  gc::DynamicRun run(leidenfrost(gc::InitialProfile::uniform));
+  gc::DynamicHistory history = gc::DynamicHistory::series_only();
+  EXPECT_FALSE(history.has_profiles());
+  history.add(run.frame());
+  run.advance(10.0, every(2.5, 10.0), [&](const gc::DynamicFrame& f) { history.add(f); });
+  ASSERT_EQ(history.frames(), 5u);
+  EXPECT_TRUE(history.fields().empty());
+  EXPECT_TRUE(history.z_faces().empty());
+  EXPECT_THROW((void)history.frame_fields(0), gw::Error);
+  const auto file = gw::test::scratch_path("gw_dynamic_series", ".h5");
+  gc::save_dynamic_checkpoint(file, run.state(), history);
+  gc::DynamicState state;
+  gc::DynamicHistory back;
+  gc::load_dynamic_checkpoint(file, state, back);
+  std::filesystem::remove(file);
+  EXPECT_FALSE(back.has_profiles());
+  ASSERT_EQ(back.frames(), history.frames());
+  for (std::size_t i = 0; i < back.frames(); ++i) {
+    EXPECT_EQ(back.rows()[i].t, history.rows()[i].t);
+    EXPECT_EQ(back.rows()[i].centre_of_mass, history.rows()[i].centre_of_mass);
+    EXPECT_EQ(back.rows()[i].total_energy, history.rows()[i].total_energy);
+    EXPECT_EQ(back.rows()[i].wall_heat_in, history.rows()[i].wall_heat_in);
+    EXPECT_EQ(back.rows()[i].steps, history.rows()[i].steps);
+  }
+  EXPECT_EQ(state.y, run.state().y);
+}
+
 // The files: the HDF5 history reads back as written, the XDMF is a temporal collection of one grid
 // per frame with the frame times, the CSV has one row per frame.
 TEST(DynamicHistory, FilesHoldEveryFrame) {

@@ -39,8 +39,10 @@ struct FloorDrive {
   double velocity(double t) const;
   /// The first time after t at which the velocity has a kink (the bi-parabolic curve's turning
   /// points at the multiples of half a period; the velocity is continuous there, its slope
-  /// changes sign); +inf for the sine.
+  /// changes sign); +inf for the sine. A kink closer to t than kKinkTolerance half periods (a
+  /// time computed another way, k T/20 for k T/2) counts as at t, not after it.
   double next_kink(double t) const;
+  static constexpr double kKinkTolerance = 1e-9;
   /// max |V|: A w (sine), 4 A w / pi (bi-parabolic).
   double velocity_amplitude() const;
   /// <V^2> over a period: (A w)^2 / 2 (sine), (4 A w / pi)^2 / 3 (bi-parabolic).
