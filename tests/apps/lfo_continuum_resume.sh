@@ -35,9 +35,6 @@ grep -q "rtol" "$out/other.log" || fail "the message does not name the differenc
 run 0 "$out/final.log" "$@" --output "$out/parts" --resume
 grep -q "continuum: resuming at t = " "$out/final.log" || fail "the continuum did not resume"
 [ -e "$cp" ] && fail "continuum checkpoint left behind after success"
-for d in /zcm /spectrum; do
-  h5diff -r "$whole" "$parts/lfo-continuum.h5" $d $d >"$out/h5diff.log" 2>&1 ||
-    { grep -v "0 differences" "$out/h5diff.log" | head -20; fail "resumed continuum $d differs from the uninterrupted run"; }
-done
+same_series "$whole" "$parts/lfo-continuum.h5" "the uninterrupted run"
 echo "lfo continuum resume: identical series and spectrum after an interruption"
 exit 0

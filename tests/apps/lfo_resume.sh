@@ -33,9 +33,6 @@ ls "$parts/checkpoint" | grep -q '^ensemble-' || fail "no ensemble state in the 
 run 0 "$out/final.log" "$@" --output "$out/parts" --resume
 grep -q "resuming run 1" "$out/final.log" || fail "did not resume run 1"
 [ -e "$parts/checkpoint" ] && fail "checkpoint left behind after success"
-for d in /zcm /spectrum; do
-  h5diff -r "$whole" "$parts/lfo.h5" $d $d >"$out/h5diff.log" 2>&1 ||
-    { grep -v "0 differences" "$out/h5diff.log" | head -20; fail "resumed $d differs from the uninterrupted ensemble"; }
-done
+same_series "$whole" "$parts/lfo.h5" "the uninterrupted ensemble"
 echo "lfo resume: identical series and spectrum after two interruptions"
 exit 0
