@@ -8,15 +8,7 @@ out=$1; shift
 [ "$1" = "--" ] && shift
 rm -rf "$out"
 mkdir -p "$out"
-fail() { echo "FAIL: $*"; exit 1; }
-run() {  # run EXPECTED_CODE LOG ARGS...
-  local code=$1 log=$2
-  shift 2
-  "$@" >"$log" 2>&1
-  local rc=$?
-  tail -n 4 "$log"
-  [ "$rc" -eq "$code" ] || fail "exit code $rc, expected $code: $*"
-}
+. "$(dirname "$0")/resume_lib.sh"
 run 0 "$out/whole.log" "$@" --output "$out/whole"
 whole=$out/whole/column-lfo/lfo.h5
 [ -f "$whole" ] || fail "no $whole"
@@ -41,9 +33,6 @@ ls "$parts/checkpoint" | grep -q '^ensemble-' || fail "no ensemble state in the 
 run 0 "$out/final.log" "$@" --output "$out/parts" --resume
 grep -q "resuming run 1" "$out/final.log" || fail "did not resume run 1"
 [ -e "$parts/checkpoint" ] && fail "checkpoint left behind after success"
-for d in /zcm /spectrum; do
-  h5diff -r "$whole" "$parts/lfo.h5" $d $d >"$out/h5diff.log" 2>&1 ||
-    { grep -v "0 differences" "$out/h5diff.log" | head -20; fail "resumed $d differs from the uninterrupted ensemble"; }
-done
+same_series "$whole" "$parts/lfo.h5" "the uninterrupted ensemble"
 echo "lfo resume: identical series and spectrum after two interruptions"
 exit 0
