@@ -15,6 +15,7 @@
 #include "gw/common/output_lock.hpp"
 #include "gw/common/progress.hpp"
 #include "gw/compare/error_check.hpp"
+#include "gw/compare/phase.hpp"
 #include "gw/compare/plot.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/compare/units.hpp"
@@ -208,6 +209,7 @@ class ParticleRun {
       r.halves.emplace(units::to_case_units(std::move(halves->first), units::scale_of(c_)),
                        units::to_case_units(std::move(halves->second), units::scale_of(c_)));
     if (r.halves) r.blocks = cg_->block_results(prov);
+    for (auto& f : cg_->phase_results(prov)) r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c_)));
     return r;
   }
 };
@@ -293,6 +295,20 @@ ContinuumSide solve_continuum(const config::Case& c) {
   return cs;
 }
 
+/// The phase-resolved comparison: the moving-floor continuum of every closure against the particles'
+/// phase bins.
+PhaseResolved phase_resolved(const config::Case& c, const std::vector<fields::FieldSet>& particle_bins,
+                             const RegionRule& rule) {
+  PhaseResolved p;
+  p.bins = c.coarsegrain.phase_bins;
+  p.sample_phases = phase_sampling(c).phases;
+  const PhaseContinuumOptions o = phase_continuum_options(c);
+  for (const auto& closure : c.continuum.closures)
+    p.closures.push_back(
+        compare_phases(particle_bins, run_phase_continuum(c, closure, particle_bins.front().grid, o), o, rule));
+  return p;
+}
+
 /// Deviations, a priori tests, stationarity, and every file of the result, committed together.
 Report write_comparison(const config::Case& c, const PipelineOptions& o, const ContinuumSide& cs,
                         const ParticleResult& pr) {
@@ -332,6 +348,7 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
     continuum_sets.push_back(std::move(cf));
   }
   report.ablation = ablation_of(c, pr.per_closure.front(), report.closures, report.regions);
+  if (!pr.phases.empty()) report.phase = phase_resolved(c, pr.phases, report.regions);
   if (!pr.members.empty()) report.error_checks = check_errors(pr.members, error_check_fields(), report.regions);
 
   write_text_atomically(o.output_dir / "report.json", to_json(report));
@@ -410,6 +427,7 @@ ParticleResult merge_members(const config::Case& c, const ContinuumSide& cs, con
     f.metadata["ensemble_runs"] = static_cast<std::int64_t>(dirs.size());
     r.per_closure.push_back(std::move(f));
   }
+  for (auto& f : merged.phase_results(prov)) r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c)));
   // No stationarity halves: after a merge the blocks are whole runs, and "first against second
   // half" would compare seeds, not times. Each member's own window is what a stationarity test
   // would look at.

@@ -370,6 +370,7 @@ std::string to_json(const Report& r) {
                                   {"consistent", e.check.consistent()}});
     j["errors_consistent"] = r.errors_consistent();
   }
+  if (r.phase) j["phase_resolved"] = nlohmann::json::parse(phase_json(*r.phase));
   j["checked"] = r.checked;
   if (r.checked) {
     j["result"] = r.check_result();
@@ -473,6 +474,7 @@ std::string to_markdown(const Report& r) {
          "independent cells the profile's collective fluctuation leaves.\n\n"
       << error_check_table(r.error_checks) << "\n";
   }
+  if (r.phase) o << phase_markdown(*r.phase);
   o << "## Provenance\n\n";
   o << fmt::format("- program: {} {} (commit {})\n- created: {}\n- seed: {}\n- command: `{}`\n\n",
                    r.provenance.program, r.provenance.version, r.provenance.git_commit, r.provenance.created,
@@ -502,6 +504,7 @@ std::string terminal_table(const Report& r) {
     if (c.a_priori) o << "  a priori, largest error: " << worst_summary(*c.a_priori) << "\n";
   }
   if (r.ablation) o << ablation_summary(*r.ablation) << "\n";
+  if (r.phase) o << phase_terminal(*r.phase);
   for (const auto& e : r.error_checks)
     if (e.region == Region::bed) o << "error bars: " << describe(e) << (e.check.consistent() ? "" : "  INCONSISTENT") << "\n";
   if (r.stationarity) {

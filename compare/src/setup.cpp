@@ -188,6 +188,37 @@ continuum::SteadyParams steady_params(const config::Case& c, const std::string& 
   return s;
 }
 
+continuum::DynamicParams dynamic_params(const config::Case& c, const std::string& closure, int cells,
+                                        bool resolved_floor, double rtol) {
+  if (c.drive.type != config::DriveType::vibration)
+    unsupported(c, "drive.type", config::to_string(c.drive.type), "the moving-floor continuum needs a vibration drive");
+  continuum::SteadyParams s = steady_params(c, closure);
+  s.cells = cells;
+  // The floor's own motion also when the steady comparison uses the saw-tooth flux: (5.29) is no
+  // dynamic condition (docs/continuum-dynamic.md).
+  continuum::set_moving_floor(s, c.drive.shape, c.drive.amplitude, c.drive.frequency,
+                              c.collision.wall_restitution_floor);
+  continuum::DynamicParams p = continuum::dynamic_params(s);
+  p.initial = continuum::InitialProfile::steady;
+  p.floor_resolved = resolved_floor;
+  p.rtol = rtol;
+  p.atol = 1e-2 * rtol;
+  p.steady_tolerance = std::max(p.steady_tolerance, 10.0 * rtol);
+  p.max_steps = std::int64_t{1} << 40;  // a fixed duration: the end time bounds the run
+  return p;
+}
+
+fields::FieldSet continuum_phase_fields(const config::Case& c, const continuum::DynamicSolution& s,
+                                        const fields::Grid& grid) {
+  const double offset = wall_offset(c);
+  fields::Grid shifted = grid;
+  for (double& z : shifted.z_edges) z -= offset;
+  fields::FieldSet fs = s.fields(shifted);
+  fs.grid = grid;
+  if (offset != 0.0) fs.metadata["wall_offset"] = offset;
+  return fs;
+}
+
 double wall_offset(const config::Case& c) {
   return c.continuum.wall_offset == config::WallOffset::centres ? 0.5 * c.system.diameter : 0.0;
 }
@@ -231,6 +262,7 @@ coarsegrain::Options coarsegrain_options(const config::Case& c, double z_max) {
   o.width = u.to_particle(c.coarsegrain.width, units::length);
   o.z_min = 0.0;
   o.z_max = u.to_particle(z_max, units::length);
+  o.phase_bins = c.coarsegrain.phase_bins;
   if (c.coarsegrain.blocks > 0) {
     // A fixed number of blocks over the averaging window instead of the autocorrelation rule.
     const double samples = c.run.duration / c.run.sample_interval;

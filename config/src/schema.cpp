@@ -581,6 +581,54 @@ Entry trajectory_units() {
       });
 }
 
+// ---- [coarsegrain] --------------------------------------------------------------------------
+
+/// coarsegrain.phase_bins: only with a vibration drive. The bins must be filled alike by the
+/// samples, so a phase-resolved run samples stroboscopically (run.sample_phase) every T / K with K a
+/// multiple of the bins: every bin then holds K / phase_bins phases at the same offsets, and the
+/// continuum is averaged at exactly those phases. A sample on a bin edge would be assigned by
+/// round-off, so the sample phase must not put one there (its midpoints: sample_phase = 1 / (2 K)).
+/// Without sample_phase the samples sit at phases j * sample_interval / T, which for an interval of
+/// T / K put them on the edges, and for any other interval fill the bins unevenly.
+void read_phase_bins(Reader& r, Case& c) {
+  const std::string key = "coarsegrain.phase_bins";
+  if (!with_drive(DriveType::vibration).admit(r, c, key) || !r.has(key)) return;
+  const std::int64_t bins = integer(r, key, 0, 0);
+  if (bins > 1000) r.fail(key, "must be <= 1000");
+  c.coarsegrain.phase_bins = static_cast<int>(bins);
+  if (bins == 0) return;
+  const Run& run = c.run;
+  const double period = 2 * std::numbers::pi / c.drive.frequency;
+  if (run.sample_phase < 0)
+    r.fail(key, fmt::format("phase bins need stroboscopic samples spread evenly over the drive period: set "
+                            "run.sample_phase and run.sample_interval = T / K with K a multiple of {} (T = 2 pi / "
+                            "drive.frequency = {:.12g}; e.g. K = {}: run.sample_interval = {:.17g}, "
+                            "run.sample_phase = {:.17g}, the midpoints of the K phases)",
+                            bins, period, 4 * bins, period / static_cast<double>(4 * bins),
+                            1.0 / static_cast<double>(8 * bins)));
+  const double q = run.sample_interval / period;  // read_sample_phase made it k or 1 / k
+  const auto K = static_cast<std::int64_t>(std::llround(1 / q));
+  if (q >= 1 || K % bins != 0)
+    r.fail(key, fmt::format("run.sample_interval = {} is {} of the drive period: the samples fall on {} phase(s) "
+                            "per period, which must be a multiple of the {} phase bins so that every bin holds "
+                            "the same number (run.sample_interval = T / K with K = {}, {}, ...)",
+                            run.sample_interval, q >= 1 ? fmt::format("{:.6g} times", q) : fmt::format("1/{}", K),
+                            q >= 1 ? std::int64_t{1} : K, bins, bins, 2 * bins));
+  const double offset = run.sample_phase * static_cast<double>(K);
+  if (std::abs(offset - std::round(offset)) < 1e-6)
+    r.fail(key, fmt::format("run.sample_phase = {} puts samples on the edges of the phase bins (each sample's bin "
+                            "would be decided by round-off); use a phase between two edges, e.g. the midpoints "
+                            "run.sample_phase = {:.6g}",
+                            run.sample_phase, 0.5 / static_cast<double>(K)));
+}
+
+Entry phase_bins() {
+  return custom("coarsegrain.phase_bins", read_phase_bins, [](Writer& w, const Case& c) {
+    // Written::unless_default: resolved cases without phase bins keep their text.
+    if (c.coarsegrain.phase_bins > 0) w.integer("phase_bins", c.coarsegrain.phase_bins);
+  });
+}
+
 // ---- [continuum] ----------------------------------------------------------------------------
 
 Entry closures() {
@@ -725,7 +773,8 @@ std::vector<Table> make_tables() {
         number_key<&C::coarsegrain, &Coarsegrain::width>("coarsegrain.width", 1.0, positive()),
         number_key<&C::coarsegrain, &Coarsegrain::bin_width>("coarsegrain.bin_width", 1.0, positive()),
         number_key<&C::coarsegrain, &Coarsegrain::z_max>("coarsegrain.z_max", 0.0, non_negative()),
-        integer_key<&C::coarsegrain, &Coarsegrain::blocks>("coarsegrain.blocks", 0, 0, 1'000'000, "1000000")}},
+        integer_key<&C::coarsegrain, &Coarsegrain::blocks>("coarsegrain.blocks", 0, 0, 1'000'000, "1000000"),
+        phase_bins()}},
       {"continuum",
        {closures(),
         // The steady solver's own limit (continuum/src/steady.cpp): refused here, with the key's

@@ -53,6 +53,9 @@ struct ParticleResult {
   /// order, for the check of those errors against the run-to-run scatter (error_check.hpp);
   /// empty for fewer than min_error_check_runs members.
   std::vector<fields::FieldSet> members;
+  /// The fields of each drive-phase bin (coarsegrain.phase_bins > 0; no equation of state), in
+  /// case units.
+  std::vector<fields::FieldSet> phases;
   RunSummary run;                       // events = events of the averaging phase
   std::uint64_t total_events = 0;       // whole run (equilibration included)
   std::uint64_t pair_collisions = 0, wall_collisions = 0;

@@ -12,6 +12,7 @@
 #include "gw/compare/ablation.hpp"
 #include "gw/compare/deviation.hpp"
 #include "gw/compare/error_check.hpp"
+#include "gw/compare/phase.hpp"
 #include "gw/compare/stationarity.hpp"
 #include "gw/config/case.hpp"
 #include "gw/fields/field_set.hpp"
@@ -71,6 +72,7 @@ struct Report {
   std::optional<Stationarity> stationarity;  // the particles' averaging window (absent: < 4 blocks)
   std::optional<Ablation> ablation;          // with two or more closure sets (ablation.hpp)
   std::vector<ErrorCheck> error_checks;      // ensembles of 3 or more runs (error_check.hpp)
+  std::optional<PhaseResolved> phase;        // coarsegrain.phase_bins > 0 (phase.hpp)
   /// Every bed-region error check is consistent (true without checks).
   bool errors_consistent() const;
   bool checked = false;  // tolerances were evaluated

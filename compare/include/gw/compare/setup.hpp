@@ -6,6 +6,7 @@
 #include "gw/coarsegrain/coarse_grainer.hpp"
 #include "gw/config/case.hpp"
 #include "gw/continuum/closure.hpp"
+#include "gw/continuum/dynamic.hpp"
 #include "gw/continuum/steady.hpp"
 #include "gw/particles/params.hpp"
 #include "gw/runs/run.hpp"
@@ -35,6 +36,17 @@ ParticleTimes particle_times(const config::Case& c);
 /// Continuum steady-state parameters for one closure set.
 continuum::SteadyParams steady_params(const config::Case& c, const std::string& closure);
 
+/// The time-dependent continuum of a vibrated case for one closure on `cells` Lagrangian cells:
+/// steady_params(c, closure) with the floor of the drive (continuum::set_moving_floor: drive.shape,
+/// amplitude, frequency, collision.wall_restitution_floor, whatever continuum.floor says), started
+/// from the period-averaged steady state at rest, bounded by the end time only (CVODE relative
+/// tolerance rtol, absolute 1e-2 rtol). With `resolved_floor` the lowest face rides on the floor
+/// (DynamicParams::floor_resolved), so the profile's z is the particles' lab frame; without it the
+/// gas ends at the floor's rest level z = 0 and takes the collision heat Q(V(t)) there.
+/// gw::InputError naming drive.type unless the case is vibrated.
+continuum::DynamicParams dynamic_params(const config::Case& c, const std::string& closure, int cells,
+                                        bool resolved_floor, double rtol);
+
 /// Where the continuum's wall sits on the particles' z axis (case units): 0 with
 /// continuum.wall_offset = "wall", d/2 (the lowest particle centre) with "centres".
 double wall_offset(const config::Case& c);
@@ -44,6 +56,14 @@ double wall_offset(const config::Case& c);
 /// mass. Every comparison maps the continuum onto the particles through this.
 fields::FieldSet continuum_fields(const config::Case& c, const continuum::SteadySolution& s,
                                   const fields::Grid& grid);
+
+/// A dynamic continuum profile on the particles' grid, in the particles' frame: the lab frame with
+/// z from the floor's rest level (the native face heights are already there: z_w(t) for the lowest
+/// face of a resolved floor, 0 otherwise), shifted up by wall_offset(c) as continuum_fields does.
+/// Continuum mass outside the grid (below z = 0 while a resolved floor is below its rest level,
+/// above the top) is not on it.
+fields::FieldSet continuum_phase_fields(const config::Case& c, const continuum::DynamicSolution& s,
+                                        const fields::Grid& grid);
 
 /// Closure parameters (for equations of state used on the particle side too).
 continuum::ClosureParams closure_params(const config::Case& c);

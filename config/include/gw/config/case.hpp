@@ -140,6 +140,7 @@ struct Coarsegrain {
   double bin_width = 1.0;  // grid spacing in d
   double z_max = 0.0;      // 0 = automatic from the data
   int blocks = 0;          // 0 = automatic block length
+  int phase_bins = 0;      // vibration only: > 0 also averages the fields in this many bins of the drive phase
   bool operator==(const Coarsegrain&) const = default;
 };
 
