@@ -361,6 +361,7 @@ Report write_comparison(const config::Case& c, const PipelineOptions& o, const C
     std::vector<const APriori*> tests;
     for (const auto& cc : report.closures) tests.push_back(&*cc.a_priori);
     write_a_priori_plot(o.output_dir, plot_title(c), tests);
+    if (report.phase) write_phase_plot(o.output_dir, plot_title(c), *report.phase);
   } else {
     log::warn("gnuplot with pngcairo/svg not found: plots skipped (scripts/install-deps.sh installs it)");
   }

@@ -299,4 +299,50 @@ std::vector<fs::path> write_a_priori_plot(const fs::path& dir, const std::string
   return run_gnuplot(dir, "a_priori", "1800,1000", a_priori_script(title, tests));
 }
 
+std::vector<fs::path> write_phase_plot(const fs::path& dir, const std::string& title, const PhaseResolved& phase) {
+  const fs::path work = dir / "plot-data";
+  std::ostringstream s;
+  const std::size_t rows = phase.closures.size();
+  s << "set multiplot layout " << rows << ",2 title "
+    << quoted(title + fmt::format(" — {} drive-phase bins: particles (points) and continuum (lines)", phase.bins))
+    << "\nset key outside right\nset grid\nset xlabel 'z [d]'\nunset colorbox\nset format y '%g'\n"
+    << "set palette defined (0 'blue', 0.5 'dark-green', 1 'red')\n";
+  for (const auto& c : phase.closures) {
+    // One file per closure: z, then for each bin particle phi, error, continuum phi, particle T,
+    // error, continuum T.
+    std::ostringstream t;
+    t << "# z; per bin: phi_particles phi_error phi_continuum T_particles T_error T_continuum\n";
+    const auto& z = c.bins.front().z;
+    for (std::size_t i = 0; i < z.size(); ++i) {
+      t << fmt::format("{:.9g}", z[i]);
+      for (const auto& b : c.bins) {
+        auto at = [i](const std::vector<double>& v) { return i < v.size() ? v[i] : NAN; };
+        t << fmt::format(" {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}", at(b.particle_packing),
+                         at(b.particle_packing_error), at(b.continuum_packing), at(b.particle_temperature),
+                         at(b.particle_temperature_error), at(b.continuum_temperature));
+      }
+      t << "\n";
+    }
+    const std::string file = "phase-" + c.closure + ".dat";
+    write_text_atomically(work / file, t.str());
+    for (int panel = 0; panel < 2; ++panel) {
+      s << "set title " << quoted(fmt::format("{}: {}", c.closure, panel == 0 ? "packing fraction" : "temperature T [m g d], near the floor"))
+        << "\n";
+      // The temperature's cycle lives near the floor: its panel shows the lowest 8 d.
+      s << (panel == 0 ? "set autoscale x\n" : "set xrange [0:8]\n");
+      s << "plot ";
+      for (std::size_t b = 0; b < c.bins.size(); ++b) {
+        const std::size_t col = 2 + 6 * b + (panel == 0 ? 0 : 3);
+        const std::string colour = fmt::format("palette frac {:.4g}", c.bins.size() > 1 ? static_cast<double>(b) / static_cast<double>(c.bins.size() - 1) : 0.0);
+        s << (b ? ", " : "") << quoted(file) << fmt::format(" using 1:{}:{} with yerrorbars pt 7 ps 0.5 lc {} title ", col, col + 1, colour)
+          << quoted(fmt::format("{:.3g}-{:.3g} T", c.bins[b].lo, c.bins[b].hi)) << ", " << quoted(file)
+          << fmt::format(" using 1:{} with lines lw 2 lc {} notitle", col + 2, colour);
+      }
+      s << "\n";
+    }
+  }
+  s << "unset multiplot\n";
+  return run_gnuplot(dir, "phase", fmt::format("1400,{}", 500 * rows + 100), s.str());
+}
+
 }  // namespace gw::compare

@@ -91,6 +91,14 @@ gw_cli_test(check.vibrated validation 0 "PASS" --
 gw_cli_test(check.vibrated_saw_tooth_fails validation 3 "temperature (dense|dilute)" --
   $<TARGET_FILE:compare> --case column-vibrated --check --set run.equilibration=200 --set run.duration=2000
   --set continuum.floor=saw-tooth --output ${OUT}/check-vibrated-saw-tooth)
+# The phase-resolved comparison of the vibrated column (4 bins, 120 time units, 40 continuum cells),
+# and phase bins the samples cannot fill, refused before anything runs.
+gw_add_script_test(cli.compare.phase_resolved LABEL validation TIMEOUT 300
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/phase_resolved.sh ${OUT}/phase-resolved -- $<TARGET_FILE:compare>)
+gw_cli_test(cli.compare.phase_bins_unfilled unit 2
+  "key 'coarsegrain.phase_bins' = 8 \\(from --set coarsegrain.phase_bins=8\\): run.sample_interval = 0.010471975511965976 is 1/20 of the drive period"
+  --absent ${OUT}/phase-unfilled -- $<TARGET_FILE:compare> --case column-vibrated --set coarsegrain.phase_bins=8
+  --output ${OUT}/phase-unfilled)
 gw_cli_test(check.wrong_model_fails validation 3 "temperature (dense|dilute)" --
   $<TARGET_FILE:compare> --check ${SHORT} --set continuum.restitution=0.8 --output ${OUT}/wrong)
 gw_cli_test(check.all.long long 0 "summary" -- $<TARGET_FILE:compare> --all --check --output ${OUT}/all-long)

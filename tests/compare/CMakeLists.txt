@@ -22,3 +22,4 @@ gw_add_gtest(test_error_check LABEL validation TIMEOUT 1200 SOURCES test_error_c
 gw_add_gtest(test_error_check_long LABEL long TIMEOUT 3600 PREFIX "long." SOURCES test_error_check.cpp LIBS gw_compare)
 target_compile_definitions(test_error_check_long PRIVATE GW_ERROR_CHECK_RUNS=32)
 gw_add_gtest(test_compare_walls LABEL unit SOURCES test_walls.cpp LIBS gw_compare)
+gw_add_gtest(test_compare_phase LABEL unit SOURCES test_phase.cpp LIBS gw_compare)

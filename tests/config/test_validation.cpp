@@ -348,6 +348,55 @@ TEST(CaseValidation, SamplePhase) {
   EXPECT_EQ(thermal.run.sample_phase, -1.0);
 }
 
+// coarsegrain.phase_bins: only with a vibration drive, and only with stroboscopic samples that fill
+// every bin alike (T / K with K a multiple of the bins, no sample on a bin edge); w = 4, T = pi / 2.
+TEST(CaseValidation, PhaseBins) {
+  const double T = std::numbers::pi / 2;
+  auto fmt17 = [](double x) {
+    std::ostringstream o;
+    o.precision(17);
+    o << x;
+    return o.str();
+  };
+  auto sampled = [&](const std::string& run_keys, const std::string& bins) {
+    return replace(vibrated("amplitude = 0.5\nfrequency = 4"), "duration = 100", "duration = 100\n" + run_keys) +
+           "[coarsegrain]\nphase_bins = " + bins + "\n";
+  };
+  const std::string midpoints = "sample_interval = " + fmt17(T / 16) + "\nsample_phase = 0.03125";
+  const Case c = parse(sampled(midpoints, "8"));
+  EXPECT_EQ(c.coarsegrain.phase_bins, 8);
+  EXPECT_EQ(parse(to_toml(c)), c);  // the resolved case keeps the key
+  EXPECT_NE(to_toml(c).find("phase_bins = 8"), std::string::npos);
+  // 0 is the default and is not written (resolved cases without bins keep their text).
+  const Case none = parse(sampled(midpoints, "0"));
+  EXPECT_EQ(none.coarsegrain.phase_bins, 0);
+  EXPECT_EQ(to_toml(none).find("phase_bins"), std::string::npos);
+  EXPECT_EQ(parse(vibrated("amplitude = 0.5\nfrequency = 4")).coarsegrain.phase_bins, 0);
+
+  EXPECT_CONTAINS(error_of(sampled(midpoints, "-1")), "key 'coarsegrain.phase_bins' = -1: must be >= 0");
+  EXPECT_CONTAINS(error_of(sampled(midpoints, "1001")), "key 'coarsegrain.phase_bins' = 1001: must be <= 1000");
+  EXPECT_CONTAINS(error_of(sampled(midpoints, "2.5")), "coarsegrain.phase_bins");
+  // Without stroboscopic samples the phases are j sample_interval / T: on the edges or uneven.
+  EXPECT_CONTAINS(error_of(sampled("sample_interval = " + fmt17(T / 16), "8")),
+                  "key 'coarsegrain.phase_bins' = 8: phase bins need stroboscopic samples spread evenly over the "
+                  "drive period: set run.sample_phase and run.sample_interval = T / K with K a multiple of 8");
+  // 12 phases per period cannot fill 8 bins alike; one phase per period fills one bin.
+  EXPECT_CONTAINS(error_of(sampled("sample_interval = " + fmt17(T / 12) + "\nsample_phase = 0.01", "8")),
+                  "key 'coarsegrain.phase_bins' = 8: run.sample_interval = " + fmt17(T / 12) +
+                      " is 1/12 of the drive period: the samples fall on 12 phase(s) per period, which must be a "
+                      "multiple of the 8 phase bins");
+  EXPECT_CONTAINS(error_of(sampled("sample_interval = " + fmt17(T) + "\nsample_phase = 0.01", "2")),
+                  "is 1 times of the drive period: the samples fall on 1 phase(s) per period");
+  // Phase 0 with T / 16 puts every second sample on an edge of the 8 bins.
+  EXPECT_CONTAINS(error_of(sampled("sample_interval = " + fmt17(T / 16) + "\nsample_phase = 0", "8")),
+                  "key 'coarsegrain.phase_bins' = 8: run.sample_phase = 0 puts samples on the edges of the phase "
+                  "bins (each sample's bin would be decided by round-off); use a phase between two edges, e.g. the "
+                  "midpoints run.sample_phase = 0.03125");
+  EXPECT_EQ(error_of(with("coarsegrain", "phase_bins = 4")),
+            "cases/test.toml: key 'coarsegrain.phase_bins' = 4: only allowed with drive.type = \"vibration\", not "
+            "drive.type = \"thermal\"");
+}
+
 // The lid's restitution (a closed box; with a vibration drive the lid moves with the box).
 TEST(CaseValidation, LidRestitution) {
   const std::string closed = replace(vibrated("amplitude = 0.5\nfrequency = 4"), "n_particles = 60",

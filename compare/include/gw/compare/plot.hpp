@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gw/compare/a_priori.hpp"
+#include "gw/compare/phase.hpp"
 #include "gw/fields/field_set.hpp"
 
 namespace gw::compare {
@@ -41,5 +42,12 @@ std::vector<std::filesystem::path> write_plots(const std::filesystem::path& dir,
 /// the images; throws gw::Error for no tests or if gnuplot fails.
 std::vector<std::filesystem::path> write_a_priori_plot(const std::filesystem::path& dir, const std::string& title,
                                                        const std::vector<const APriori*>& tests);
+
+/// Writes phase.{png,svg} (data and scripts under dir/plot-data): for each closure of the
+/// phase-resolved comparison, the packing fraction and the temperature against z in every phase bin,
+/// the particles as points with error bars and the continuum as lines of the same colour. Returns the
+/// images; throws gw::Error if gnuplot fails.
+std::vector<std::filesystem::path> write_phase_plot(const std::filesystem::path& dir, const std::string& title,
+                                                    const PhaseResolved& phase);
 
 }  // namespace gw::compare
