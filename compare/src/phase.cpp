@@ -20,11 +20,6 @@ namespace gw::compare {
 
 namespace names = fields::names;
 
-int PhaseSampling::bin_of(double phase) const {
-  const auto b = static_cast<int>(phase * static_cast<double>(bins));
-  return std::clamp(b, 0, bins - 1);
-}
-
 PhaseSampling phase_sampling(const config::Case& c) {
   if (c.coarsegrain.phase_bins <= 0 || c.run.sample_phase < 0)
     throw Error("phase_sampling: case '" + c.info.name + "' has no phase bins");
@@ -291,7 +286,7 @@ std::string phase_json(const PhaseResolved& p) {
   nlohmann::json j;
   j["bins"] = p.bins;
   j["sample_phases"] = p.sample_phases;
-  j["frame"] = "lab frame, z from the floor's rest level (both sides; the continuum's lowest face on the floor)";
+  j["frame"] = "lab frame, z from the floor's rest level (both sides)";
   j["closures"] = nlohmann::json::array();
   for (const auto& c : p.closures) {
     const auto& k = c.continuum;

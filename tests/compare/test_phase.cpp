@@ -129,7 +129,8 @@ TEST(PhaseSampling, MidpointsOfTheCasePhases) {
   ASSERT_EQ(s.phases.size(), 40u);
   for (std::size_t j = 0; j < 40; ++j) {
     EXPECT_NEAR(s.phases[j], (static_cast<double>(j) + 0.5) / 40, 1e-15);
-    EXPECT_EQ(s.bin_of(s.phases[j]), static_cast<int>(j / 5));
+    // The coarse-grainer's bin (floor(phase B)): five phases in every bin, none near an edge.
+    EXPECT_EQ(static_cast<std::size_t>(s.phases[j] * 8), j / 5);
   }
   const config::Case plain = column(std::vector<std::string>{});
   EXPECT_EQ(plain.coarsegrain.phase_bins, 0) << config::to_toml(plain);

@@ -25,8 +25,6 @@ namespace gw::compare {
 struct PhaseSampling {
   int bins = 0;
   std::vector<double> phases;
-  /// The bin of a phase fraction in [0, 1), as the coarse-grainer assigns it.
-  int bin_of(double phase) const;
 };
 PhaseSampling phase_sampling(const config::Case& c);
 
