@@ -15,6 +15,7 @@
 #include "gw/compare/report.hpp"
 #include "gw/compare/setup.hpp"
 #include "gw/continuum/dynamic_run.hpp"
+#include "gw/fields/units.hpp"
 
 namespace gw::compare {
 
@@ -88,21 +89,18 @@ std::vector<fields::FieldSet> PhaseAverager::results() const {
     }
     fields::FieldSet fs;
     fs.grid = grid_;
-    auto add = [&](const char* name, const char* units, const char* what, bool derived, std::vector<double> v) {
-      fields::Field f;
-      f.name = name;
-      f.units = units;
-      f.description = what;
-      f.derived = derived;
-      f.value = std::move(v);
-      fs.add(std::move(f));
+    auto add = [&fs](const char* name, std::string units, const char* what, bool derived, std::vector<double> v) {
+      fs.add({name, std::move(units), what, derived, std::move(v), {}, {}});
     };
-    add(names::number_density, "d^-D", "number density averaged over the phase bin", false, std::move(n));
-    add(names::packing_fraction, "1", "packing fraction averaged over the phase bin", false, std::move(phi));
-    add(names::temperature, "m g d", "temperature from the bin's averaged energy, momentum and density", true,
-        std::move(T));
-    add(names::nT, "m g d^(1-D)", "n T from the bin's averaged fields", true, std::move(nT));
-    add(names::velocity_z, "(g d)^1/2", "mean velocity <n u> / <n> of the bin", true, std::move(u));
+    namespace unit = fields::unit;
+    add(names::number_density, unit::number_density(dimension_), "number density averaged over the phase bin", false,
+        std::move(n));
+    add(names::packing_fraction, unit::dimensionless, "packing fraction averaged over the phase bin", false,
+        std::move(phi));
+    add(names::temperature, unit::temperature, "temperature from the bin's averaged energy, momentum and density",
+        true, std::move(T));
+    add(names::nT, unit::energy_density(dimension_), "n T from the bin's averaged fields", true, std::move(nT));
+    add(names::velocity_z, unit::velocity, "mean velocity <n u> / <n> of the bin", true, std::move(u));
     const double w = 2.0 * std::numbers::pi / static_cast<double>(bins_);
     fs.metadata["phase.bin"] = static_cast<std::int64_t>(b);
     fs.metadata["phase.lo"] = w * static_cast<double>(b);
@@ -152,7 +150,8 @@ PhaseContinuum run_phase_continuum(const config::Case& c, const std::string& clo
   r.tolerance = o.tolerance;
   log::info("{}: phase-resolved continuum ({}, {} cells, moving floor{}): from the period-averaged steady "
             "state, {} periods of warm-up, then blocks of {} periods until two agree to {:g} (at most {} periods)",
-            c.info.name, closure, o.cells, o.resolved_floor ? " resolved" : "", o.warmup_periods, o.block_periods, o.tolerance, o.max_periods);
+            c.info.name, closure, o.cells, o.resolved_floor ? " resolved" : "", o.warmup_periods, o.block_periods,
+            o.tolerance, o.max_periods);
   const auto t0 = std::chrono::steady_clock::now();
   continuum::DynamicRun run(p);
   const continuum::DynamicSample first = run.frame().sample;

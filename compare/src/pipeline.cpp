@@ -209,7 +209,8 @@ class ParticleRun {
       r.halves.emplace(units::to_case_units(std::move(halves->first), units::scale_of(c_)),
                        units::to_case_units(std::move(halves->second), units::scale_of(c_)));
     if (r.halves) r.blocks = cg_->block_results(prov);
-    for (auto& f : cg_->phase_results(prov)) r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c_)));
+    for (auto& f : cg_->phase_results(prov))
+      r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c_)));
     return r;
   }
 };
@@ -428,7 +429,8 @@ ParticleResult merge_members(const config::Case& c, const ContinuumSide& cs, con
     f.metadata["ensemble_runs"] = static_cast<std::int64_t>(dirs.size());
     r.per_closure.push_back(std::move(f));
   }
-  for (auto& f : merged.phase_results(prov)) r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c)));
+  for (auto& f : merged.phase_results(prov))
+    r.phases.push_back(units::to_case_units(std::move(f), units::scale_of(c)));
   // No stationarity halves: after a merge the blocks are whole runs, and "first against second
   // half" would compare seeds, not times. Each member's own window is what a stationarity test
   // would look at.

@@ -326,16 +326,17 @@ std::vector<fs::path> write_phase_plot(const fs::path& dir, const std::string& t
     const std::string file = "phase-" + c.closure + ".dat";
     write_text_atomically(work / file, t.str());
     for (int panel = 0; panel < 2; ++panel) {
-      s << "set title " << quoted(fmt::format("{}: {}", c.closure, panel == 0 ? "packing fraction" : "temperature T [m g d], near the floor"))
-        << "\n";
+      const char* what = panel == 0 ? "packing fraction" : "temperature T [m g d], near the floor";
+      s << "set title " << quoted(fmt::format("{}: {}", c.closure, what)) << "\n";
       // The temperature's cycle lives near the floor: its panel shows the lowest 8 d.
       s << (panel == 0 ? "set autoscale x\n" : "set xrange [0:8]\n");
       s << "plot ";
       for (std::size_t b = 0; b < c.bins.size(); ++b) {
         const std::size_t col = 2 + 6 * b + (panel == 0 ? 0 : 3);
-        const std::string colour = fmt::format("palette frac {:.4g}", c.bins.size() > 1 ? static_cast<double>(b) / static_cast<double>(c.bins.size() - 1) : 0.0);
-        s << (b ? ", " : "") << quoted(file) << fmt::format(" using 1:{}:{} with yerrorbars pt 7 ps 0.5 lc {} title ", col, col + 1, colour)
-          << quoted(fmt::format("{:.3g}-{:.3g} T", c.bins[b].lo, c.bins[b].hi)) << ", " << quoted(file)
+        const double frac = c.bins.size() > 1 ? static_cast<double>(b) / static_cast<double>(c.bins.size() - 1) : 0.0;
+        const std::string colour = fmt::format("palette frac {:.4g}", frac);
+        s << (b ? ", " : "") << quoted(file)
+          << fmt::format(" using 1:{}:{} with yerrorbars pt 7 ps 0.5 lc {} title ", col, col + 1, colour) << quoted(fmt::format("{:.3g}-{:.3g} T", c.bins[b].lo, c.bins[b].hi)) << ", " << quoted(file)
           << fmt::format(" using 1:{} with lines lw 2 lc {} notitle", col + 2, colour);
       }
       s << "\n";

@@ -208,23 +208,16 @@ continuum::DynamicParams dynamic_params(const config::Case& c, const std::string
   return p;
 }
 
-fields::FieldSet continuum_phase_fields(const config::Case& c, const continuum::DynamicSolution& s,
-                                        const fields::Grid& grid) {
-  const double offset = wall_offset(c);
-  fields::Grid shifted = grid;
-  for (double& z : shifted.z_edges) z -= offset;
-  fields::FieldSet fs = s.fields(shifted);
-  fs.grid = grid;
-  if (offset != 0.0) fs.metadata["wall_offset"] = offset;
-  return fs;
-}
-
 double wall_offset(const config::Case& c) {
   return c.continuum.wall_offset == config::WallOffset::centres ? 0.5 * c.system.diameter : 0.0;
 }
 
-fields::FieldSet continuum_fields(const config::Case& c, const continuum::SteadySolution& s,
-                                  const fields::Grid& grid) {
+namespace {
+
+/// A continuum solution (steady or one dynamic frame) on the particles' grid, shifted up by the
+/// case's wall offset.
+template <class Solution>
+fields::FieldSet on_particle_grid(const config::Case& c, const Solution& s, const fields::Grid& grid) {
   const double offset = wall_offset(c);
   if (offset == 0.0) return s.fields(grid);
   // The continuum's z' = z - d/2: evaluate it on the shifted edges, label the result with the
@@ -235,6 +228,18 @@ fields::FieldSet continuum_fields(const config::Case& c, const continuum::Steady
   fs.grid = grid;
   fs.metadata["wall_offset"] = offset;
   return fs;
+}
+
+}  // namespace
+
+fields::FieldSet continuum_fields(const config::Case& c, const continuum::SteadySolution& s,
+                                  const fields::Grid& grid) {
+  return on_particle_grid(c, s, grid);
+}
+
+fields::FieldSet continuum_phase_fields(const config::Case& c, const continuum::DynamicSolution& s,
+                                        const fields::Grid& grid) {
+  return on_particle_grid(c, s, grid);
 }
 
 runs::Options run_options(const config::Case& c, std::filesystem::path checkpoint_dir, bool resume,

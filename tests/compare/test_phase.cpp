@@ -220,7 +220,8 @@ TEST(PhaseContinuum, AllBinsTogetherAreTheTimeAverageOverWholePeriods) {
   std::vector<double> mean(grid.size(), 0.0);
   run.advance(r.periods * T, times, [&](const continuum::DynamicFrame& f) {
     const auto prof = compare::continuum_phase_fields(c, f.profile, grid);
-    for (std::size_t i = 0; i < grid.size(); ++i) mean[i] += prof.at(names::number_density).value[i] / static_cast<double>(times.size());
+    const double w = 1.0 / static_cast<double>(times.size());
+    for (std::size_t i = 0; i < grid.size(); ++i) mean[i] += prof.at(names::number_density).value[i] * w;
   });
   double worst = 0, scale = 0;
   for (std::size_t i = 0; i < grid.size(); ++i) {

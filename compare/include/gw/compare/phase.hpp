@@ -132,8 +132,8 @@ struct PhaseResolved {
 const std::vector<std::string>& phase_fields();
 
 /// Compares the particles' phase bins (coarsegrain phase_results in case units, one per bin) with
-/// the continuum's; the continuum's bin fields are moved out of `continuum` into nothing (they are
-/// not kept after the comparison). Throws gw::Error if the bins or grids differ.
+/// the continuum's; the result keeps `continuum` without its bin fields (the profiles it needs are
+/// copied into the bins). Throws gw::Error if the bins or grids differ.
 PhaseClosureComparison compare_phases(const std::vector<fields::FieldSet>& particles, PhaseContinuum continuum,
                                       const PhaseContinuumOptions& options, const RegionRule& rule);
 
