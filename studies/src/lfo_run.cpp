@@ -381,17 +381,8 @@ void run_lfo_member(const fs::path& case_file, const fs::path& output_dir, doubl
 continuum::DynamicParams continuum_floor_params(const config::Case& c, const std::string& closure,
                                                 const LfoContinuumOptions& o) {
   require_vibrated(c);
-  continuum::SteadyParams s = compare::steady_params(c, closure);
-  s.cells = o.cells;
-  continuum::set_moving_floor(s, c.drive.shape, c.drive.amplitude, c.drive.frequency, c.collision.wall_restitution_floor);
-  continuum::DynamicParams p = continuum::dynamic_params(s);
-  p.initial = continuum::InitialProfile::steady;
-  p.floor_resolved = o.resolved;
-  p.rtol = o.rtol;
-  p.atol = 1e-2 * o.rtol;
-  p.steady_tolerance = std::max(p.steady_tolerance, 10.0 * o.rtol);
+  continuum::DynamicParams p = compare::dynamic_params(c, closure, o.cells, o.resolved, o.rtol);
   p.t_max = std::max(c.run.equilibration + c.run.duration, 1.0);
-  p.max_steps = std::int64_t{1} << 40;  // a fixed duration: the end time bounds the run
   return p;
 }
 
