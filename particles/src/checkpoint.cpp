@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 
@@ -31,13 +32,21 @@ struct CheckpointScalars {
   std::uint64_t next_reorder;
   Statistics stats;
 };
+// A format-5 scalars block is this one without the last counter: it must end the block.
+static_assert(offsetof(CheckpointScalars<3>, stats) + offsetof(Statistics, wall_elastic_by_tc) +
+                  sizeof(std::uint64_t) == sizeof(CheckpointScalars<3>) &&
+              offsetof(CheckpointScalars<2>, stats) + offsetof(Statistics, wall_elastic_by_tc) +
+                  sizeof(std::uint64_t) == sizeof(CheckpointScalars<2>));
 
 // 2: rough particles (angular_velocity dataset, rough parameters in params).
 // 3: the event queue as one time per particle ("queue_times"; version 2 stored the heap).
 // 4: times relative to a moving origin ("time_origin": whole time quanta; before, origin 0).
 // 5: params with the speed options (portable_scan, huge_pages), in what was the tail padding of
 //    the params block: its size is unchanged, and older files get the defaults.
-constexpr int kFormatVersion = 5;
+// 6: params with wall_tc (tail padding as in 5; older files get false, so they continue as they
+//    ran), and Statistics::wall_elastic_by_tc appended to the scalars (older files: a block
+//    shorter by it, read as the prefix, the counter 0).
+constexpr int kFormatVersion = 6;
 
 namespace h5 = fields::h5;
 
@@ -158,6 +167,7 @@ Engine<D>::Engine(const std::filesystem::path& path) {
     params_.portable_scan = defaults.portable_scan;
     params_.huge_pages = defaults.huge_pages;
   }
+  if (version < 6) params_.wall_tc = false;  // padding before
   setup_scan();
   const auto memory = allocating();
   get(f.get(), "particles", parts_);
@@ -202,7 +212,7 @@ Engine<D>::Engine(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i] = {events[i], cell[i], cell_prev[i]};
   get(f.get(), "time_series", series_);
   CheckpointScalars<D> s{};
-  get_value(f.get(), "scalars", s);
+  read_bytes(f.get(), "scalars", &s, version >= 6 ? sizeof s : sizeof s - sizeof(std::uint64_t));
   d0_ = s.d0, m0_ = s.m0, dmax_ = s.dmax;
   poly_d_ = s.poly_d, poly_m_ = s.poly_m, open_top_ = s.open_top;
   grid_.restore(params_.lo, s.n, s.h, s.L, s.periodic);

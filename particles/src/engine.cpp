@@ -177,7 +177,8 @@ void Engine<D>::setup_laws() {
   } else {
     pair_law_ = std::make_unique<SmoothPairLaw<D>>(params_.restitution, params_.tc, params_.v_min);
   }
-  track_times_ = pair_law_->uses_collision_times();
+  wall_tc_ = params_.wall_tc && params_.tc > 0;
+  track_times_ = pair_law_->uses_collision_times() || wall_tc_;
 }
 
 template <int D>
@@ -187,7 +188,7 @@ void Engine<D>::set_pair_law(std::unique_ptr<PairLaw<D>> law) {
   const auto memory = allocating();
   if (law->uses_collision_times() && !track_times_) t_last_.assign(parts_.size(), -flight::kNever);
   pair_law_ = std::move(law);
-  track_times_ = pair_law_->uses_collision_times();
+  track_times_ = pair_law_->uses_collision_times() || wall_tc_;
 }
 
 template <int D>
@@ -564,6 +565,7 @@ void Engine<D>::execute_wall(std::uint32_t i, const Wall& wall) {
   advance(i);
   detail::WallHit<D> hit = wall_hit(i);
   const double erot0 = rotational_energy(i);  // before the law (a thermal wall redraws omega)
+  if (wall_tc_) hit.c.recent = now_ - t_last_[i] < params_.tc;
   const detail::WallOutcome outcome = wall.collide(hit);
   if (outcome == detail::WallOutcome::Receding) {
     ++stats_.receding_walls;
@@ -577,6 +579,7 @@ void Engine<D>::execute_wall(std::uint32_t i, const Wall& wall) {
   ++p.count;
   if (track_times_) t_last_[i] = now_;
   ++stats_.wall_collisions;
+  stats_.wall_elastic_by_tc += hit.c.elastic_by_tc;
   double e = 0;
   for (int k = 0; k < D; ++k) e += p.v[k] * p.v[k] - v0[k] * v0[k];
   const double de_rot = rough() ? rotational_energy(i) - erot0 : 0.0;

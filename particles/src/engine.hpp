@@ -98,7 +98,8 @@ class Engine {
   detail::HotVector<Particle> parts_;
   detail::HotVector<EventSlot> slots_;
   detail::HotVector<double> t_last_;  // time of each particle's previous collision (TC model)
-  bool track_times_ = true;           // t_last_ is kept up to date (the pair law reads it)
+  bool track_times_ = true;           // t_last_ is kept up to date (the pair law or the walls read it)
+  bool wall_tc_ = false;              // the TC model at walls is on (params_.wall_tc and tc > 0)
   std::vector<std::uint32_t> ids_;    // original index of each stored particle
   std::vector<double> diam_, mass_;   // only for polydisperse systems
   // Angular velocities of rough particles (same order as parts_), empty for smooth ones: kept

@@ -551,6 +551,9 @@ TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
     for (std::size_t k = times.size(); k-- > 0;) heap.push_back({times[k], static_cast<std::uint32_t>(k)});
     H5Ldelete(f, "queue_times", H5P_DEFAULT);
     replace_raw(f, "queue_heap", heap.data(), heap.size() * sizeof(HeapEntry));
+    // Its scalars block ended before the counter of the TC model at walls (format 6).
+    const auto scalars = read_raw(f, "scalars");
+    replace_raw(f, "scalars", scalars.data(), scalars.size() - sizeof(std::uint64_t));
     const int version = 2;
     replace_raw(f, "format_version", &version, sizeof version);
     H5Fclose(f);
@@ -803,4 +806,173 @@ TEST(DissipativeFloor, RestingParticleNeitherStallsNorSinks) {
   // Elastic micro-bounces of period ~2 v/g: about 50 / 2e-3 collisions, not infinitely many.
   EXPECT_LT(sim.stats().wall_collisions, 100000u);
   EXPECT_EQ(sim.stats().wall_speed_floor, 0u);
+}
+
+namespace {
+// A ball dropped from z = 3 on a dissipative floor (r_w = 0.9, cut-off 1e-5), TC time
+// tc = 1e-2: the system of the TC model at walls.
+SystemParams<2> resting_ball_params(bool wall_tc) {
+  SystemParams<2> p;
+  p.hi[0] = 4;
+  p.walls[0] = {WallSpec{WallKind::Periodic}, WallSpec{WallKind::Periodic}};
+  p.walls[1] = {WallSpec{WallKind::Dissipative, 0.9}, WallSpec{WallKind::Open}};
+  p.gravity = 1.0;
+  p.restitution = 0.9;
+  p.tc = 1e-2;
+  p.wall_v_min = 1e-5;
+  p.wall_tc = wall_tc;
+  return p;
+}
+InitialState<2> resting_ball() {
+  InitialState<2> s;
+  s.position = {{1.5, 3.0}};
+  s.velocity = {{0.0, 0.0}};
+  return s;
+}
+double ball_energy(Simulation<2>& sim) {
+  const auto snap = sim.snapshot();
+  return snap.position[0][1] + 0.5 * (snap.velocity[0][0] * snap.velocity[0][0] + snap.velocity[0][1] * snap.velocity[0][1]);
+}
+}  // namespace
+
+// The bounces of a ball on a dissipative floor shorten by r_w each: they accumulate (at t = 45
+// here) and, without the TC model at walls, continue as elastic micro-bounces at the cut-off
+// speed, 2 v_min / g apart (5e4 per time unit). With it, a bounce less than tc after the previous
+// one is elastic: the bounces stop shortening at the first interval below tc, which is at least
+// r_w tc, so a resting ball collides between 1 / tc and 1 / (r_w tc) times per time unit, each
+// collision elastic by the TC model and the energy constant.
+TEST(WallTc, RestingBallCollidesAtMostOncePerTcTimesRw) {
+  const auto p = resting_ball_params(true);
+  Simulation<2> with(p, resting_ball());
+  with.run_until(60.0);
+  const double e60 = ball_energy(with);
+  const Statistics s60 = with.stats();
+  with.run_until(70.0);
+  const std::uint64_t n = with.stats().wall_collisions - s60.wall_collisions;
+  EXPECT_GE(double(n), 10 / p.tc - 1);
+  EXPECT_LE(double(n), 10 / (0.9 * p.tc) + 1);
+  EXPECT_EQ(with.stats().wall_elastic_by_tc - s60.wall_elastic_by_tc, n);
+  EXPECT_NEAR(ball_energy(with), e60, 1e-12);
+  // The energy balance over the whole run: the floor took what the ball lost (E(0) = 3).
+  EXPECT_NEAR(ball_energy(with) - 3.0, with.stats().wall_energy_input, 1e-12);
+  EXPECT_EQ(with.stats().wall_speed_floor, 0u);
+  EXPECT_LT(ball_energy(with) - 0.5, p.tc * p.tc / 8);  // at rest: bounces of height < g tc^2 / 8
+
+  Simulation<2> without(resting_ball_params(false), resting_ball());
+  without.run_until(60.0);
+  const std::uint64_t before = without.stats().wall_collisions;
+  without.run_until(70.0);
+  const std::uint64_t m = without.stats().wall_collisions - before;
+  EXPECT_GT(m, 100 * n);  // 2 v_min / g = 2e-5 apart: 5e5 in 10 time units
+  EXPECT_EQ(without.stats().wall_elastic_by_tc, 0u);
+}
+
+// The TC model at walls changes nothing where no wall dissipates, nor without the TC model
+// (tc = 0): the trajectories stay bit for bit.
+TEST(WallTc, NoChangeWithoutDissipativeWallsOrWithoutTc) {
+  auto same = [](auto p, const auto& init, double t) {
+    p.wall_tc = false;
+    Simulation<3> a(p, init);
+    p.wall_tc = true;
+    Simulation<3> b(p, init);
+    a.run_until(t);
+    b.run_until(t);
+    EXPECT_EQ(b.stats().wall_elastic_by_tc, 0u);
+    expect_same_state(a, b);
+  };
+  auto elastic = bed<3>(6.0, WallSpec{WallKind::Elastic});
+  elastic.restitution = 0.9;
+  elastic.tc = 1e-4;
+  same(elastic, perturbed_lattice(elastic, 150, 0.35, 5.0), 10.0);
+  auto dissipative = bed<3>(6.0, WallSpec{WallKind::Dissipative, 0.8});
+  dissipative.restitution = 0.9;
+  dissipative.wall_v_min = 1e-4;
+  same(dissipative, perturbed_lattice(dissipative, 150, 0.35, 5.0), 10.0);
+}
+
+// The laws: a recent collision makes a dissipative wall elastic (a rough one also smooth) and is
+// counted; an elastic wall has nothing to count.
+TEST(WallTc, LawsActElasticallyOnARecentCollision) {
+  Vec<3> v{0.3, -0.2, -1.0};
+  WallContact<3> c;
+  c.axis = 2;
+  c.v = &v;
+  c.recent = true;
+  ReflectingWall<3>(0.9, 1e-4).collide(c);
+  EXPECT_EQ(v[2], 1.0);
+  EXPECT_TRUE(c.elastic_by_tc);
+  v[2] = -1.0;
+  ReflectingWall<3>(1.0, 0.0).collide(c);
+  EXPECT_EQ(v[2], 1.0);
+  EXPECT_FALSE(c.elastic_by_tc);
+  // Rough: no tangential impulse, no change of spin.
+  Spin<3> w{1.0, 2.0, 3.0};
+  v = {0.3, -0.2, -1.0};
+  c.w = &w;
+  c.I = 0.1;
+  RoughWall<3>(0.9, WaltonTangential{0.4, 0.3, 0.3}, 1e-4).collide(c);
+  EXPECT_EQ(v, (Vec<3>{0.3, -0.2, 1.0}));
+  EXPECT_EQ(w, (Spin<3>{1.0, 2.0, 3.0}));
+  EXPECT_TRUE(c.elastic_by_tc);
+  c.recent = false;
+  v[2] = -1.0;
+  RoughWall<3>(0.9, WaltonTangential{0.4, 0.3, 0.3}, 1e-4).collide(c);
+  EXPECT_NEAR(v[2], 0.9, 1e-15);
+  EXPECT_NE(w, (Spin<3>{1.0, 2.0, 3.0}));
+  EXPECT_FALSE(c.elastic_by_tc);
+}
+
+// A run with the TC model at walls continues from a checkpoint bit for bit (the collision times,
+// the switch and the counter are in the checkpoint).
+TEST(Checkpoint, WallTcRestartIsBitExact) {
+  auto p = bed<3>(6.0, WallSpec{WallKind::Dissipative, 0.8});
+  p.restitution = 0.9;
+  p.tc = 1e-2;  // long, so that many wall collisions are made elastic
+  p.wall_v_min = 1e-4;
+  p.wall_tc = true;
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(20.0);
+  ASSERT_GT(a.stats().wall_elastic_by_tc, 0u);
+  const auto path = gw::test::scratch_path("gw_particles_checkpoint_wall_tc_test", ".h5");
+  write_checkpoint_at(p, init, 8.0, path);
+  Simulation<3> c(path);
+  EXPECT_TRUE(c.params().wall_tc);
+  c.run_until(20.0);
+  std::filesystem::remove(path);
+  expect_same_state(a, c);
+  EXPECT_EQ(a.stats().wall_collisions, c.stats().wall_collisions);
+  EXPECT_EQ(a.stats().wall_elastic_by_tc, c.stats().wall_elastic_by_tc);
+}
+
+// A checkpoint of format 5 has no wall_tc in its params (padding there) and a scalars block
+// without the last counter: it resumes as it ran, without the TC model at walls, bit for bit.
+TEST(Checkpoint, Version5ResumesWithoutWallTc) {
+  const auto p = checkpoint_bed();
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(12.0);
+  const auto path = gw::test::scratch_path("gw_particles_checkpoint_v5_test", ".h5");
+  write_checkpoint_at(p, init, 5.0, path);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const auto scalars = read_raw(f, "scalars");
+    replace_raw(f, "scalars", scalars.data(), scalars.size() - sizeof(std::uint64_t));
+    auto params = read_raw(f, "params");
+    SystemParams<3> q;
+    ASSERT_EQ(params.size(), sizeof q);
+    std::memcpy(&q, params.data(), sizeof q);
+    reinterpret_cast<unsigned char&>(q.wall_tc) = 0xa5;  // what padding may hold
+    replace_raw(f, "params", &q, sizeof q);
+    const int version = 5;
+    replace_raw(f, "format_version", &version, sizeof version);
+    H5Fclose(f);
+  }
+  Simulation<3> c(path);
+  EXPECT_FALSE(c.params().wall_tc);
+  c.run_until(12.0);
+  std::filesystem::remove(path);
+  expect_same_state(a, c);
+  EXPECT_EQ(c.stats().wall_elastic_by_tc, 0u);
 }

@@ -269,8 +269,12 @@ struct WallContact {
   // Rough particles only: angular velocity (nullptr for smooth), radius, moment of inertia.
   Spin<D>* w = nullptr;
   double R = 0.5, I = 0;
+  // Input: the TC model at walls finds the particle's previous collision less than tc ago, so a
+  // dissipative law acts elastically (and smoothly: no tangential impulse), as for pairs.
+  bool recent = false;
   bool sliding = false;               // output (rough walls): the Coulomb branch was taken
   bool speed_floor_applied = false;   // output: outgoing speed raised to avoid a stall
+  bool elastic_by_tc = false;         // output: a dissipative collision made elastic by `recent`
 };
 
 template <int D>
@@ -285,7 +289,7 @@ class WallLaw {
   virtual void collide(WallContact<D>& c) const = 0;
 };
 
-/// Specular (r_w = 1) or dissipative (r_w < 1, elastic below v_min) wall.
+/// Specular (r_w = 1) or dissipative (r_w < 1, elastic below v_min or with c.recent) wall.
 template <int D>
 class ReflectingWall final : public WallLaw<D> {
  public:
@@ -293,7 +297,9 @@ class ReflectingWall final : public WallLaw<D> {
   void collide(WallContact<D>& c) const override {
     double& vn = (*c.v)[c.axis];
     const double speed = std::fabs(vn);
-    const double r = (r_ < 1.0 && speed >= v_min_) ? r_ : 1.0;
+    // The TC model first, as for pairs: it counts whether or not the cut-off would apply.
+    c.elastic_by_tc = c.recent && r_ < 1.0;
+    const double r = (r_ < 1.0 && !c.recent && speed >= v_min_) ? r_ : 1.0;
     vn = c.sign * r * speed;
   }
 
@@ -305,8 +311,8 @@ class ReflectingWall final : public WallLaw<D> {
 /// normal) for rough particles: Walton model with the wall's e_w, beta_w, mu_s, mu_d (the wall
 /// is infinitely massive). With inward normal N the contact point is r - R N, so
 /// g = v - R w x N; an impulse J changes v by J/m and w by -(R/I) N x J, hence g_t by J_t/mu_t
-/// with 1/mu_t = 1/m + R^2/I. The normal part is that of ReflectingWall (below v_min elastic,
-/// then also without tangential impulse).
+/// with 1/mu_t = 1/m + R^2/I. The normal part is that of ReflectingWall (below v_min or with
+/// c.recent elastic, then also without tangential impulse).
 template <int D>
 class RoughWall final : public WallLaw<D> {
  public:
@@ -315,7 +321,9 @@ class RoughWall final : public WallLaw<D> {
   void collide(WallContact<D>& c) const override {
     Vec<D>& v = *c.v;
     const double speed = std::fabs(v[c.axis]);
-    const bool tangential = !(v_min_ > 0 && speed < v_min_);
+    // A law is dissipative unless e_w = 1 and the tangential part is switched off (as for pairs).
+    c.elastic_by_tc = c.recent && (e_ < 1.0 || (tan_.beta0 > -1.0 && tan_.mu_s > 0.0));
+    const bool tangential = !c.recent && !(v_min_ > 0 && speed < v_min_);
     const double e = (e_ < 1.0 && tangential) ? e_ : 1.0;
     Vec<D> N{};
     N[c.axis] = c.sign;

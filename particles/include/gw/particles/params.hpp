@@ -98,6 +98,14 @@ struct SystemParams {
   // GW_PORTABLE_SCAN=1 forces the portable scan, GW_NO_THP=1 drops the huge-page advice.
   bool portable_scan = false;  // the portable pair scan even where the AVX-512 one can run
   bool huge_pages = true;      // hot arrays of >= 2 MiB on transparent huge pages (MADV_HUGEPAGE)
+
+  // The TC model at the walls (docs/particles.md, "The TC model at walls"): with tc > 0, a
+  // collision with a dissipative wall (or the vibrated floor or lid) is elastic if the particle's
+  // previous collision, pair or wall, was less than tc ago, as the TC model treats pairs; it keeps
+  // a particle squeezed between a neighbour and a dissipative wall from collapsing onto it. Off
+  // by default: runs without it keep their trajectories. Placed last, in what was the tail
+  // padding of the params block (its size is unchanged; older checkpoints get false).
+  bool wall_tc = false;
 };
 
 /// Particle positions and velocities; diameter and mass either empty (all 1), of size 1 (all
@@ -136,6 +144,9 @@ struct Statistics {
   // energy included for rough particles):
   double wall_energy_input = 0.0;  // sum over wall collisions of the particle's energy change
   double pair_energy_loss = 0.0;   // sum over pair collisions of the kinetic energy lost
+  // Wall collisions made elastic by the TC model at walls (SystemParams::wall_tc). Last: the
+  // checkpoints of format 5 stored the counters before it as a prefix of the same block.
+  std::uint64_t wall_elastic_by_tc = 0;
 };
 
 /// Global pressure tensor from the collision virial, P_ab = (K_ab + W_ab) / (V t), with
