@@ -8,16 +8,28 @@
 //                                                    column 5 x 5 (w = 30, S = 9, thesis sec. 5.4),
 //                                                    wide 400 x 5 (w = 45, S = 20.25),
 //                                                    closed: the column with a lid at 22 d moving with it
+//   bench_particles walls <lx> <S> <time> [equilibration] [cpu budget s] [variant...]
+//                                                    the narrow box of thesis ch. 4 (convection-narrow:
+//                                                    lx x 5 base, F = 12, bi-parabolic A = 0.1, r = 0.9,
+//                                                    tc = 1e-5) with elastic walls, dissipative x walls
+//                                                    0.9 (DBC), and dissipative x, y walls and floor
+//                                                    0.9 (variants elastic dbc all, "+tc": with the TC
+//                                                    model at walls): where the wall collisions come
+//                                                    from, and their cost; each phase stops at the budget
 //   bench_particles all [events]                     the N x packing series and both beds
 //   bench_particles hash                             final-state hashes of seven short reference runs
 //                                                    (engine changes must keep every hash)
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "gw/particles/initial_state.hpp"
 #include "gw/particles/simulation.hpp"
@@ -162,6 +174,150 @@ void vibrated(const std::string& geometry, const std::string& shape, double peri
               r1.calls > r0.calls ? double(r1.steps - r0.steps) / double(r1.calls - r0.calls) : 0.0,
               static_cast<unsigned long long>(sim.stats().floor_repairs));
   std::fflush(stdout);
+}
+
+// ---------------------------------------------------------------- walls of the narrow box
+// Who makes the wall collisions: counts by wall, the time since the particle's previous
+// collision (pair or wall: the TC model's criterion) and the normal speed at the wall (from the
+// impulse, |J| / 2m: exact for an elastic collision, 5 % high for r_w = 0.9).
+class WallCensus final : public Observer<3> {
+ public:
+  WallCensus(std::size_t n, double tc) : last_(n, -1e300), last_wall_(n, -1e300), per_particle_(n, 0), tc_(tc) {}
+  bool wants_collisions() const override { return true; }
+  void on_collision(const CollisionRecord<3>& c) override {
+    if (c.j != kWall) {
+      last_[c.i] = last_[c.j] = c.time;
+      return;
+    }
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::fabs(c.branch[k]) > std::fabs(c.branch[axis])) axis = k;
+    ++by_wall[static_cast<std::size_t>(2 * axis + (c.branch[axis] > 0 ? 0 : 1))];
+    within_tc += c.time - last_[c.i] < tc_;
+    wall_within_tc += c.time - last_wall_[c.i] < tc_;
+    const double vn = std::fabs(c.impulse[axis]) / 2;  // m = 1
+    std::size_t bin = 0;  // decades below 1e-8, 1e-6, 1e-4, 1e-2, and above
+    for (const double edge : {1e-8, 1e-6, 1e-4, 1e-2})
+      if (vn >= edge) ++bin;
+    ++speed[bin];
+    ++per_particle_[c.i];
+    last_[c.i] = last_wall_[c.i] = c.time;
+  }
+  /// Fraction of the wall collisions made by the 1 % of particles with the most of them.
+  double top_percent_share() const {
+    std::vector<std::uint64_t> v = per_particle_;
+    std::sort(v.begin(), v.end(), std::greater<>());
+    std::uint64_t all = 0, top = 0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      all += v[k];
+      if (k < std::max<std::size_t>(1, v.size() / 100)) top += v[k];
+    }
+    return all ? double(top) / double(all) : 0.0;
+  }
+  std::array<std::uint64_t, 6> by_wall{};
+  std::array<std::uint64_t, 5> speed{};
+  std::uint64_t within_tc = 0, wall_within_tc = 0;
+
+ private:
+  std::vector<double> last_, last_wall_;
+  std::vector<std::uint64_t> per_particle_;
+  double tc_;
+};
+
+// One run of the narrow box: `walls` is "elastic", "dbc" (x walls 0.9) or "all" (x, y walls and
+// floor 0.9); the cut-offs as the case gives them (v_min = wall_v_min = 1e-10, compare's mapping).
+void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, double time, double equilibration,
+                  double cpu_budget) {
+  const double A = 0.1, w = std::sqrt(S) / A;
+  SystemParams<3> p;
+  p.hi = {lx, 5, 0};
+  const WallSpec elastic{WallKind::Elastic}, dissipative{WallKind::Dissipative, 0.9};
+  p.walls[0] = walls == "elastic" ? std::array{elastic, elastic} : std::array{dissipative, dissipative};
+  p.walls[1] = walls == "all" ? std::array{dissipative, dissipative} : std::array{elastic, elastic};
+  p.walls[2] = {walls == "all" ? dissipative : elastic, WallSpec{WallKind::Open}};
+  p.gravity = 1;
+  p.restitution = 0.9;
+  p.tc = 1e-5;
+  p.v_min = 1e-10;
+  p.wall_v_min = 1e-10;
+  p.wall_tc = wall_tc;
+  p.drive = {DriveShape::Biparabolic, A, w};
+  p.seed = 1;
+  const std::size_t N = static_cast<std::size_t>(std::lround(12 * lx * 5));
+  Simulation<3> sim(p, perturbed_lattice(p, N, 0.3, 10.0));
+  // A collapsing run may take hours per time unit: each phase runs in steps of 2 10^4 events (or
+  // up to its end) until its time or the CPU budget is used up; the report gives the time reached.
+  auto run_for = [&](double t_end) {
+    const Clock c;
+    while (sim.time() < t_end && cpu_since(c) < cpu_budget) {
+      const std::uint64_t e0 = sim.stats().events;
+      sim.run_for_events(20000);
+      if (sim.time() > t_end) {  // the step went past the end: redo it up to the end is not possible,
+        break;                   // so the phase ends a little late (its true length is reported)
+      }
+      if (sim.stats().events == e0) break;
+    }
+  };
+  run_for(equilibration);
+  const double t_start = sim.time();
+  WallCensus census(N, p.tc);
+  sim.add_observer(&census);
+  const Statistics s0 = sim.stats();
+  const Clock t0;
+  run_for(t_start + time);
+  const double cpu = cpu_since(t0);
+  time = sim.time() - t_start;
+  const Statistics& s = sim.stats();
+  const double ev = double(s.events - s0.events), pairs = double(s.pair_collisions - s0.pair_collisions);
+  const double wall_coll = double(s.wall_collisions - s0.wall_collisions);
+  // The bed at the end: mean height above the floor and the fraction touching it (within 0.1 d).
+  const Snapshot<3> snap = sim.snapshot();
+  double height = 0, touching = 0;
+  for (const auto& x : snap.position) {
+    const double h = x[2] - snap.box.floor_z - 0.5;
+    height += h;
+    touching += h < 0.1;
+  }
+  const auto& b = census.by_wall;
+  const auto& v = census.speed;
+  std::printf(
+      "{\"case\":\"narrow_walls\",\"walls\":\"%s\",\"wall_tc\":%s,\"lx\":%g,\"N\":%zu,\"S\":%g,\"t_start\":%g,"
+      "\"time\":%g,\"events\":%.0f,\"cell_crossings\":%llu,\"stale_events\":%llu,\"pair_collisions\":%.0f,\"wall_collisions\":%.0f,"
+      "\"wall_x\":[%llu,%llu],\"wall_y\":[%llu,%llu],\"floor\":%llu,"
+      "\"wall_within_tc_of_any\":%llu,\"wall_within_tc_of_wall\":%llu,"
+      "\"wall_vn_decades\":[%llu,%llu,%llu,%llu,%llu],\"top1pct_share\":%.3f,"
+      "\"elastic_by_tc\":%llu,\"wall_elastic_by_tc\":%llu,\"wall_speed_floor\":%llu,"
+      "\"events_per_pair_collision\":%.3f,\"events_per_time\":%.4g,\"cpu_s_per_time\":%.4g,"
+      "\"mean_height\":%.3f,\"touching_floor\":%.3f}\n",
+      walls.c_str(), wall_tc ? "true" : "false", lx, N, S, t_start, time, ev,
+      static_cast<unsigned long long>(s.cell_crossings - s0.cell_crossings),
+      static_cast<unsigned long long>(s.stale_events - s0.stale_events), pairs, wall_coll,
+      static_cast<unsigned long long>(b[0]), static_cast<unsigned long long>(b[1]),
+      static_cast<unsigned long long>(b[2]), static_cast<unsigned long long>(b[3]),
+      static_cast<unsigned long long>(b[4]), static_cast<unsigned long long>(census.within_tc),
+      static_cast<unsigned long long>(census.wall_within_tc), static_cast<unsigned long long>(v[0]),
+      static_cast<unsigned long long>(v[1]), static_cast<unsigned long long>(v[2]),
+      static_cast<unsigned long long>(v[3]), static_cast<unsigned long long>(v[4]), census.top_percent_share(),
+      static_cast<unsigned long long>(s.elastic_by_tc - s0.elastic_by_tc),
+      static_cast<unsigned long long>(s.wall_elastic_by_tc - s0.wall_elastic_by_tc),
+      static_cast<unsigned long long>(s.wall_speed_floor - s0.wall_speed_floor), ev / pairs, ev / time,
+      cpu / time, height / double(N), touching / double(N));
+  std::fflush(stdout);
+}
+
+// The variants (elastic, dbc, all; "+tc" with the TC model at walls) one after the other in one
+// process (paired: the same machine state for all).
+void walls_bench(double lx, double S, double time, double equilibration, double cpu_budget,
+                 const std::vector<std::string>& variants) {
+  for (const std::string& v : variants) {
+    const bool wall_tc = v.ends_with("+tc");
+    const std::string walls = wall_tc ? v.substr(0, v.size() - 3) : v;
+    if (walls != "elastic" && walls != "dbc" && walls != "all") {
+      std::fprintf(stderr, "bench_particles walls: unknown variant %s\n", v.c_str());
+      std::exit(2);
+    }
+    narrow_walls(walls, wall_tc, lx, S, time, equilibration, cpu_budget);
+  }
 }
 
 // ---------------------------------------------------------------- hash check
@@ -312,6 +468,12 @@ int main(int argc, char** argv) {
     quasi2d(argc > 2 ? std::atof(argv[2]) : 5.0);
   } else if (what == "vibrated") {
     vibrated(argc > 2 ? argv[2] : "column", argc > 3 ? argv[3] : "biparabolic", argc > 4 ? std::atof(argv[4]) : 1000.0);
+  } else if (what == "walls") {
+    std::vector<std::string> variants(argv + std::min(argc, 7), argv + argc);
+    if (variants.empty()) variants = {"elastic", "dbc", "dbc+tc", "all", "all+tc"};
+    walls_bench(argc > 2 ? std::atof(argv[2]) : 20.0, argc > 3 ? std::atof(argv[3]) : 12.5,
+                argc > 4 ? std::atof(argv[4]) : 20.0, argc > 5 ? std::atof(argv[5]) : 50.0,
+                argc > 6 ? std::atof(argv[6]) : 60.0, variants);
   } else if (what == "hash") {
     hash_check();
   } else if (what == "bed3d") {
