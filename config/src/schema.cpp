@@ -693,6 +693,13 @@ std::vector<Table> make_tables() {
         model_key<&C::collision, &Collision::tangential>(tangential, "smooth"),
         number_key<&C::collision, &Collision::tc>("collision.tc", 0.0, non_negative()),
         number_key<&C::collision, &Collision::v_min>("collision.v_min", 0.0, non_negative()),
+        // Written only when on: resolved cases of runs without it stay as they were.
+        custom(
+            "collision.wall_tc",
+            [](Reader& r, Case& c) { c.collision.wall_tc = r.boolean("collision.wall_tc").value_or(false); },
+            [](Writer& w, const Case& c) {
+              if (c.collision.wall_tc) w.boolean("wall_tc", true);
+            }),
         number_key<&C::collision, &Collision::wall_restitution_floor>("collision.wall_restitution_floor", 1.0,
                                                                        closed(0, 1)),
         number_key<&C::collision, &Collision::wall_restitution_lid>("collision.wall_restitution_lid", 1.0,

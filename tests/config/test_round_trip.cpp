@@ -160,6 +160,18 @@ friction = 0.3
   EXPECT_EQ(to_toml(parse(minimal)).find("friction"), std::string::npos);
 }
 
+// collision.wall_tc is off by default and then not written (resolved cases of runs without it
+// are unchanged); on, it is written and read back.
+TEST(RoundTrip, WallTcWrittenOnlyWhenOn) {
+  const Case off = parse(minimal);
+  EXPECT_FALSE(off.collision.wall_tc);
+  EXPECT_EQ(to_toml(off).find("wall_tc"), std::string::npos);
+  const Case on = parse(replace(minimal, "restitution = 0.9", "restitution = 0.9\nwall_tc = true"));
+  EXPECT_TRUE(on.collision.wall_tc);
+  EXPECT_NE(to_toml(on).find("wall_tc = true"), std::string::npos);
+  expect_round_trip(on);
+}
+
 TEST(RoundTrip, FloatsKeepEveryBit) {
   Case c = parse(minimal, {"collision.restitution=0.1", "drive.temperature=3.0000000000000004",
                            "run.duration=1e300", "collision.tc=2.2250738585072014e-308"});

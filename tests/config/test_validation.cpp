@@ -80,6 +80,8 @@ TEST(CaseValidation, WrongTypes) {
   EXPECT_EQ(error_of(replace(minimal, "lateral_size = [5.0]", "lateral_size = [\"wide\"]")),
             "cases/test.toml: key 'system.lateral_size' = [\"wide\"]: expected an array of numbers");
   EXPECT_EQ(error_of(with("case", "check = 1")), "cases/test.toml: key 'case.check' = 1: expected true or false");
+  EXPECT_EQ(error_of(with("collision", "wall_tc = 1")),
+            "cases/test.toml: key 'collision.wall_tc' = 1: expected true or false");
   EXPECT_EQ(error_of(with("case", "name = 3")), "cases/test.toml: key 'case.name' = 3: expected a string");
   EXPECT_EQ(error_of(with("continuum", "closures = \"kinetic\"")),
             "cases/test.toml: key 'continuum.closures' = \"kinetic\": expected an array of strings");

@@ -98,6 +98,7 @@ struct Collision {
   double v_min = 0.0;                   // velocity cut-off (r = 1 below it), 0 = off
   double wall_restitution_floor = 1.0;  // elastic/dissipative floors
   double wall_restitution_lid = 1.0;    // lid of a closed box (system.top = "wall"), fixed or vibrated
+  bool wall_tc = false;                 // the TC model at dissipative walls too (needs tc > 0)
   bool operator==(const Collision&) const = default;
 };
 
