@@ -184,6 +184,14 @@ class WallCensus final : public Observer<3> {
  public:
   WallCensus(std::size_t n, double tc) : last_(n, -1e300), last_wall_(n, -1e300), per_particle_(n, 0), tc_(tc) {}
   bool wants_collisions() const override { return true; }
+  // The bed: particles per 1 d slice of height above the floor, summed over the samples.
+  void on_sample(const Snapshot<3>& s) override {
+    for (const auto& x : s.position) {
+      const double h = x[2] - s.box.floor_z;
+      if (h >= 0 && h < double(profile.size())) ++profile[static_cast<std::size_t>(h)];
+    }
+    ++samples;
+  }
   void on_collision(const CollisionRecord<3>& c) override {
     if (c.j != kWall) {
       last_[c.i] = last_[c.j] = c.time;
@@ -214,6 +222,8 @@ class WallCensus final : public Observer<3> {
     }
     return all ? double(top) / double(all) : 0.0;
   }
+  std::array<double, 60> profile{};
+  std::uint64_t samples = 0;
   std::array<std::uint64_t, 6> by_wall{};
   std::array<std::uint64_t, 5> speed{};
   std::uint64_t within_tc = 0, wall_within_tc = 0;
@@ -243,6 +253,7 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
   p.wall_tc = wall_tc;
   p.drive = {DriveShape::Biparabolic, A, w};
   p.seed = 1;
+  p.sample_interval = 0.1;  // the bed's profile (a sample is an event: the same for every variant)
   const std::size_t N = static_cast<std::size_t>(std::lround(12 * lx * 5));
   Simulation<3> sim(p, perturbed_lattice(p, N, 0.3, 10.0));
   // A collapsing run may take hours per time unit: each phase runs in steps of 2 10^4 events (or
@@ -278,6 +289,13 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
     height += h;
     touching += h < 0.1;
   }
+  // The mean packing fraction per slice: where the densest slice lies, and the packing at the
+  // floor (a Leidenfrost bed floats: its densest slice is above a dilute one at the floor).
+  const double slice = lx * 5.0 / (3.14159265358979323846 / 6);  // particles per unit packing
+  std::size_t densest = 0;
+  for (std::size_t k = 0; k < census.profile.size(); ++k)
+    if (census.profile[k] > census.profile[densest]) densest = k;
+  const double norm = census.samples ? 1.0 / (double(census.samples) * slice) : 0.0;
   const auto& b = census.by_wall;
   const auto& v = census.speed;
   std::printf(
@@ -288,7 +306,8 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
       "\"wall_vn_decades\":[%llu,%llu,%llu,%llu,%llu],\"top1pct_share\":%.3f,"
       "\"elastic_by_tc\":%llu,\"wall_elastic_by_tc\":%llu,\"wall_speed_floor\":%llu,"
       "\"events_per_pair_collision\":%.3f,\"events_per_time\":%.4g,\"cpu_s_per_time\":%.4g,"
-      "\"mean_height\":%.3f,\"touching_floor\":%.3f}\n",
+      "\"mean_height\":%.3f,\"touching_floor\":%.3f,\"samples\":%llu,\"densest_slice\":%zu,"
+      "\"packing_densest\":%.3f,\"packing_floor_slice\":%.3f}\n",
       walls.c_str(), wall_tc ? "true" : "false", lx, N, S, t_start, time, ev,
       static_cast<unsigned long long>(s.cell_crossings - s0.cell_crossings),
       static_cast<unsigned long long>(s.stale_events - s0.stale_events), pairs, wall_coll,
@@ -301,7 +320,8 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
       static_cast<unsigned long long>(s.elastic_by_tc - s0.elastic_by_tc),
       static_cast<unsigned long long>(s.wall_elastic_by_tc - s0.wall_elastic_by_tc),
       static_cast<unsigned long long>(s.wall_speed_floor - s0.wall_speed_floor), ev / pairs, ev / time,
-      cpu / time, height / double(N), touching / double(N));
+      cpu / time, height / double(N), touching / double(N), static_cast<unsigned long long>(census.samples),
+      densest, census.profile[densest] * norm, census.profile[0] * norm);
   std::fflush(stdout);
 }
 

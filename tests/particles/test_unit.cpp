@@ -524,25 +524,44 @@ void replace_raw(hid_t f, const char* name, const void* data, std::size_t n) {
   H5Dclose(ds);
   H5Sclose(space);
 }
+// Writes a checkpoint of the checkpoint bed at t = 5, turns it into the older format `version`
+// (every older format: the scalars block without the last counter; then `rewrite` on the open
+// file) and checks that it resumes to t = 12 exactly as the uninterrupted run, without the TC
+// model at walls.
+template <class Rewrite>
+void expect_older_format_resumes(const std::filesystem::path& path, int version, Rewrite rewrite) {
+  const auto p = checkpoint_bed();
+  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
+  Simulation<3> a(p, init);
+  a.run_until(12.0);
+  write_checkpoint_at(p, init, 5.0, path);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const auto scalars = read_raw(f, "scalars");
+    replace_raw(f, "scalars", scalars.data(), scalars.size() - sizeof(std::uint64_t));
+    rewrite(f);
+    replace_raw(f, "format_version", &version, sizeof version);
+    H5Fclose(f);
+  }
+  Simulation<3> c(path);
+  EXPECT_FALSE(c.params().wall_tc);
+  c.run_until(12.0);
+  expect_same_state(a, c);
+  EXPECT_EQ(c.stats().wall_elastic_by_tc, 0u);
+}
 }  // namespace
 
 // A checkpoint of format 2 stored the event queue as a 4-ary heap of {time, id} entries instead
 // of one time per particle. Rewriting a current checkpoint into that form (entries in an order
 // that is not the id order, as in a heap) must resume exactly like the current form.
 TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
-  const auto p = checkpoint_bed();
-  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
-  Simulation<3> a(p, init);
-  a.run_until(12.0);
   const auto path = gw::test::scratch_path("gw_particles_checkpoint_v2_test", ".h5");
-  write_checkpoint_at(p, init, 5.0, path);
   struct HeapEntry {  // the version-2 layout
     double time;
     std::uint32_t id;
   };
-  {
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
+  expect_older_format_resumes(path, 2, [](hid_t f) {
     const auto raw = read_raw(f, "queue_times");
     std::vector<double> times(raw.size() / sizeof(double));
     std::memcpy(times.data(), raw.data(), raw.size());
@@ -551,16 +570,7 @@ TEST(Checkpoint, Version2HeapQueueResumesBitExact) {
     for (std::size_t k = times.size(); k-- > 0;) heap.push_back({times[k], static_cast<std::uint32_t>(k)});
     H5Ldelete(f, "queue_times", H5P_DEFAULT);
     replace_raw(f, "queue_heap", heap.data(), heap.size() * sizeof(HeapEntry));
-    // Its scalars block ended before the counter of the TC model at walls (format 6).
-    const auto scalars = read_raw(f, "scalars");
-    replace_raw(f, "scalars", scalars.data(), scalars.size() - sizeof(std::uint64_t));
-    const int version = 2;
-    replace_raw(f, "format_version", &version, sizeof version);
-    H5Fclose(f);
-  }
-  Simulation<3> c(path);
-  c.run_until(12.0);
-  expect_same_state(a, c);
+  });
   {  // a heap that misses an entry is refused
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     const auto raw = read_raw(f, "queue_heap");
@@ -948,31 +958,14 @@ TEST(Checkpoint, WallTcRestartIsBitExact) {
 // A checkpoint of format 5 has no wall_tc in its params (padding there) and a scalars block
 // without the last counter: it resumes as it ran, without the TC model at walls, bit for bit.
 TEST(Checkpoint, Version5ResumesWithoutWallTc) {
-  const auto p = checkpoint_bed();
-  const auto init = perturbed_lattice(p, 150, 0.35, 1.0);
-  Simulation<3> a(p, init);
-  a.run_until(12.0);
   const auto path = gw::test::scratch_path("gw_particles_checkpoint_v5_test", ".h5");
-  write_checkpoint_at(p, init, 5.0, path);
-  {
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
-    const auto scalars = read_raw(f, "scalars");
-    replace_raw(f, "scalars", scalars.data(), scalars.size() - sizeof(std::uint64_t));
+  expect_older_format_resumes(path, 5, [](hid_t f) {
     auto params = read_raw(f, "params");
     SystemParams<3> q;
     ASSERT_EQ(params.size(), sizeof q);
     std::memcpy(&q, params.data(), sizeof q);
     reinterpret_cast<unsigned char&>(q.wall_tc) = 0xa5;  // what padding may hold
     replace_raw(f, "params", &q, sizeof q);
-    const int version = 5;
-    replace_raw(f, "format_version", &version, sizeof version);
-    H5Fclose(f);
-  }
-  Simulation<3> c(path);
-  EXPECT_FALSE(c.params().wall_tc);
-  c.run_until(12.0);
+  });
   std::filesystem::remove(path);
-  expect_same_state(a, c);
-  EXPECT_EQ(c.stats().wall_elastic_by_tc, 0u);
 }
