@@ -322,6 +322,10 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
       static_cast<unsigned long long>(s.wall_speed_floor - s0.wall_speed_floor), ev / pairs, ev / time,
       cpu / time, height / double(N), touching / double(N), static_cast<unsigned long long>(census.samples),
       densest, census.profile[densest] * norm, census.profile[0] * norm);
+  std::printf("{\"case\":\"narrow_walls_profile\",\"walls\":\"%s\",\"wall_tc\":%s,\"packing_per_slice\":[",
+              walls.c_str(), wall_tc ? "true" : "false");
+  for (std::size_t k = 0; k < 24; ++k) std::printf("%s%.3f", k ? "," : "", census.profile[k] * norm);
+  std::printf("]}\n");
   std::fflush(stdout);
 }
 
