@@ -260,14 +260,8 @@ void narrow_walls(const std::string& walls, bool wall_tc, double lx, double S, d
   // up to its end) until its time or the CPU budget is used up; the report gives the time reached.
   auto run_for = [&](double t_end) {
     const Clock c;
-    while (sim.time() < t_end && cpu_since(c) < cpu_budget) {
-      const std::uint64_t e0 = sim.stats().events;
-      sim.run_for_events(20000);
-      if (sim.time() > t_end) {  // the step went past the end: redo it up to the end is not possible,
-        break;                   // so the phase ends a little late (its true length is reported)
-      }
-      if (sim.stats().events == e0) break;
-    }
+    // The last step may end the phase a little late (its true length is reported).
+    while (sim.time() < t_end && cpu_since(c) < cpu_budget) sim.run_for_events(20000);
   };
   run_for(equilibration);
   const double t_start = sim.time();
