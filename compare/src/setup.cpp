@@ -100,6 +100,7 @@ particles::SystemParams<D> particle_params(const config::Case& c) {
   p.gravity = 1.0;  // g in its own units (exactly; g / (d / time^2) would be 1 up to round-off)
   p.restitution = c.collision.restitution;
   p.tc = u.to_particle(c.collision.tc, units::time);
+  p.wall_tc = c.collision.wall_tc;
   p.v_min = u.to_particle(c.collision.v_min, units::velocity);
   p.wall_v_min = p.v_min;
   // The pair law: the normal law, then the tangential law (which also gives the walls, set

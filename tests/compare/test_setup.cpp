@@ -167,4 +167,12 @@ TEST(RoughSetup, CaseBuiltInCodeNeedsEveryParameterOfItsRow) {
   EXPECT_EQ(back.collision, c.collision);
 }
 
+// collision.wall_tc reaches the engine (off unless the case turns it on), with tc in particle units.
+TEST(WallTcSetup, TheKeyReachesTheEngine) {
+  EXPECT_FALSE(compare::particle_params<3>(closed_case({"collision.tc=1e-4"})).wall_tc);
+  const auto p = compare::particle_params<3>(closed_case({"collision.tc=1e-4", "collision.wall_tc=true"}));
+  EXPECT_TRUE(p.wall_tc);
+  EXPECT_EQ(p.tc, 1e-4);
+}
+
 }  // namespace gw
