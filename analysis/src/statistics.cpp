@@ -20,6 +20,8 @@ double mean(const std::vector<double>& x) {
 
 double student_t_quantile(double upper_tail, double dof) { return gsl_cdf_tdist_Qinv(upper_tail, dof); }
 
+double chi2_upper_tail(double chi2, double dof) { return gsl_cdf_chisq_Q(chi2, dof); }
+
 double standard_error(const std::vector<double>& x) {
   if (x.size() < 2) return std::numeric_limits<double>::quiet_NaN();
   const double m = mean(x);

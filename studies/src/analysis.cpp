@@ -395,26 +395,43 @@ ContinuumProfiles continuum_profiles(const config::Case& reference, const std::s
   return c;
 }
 
-/// A closure's gap at every size (runs[g]: the runs of size d[g]) and, with two or more sizes (the
-/// d -> 0 profiles given), at d -> 0.
-ClosureGap closure_gap(const ContinuumProfiles& c, const std::vector<double>& d,
-                       const std::vector<std::vector<Profile>>& phi_runs, const std::vector<std::vector<Profile>>& T_runs,
-                       const std::optional<Extrapolated>& phi0, const std::optional<Extrapolated>& T0) {
+/// The case whose continuum the particles approach as d -> 0 at a fixed hydrodynamic state: the
+/// reference with the Dirichlet wall and no wall offset, since the temperature jump (~ the mean
+/// free path ~ d) and the offset (d/2) vanish with d.
+config::Case limit_case(config::Case c) {
+  c.continuum.wall = config::ContinuumWall::dirichlet;
+  c.continuum.wall_offset = config::WallOffset::wall;
+  return c;
+}
+
+/// A closure's gap at every size against that size's own continuum (own[g]: with its own jump
+/// and offset; runs[g]: the runs of size d[g]) and, with two or more sizes (the d -> 0 profiles
+/// given), the d -> 0 profiles' gap against the limit continuum.
+ClosureGap closure_gap(const std::vector<ContinuumProfiles>& own, const ContinuumProfiles& limit,
+                       const std::vector<double>& d, const std::vector<std::vector<Profile>>& phi_runs,
+                       const std::vector<std::vector<Profile>>& T_runs, const std::optional<Extrapolated>& phi0,
+                       const std::optional<Extrapolated>& T0) {
   ClosureGap g;
-  g.closure = c.closure;
+  g.closure = limit.closure;
   for (std::size_t k = 0; k < d.size(); ++k) {
-    g.phi.push_back(seed_deviation(phi_runs[k], {c.phi}, c.mask));
-    g.T.push_back(seed_deviation(T_runs[k], {c.T}, c.mask));
+    g.phi.push_back(seed_deviation(phi_runs[k], {own[k].phi}, own[k].mask));
+    g.T.push_back(seed_deviation(T_runs[k], {own[k].T}, own[k].mask));
   }
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   g.phi_limit = g.T_limit = {nan, nan};
   g.phi_floor = g.T_floor = nan;
   if (!phi0 || !T0) return g;
-  g.phi_limit = extrapolated_deviation(d, phi_runs, c.phi, c.mask);
-  g.T_limit = extrapolated_deviation(d, T_runs, c.T, c.mask);
-  g.phi_floor = error_norm_against(phi0->profile, c.phi, c.mask);
-  g.T_floor = error_norm_against(T0->profile, c.T, c.mask);
+  g.phi_limit = extrapolated_deviation(d, phi_runs, limit.phi, limit.mask);
+  g.T_limit = extrapolated_deviation(d, T_runs, limit.T, limit.mask);
+  g.phi_floor = error_norm_against(phi0->profile, limit.phi, limit.mask);
+  g.T_floor = error_norm_against(T0->profile, limit.T, limit.mask);
   return g;
+}
+
+/// Whether straight lines in d describe the cells: chi^2 of the cell fits below its 99.9 %
+/// quantile (always with two sizes, where the lines are exact).
+bool linear_in_d(const Extrapolated& e) {
+  return e.dof == 0 || analysis::chi2_upper_tail(e.chi2, static_cast<double>(e.dof)) > 1e-3;
 }
 
 }  // namespace
@@ -479,8 +496,16 @@ StudyReport analyse(const Plan& plan) {
     };
     rep.phi_extrapolation_chi2_per_dof = per_dof(*phi0);
     rep.T_extrapolation_chi2_per_dof = per_dof(*T0);
+    rep.phi_linear_in_d = linear_in_d(*phi0);
+    rep.T_linear_in_d = linear_in_d(*T0);
   }
-  for (const auto& c : conts) rep.gaps.push_back(closure_gap(c, d, phi_runs, T_runs, phi0, T0));
+  const config::Case limit = limit_case(plan.reference);
+  for (const auto& closure : plan.reference.continuum.closures) {
+    std::vector<ContinuumProfiles> own;
+    for (const auto& [b, e] : groups) own.push_back(continuum_profiles(plan.members[b].resolved, closure, *grid, wall, min_phi));
+    rep.gaps.push_back(closure_gap(own, continuum_profiles(limit, closure, *grid, wall, min_phi), d, phi_runs, T_runs,
+                                   phi0, T0));
+  }
 
   std::vector<std::string> labels;
   std::vector<double> dphi, dphi_e, dT, dT_e;

@@ -67,8 +67,9 @@ std::string deviation_errors(std::size_t seeds) {
                    : "deviations' errors: propagated to first order with the cells independent (a lower bound)";
 }
 
-const char* verdict(const Deviation& limit, double floor) {
+const char* verdict(const Deviation& limit, double floor, bool linear) {
   if (!std::isfinite(limit.value)) return "n/a";
+  if (!linear) return "not linear in d: no extrapolation";
   return is_closure_error(limit, floor) ? "closure error" : "within noise";
 }
 
@@ -77,7 +78,11 @@ nlohmann::json deviation_json(const Deviation& d) { return {{"value", jnum(d.val
 nlohmann::json gaps_json(const StudyReport& r) {
   nlohmann::json j;
   j["extrapolation"] = "every cell's seed mean against d, a weighted straight line; its value at d = 0";
-  j["verdict_rule"] = "closure error: the d -> 0 gap exceeds twice its error and twice the noise floor; else within noise";
+  j["verdict_rule"] = "closure error: the d -> 0 gap exceeds twice its error and twice the noise floor; else within "
+                      "noise; none when chi2 of the cell lines exceeds its 99.9 % quantile";
+  j["limit_continuum"] = "the reference's with the Dirichlet wall and no wall offset (both vanish with d)";
+  j["packing_fraction_linear_in_d"] = r.phi_linear_in_d;
+  j["temperature_linear_in_d"] = r.T_linear_in_d;
   j["packing_fraction_chi2_per_dof"] = jnum(r.phi_extrapolation_chi2_per_dof);
   j["temperature_chi2_per_dof"] = jnum(r.T_extrapolation_chi2_per_dof);
   j["closures"] = nlohmann::json::array();
@@ -93,10 +98,10 @@ nlohmann::json gaps_json(const StudyReport& r) {
          {"limit",
           {{"packing_fraction", deviation_json(g.phi_limit)},
            {"packing_fraction_noise_floor", jnum(g.phi_floor)},
-           {"packing_fraction_verdict", verdict(g.phi_limit, g.phi_floor)},
+           {"packing_fraction_verdict", verdict(g.phi_limit, g.phi_floor, r.phi_linear_in_d)},
            {"temperature", deviation_json(g.T_limit)},
            {"temperature_noise_floor", jnum(g.T_floor)},
-           {"temperature_verdict", verdict(g.T_limit, g.T_floor)}}}});
+           {"temperature_verdict", verdict(g.T_limit, g.T_floor, r.T_linear_in_d)}}}});
   }
   return j;
 }
@@ -104,11 +109,14 @@ nlohmann::json gaps_json(const StudyReport& r) {
 /// The gaps' table: each closure's deviation at every size and at d -> 0, with the verdict.
 void gaps_markdown(std::ostringstream& o, const StudyReport& r) {
   if (r.gaps.empty()) return;
-  o << "\n## Closure error or finite number\n\nEach closure's deviation from the particles at every size and from "
-       "the particles' profiles extrapolated to d -> 0 (every cell's seed mean against d, a weighted straight line; "
-       "its value at d = 0). Noise floor: the deviation that the d -> 0 profile's errors alone give. Verdict: a "
-       "**closure error** when the d -> 0 gap exceeds twice its error and twice the noise floor; else the gap at "
-       "finite d is within noise of a finite-number effect. Remaining: the d -> 0 gap over the gap at the largest d.\n\n";
+  o << "\n## Closure error or finite number\n\nEach closure's deviation from the particles at every size (against "
+       "that size's own continuum: its wall jump and offset scale with d) and from the particles' profiles "
+       "extrapolated to d -> 0 (every cell's seed mean against d, a weighted straight line; its value at d = 0), "
+       "against the d -> 0 continuum (Dirichlet wall, no offset). Noise floor: the deviation that the d -> 0 "
+       "profile's errors alone give. Verdict: a **closure error** when the d -> 0 gap exceeds twice its error and "
+       "twice the noise floor; else the gap at finite d is within noise of a finite-number effect; none when the "
+       "cells are not linear in d (chi2 above its 99.9 % quantile). Remaining: the d -> 0 gap over the gap at the "
+       "largest d.\n\n";
   o << "| closure | field |";
   for (const auto& m : r.members) o << fmt::format(" d = {:.6g} |", m.d);
   o << " d -> 0 | noise floor | remaining | verdict |\n|---|---|";
@@ -118,16 +126,17 @@ void gaps_markdown(std::ostringstream& o, const StudyReport& r) {
       std::max_element(r.members.begin(), r.members.end(), [](const auto& a, const auto& b) { return a.d < b.d; }) -
       r.members.begin());
   for (const auto& g : r.gaps) {
-    const std::tuple<const char*, const std::vector<Deviation>&, const Deviation&, double> rows[] = {
-        {"packing fraction", g.phi, g.phi_limit, g.phi_floor}, {"k_B T / m", g.T, g.T_limit, g.T_floor}};
-    for (const auto& [field, by_size, limit, floor] : rows) {
+    const std::tuple<const char*, const std::vector<Deviation>&, const Deviation&, double, bool> rows[] = {
+        {"packing fraction", g.phi, g.phi_limit, g.phi_floor, r.phi_linear_in_d},
+        {"k_B T / m", g.T, g.T_limit, g.T_floor, r.T_linear_in_d}};
+    for (const auto& [field, by_size, limit, floor, linear] : rows) {
       o << fmt::format("| {} | {} |", g.closure, field);
       for (const auto& dev : by_size) o << " " << pm(dev.value, dev.error) << " |";
       const double remaining = largest < by_size.size() ? limit.value / by_size[largest].value
                                                         : std::numeric_limits<double>::quiet_NaN();
       o << fmt::format(" {} | {} | {} | {} |\n", pm(limit.value, limit.error), json_num(floor),
                        std::isfinite(remaining) ? fmt::format("{:.0f} %", 100 * remaining) : std::string("n/a"),
-                       verdict(limit, floor));
+                       verdict(limit, floor, linear));
     }
   }
   if (std::isfinite(r.phi_extrapolation_chi2_per_dof))

@@ -152,3 +152,13 @@ TEST(Statistics, BlockAverageLeftOversJoinTheLastBlock) {
   EXPECT_TRUE(std::isnan(ga::block_average(x, rule).error));
   EXPECT_EQ(ga::block_average({}, rule).info.samples, 0);
 }
+
+// Closed forms: for 2 dof, P(chi^2 > x) = exp(-x / 2); for 1 dof, erfc(sqrt(x / 2)). The t
+// quantile at 1 dof (Cauchy): tan(pi (1/2 - p)).
+TEST(Statistics, Chi2UpperTailAndStudentTQuantile) {
+  for (double x : {0.1, 1.0, 4.0, 20.0}) {
+    EXPECT_NEAR(ga::chi2_upper_tail(x, 2.0), std::exp(-x / 2), 1e-14);
+    EXPECT_NEAR(ga::chi2_upper_tail(x, 1.0), std::erfc(std::sqrt(x / 2)), 1e-14);
+  }
+  EXPECT_NEAR(ga::student_t_quantile(0.1, 1.0), std::tan(M_PI * 0.4), 1e-12);
+}

@@ -21,6 +21,10 @@ double standard_error(const std::vector<double>& x);
 /// freedom (GSL's gsl_cdf_tdist_Qinv).
 double student_t_quantile(double upper_tail, double dof);
 
+/// The probability that a chi^2 variable of `dof` degrees of freedom exceeds `chi2` (GSL's
+/// gsl_cdf_chisq_Q): the p-value of a fit's chi^2.
+double chi2_upper_tail(double chi2, double dof);
+
 /// Integrated autocorrelation time (in samples) of a series, tau = 1/2 + sum_t rho(t), with
 /// Sokal's automatic window (smallest M with M >= 5 tau(M), M <= N/2). The autocovariance comes
 /// from an FFT of the zero-padded series, O(N log N). Returns 0.5 for white noise (up to noise)

@@ -24,9 +24,10 @@ struct Deviation {
 };
 
 /// The gap between the particles and one continuum closure set: its deviation from every system
-/// (member order) and from the particles' profiles extrapolated to d -> 0 (docs/scaling.md
-/// "Closure error or finite number"). `floor` is the relative L2 norm of the extrapolated
-/// profile's errors, the deviation that noise alone would give.
+/// (member order; each against its own continuum, with its own wall jump and offset) and from the
+/// particles' profiles extrapolated to d -> 0 (against the d -> 0 continuum: Dirichlet wall, no
+/// offset; docs/scaling.md "Closure error or finite number"). `floor` is the relative L2 norm of
+/// the extrapolated profile's errors, the deviation that noise alone would give.
 struct ClosureGap {
   std::string closure;
   std::vector<Deviation> phi, T;
@@ -78,6 +79,9 @@ struct StudyReport {
   std::vector<ClosureGap> gaps;
   double phi_extrapolation_chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
   double T_extrapolation_chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
+  /// chi^2 of the cell fits below its 99.9 % quantile: lines in d describe the sizes (else the
+  /// d -> 0 values are no measurement and get no verdict).
+  bool phi_linear_in_d = true, T_linear_in_d = true;
   double continuum_total_temperature = 0.0;
   std::vector<std::filesystem::path> plots;
   Provenance provenance;  // the study's reference case, base seed, program and command
