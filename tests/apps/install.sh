@@ -33,5 +33,7 @@ cmake -S "$here/consumer" -B "$out/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$out/consumer" >"$out/consumer-build.log" 2>&1 || { tail -20 "$out/consumer-build.log"; fail "the consumer does not build"; }
 result=$("$out/consumer/consumer" "$out/moved/share/granular-workbench/cases/leidenfrost.toml") ||
   fail "the consumer failed: $result"
-echo "$result" | grep -Eq "^leidenfrost: wall density [0-9.e+-]+, wall temperature 30$" || fail "unexpected output: $result"
+# The case's temperature-jump wall: the gas at the wall is colder than T0 = 30 (docs/agreement.md).
+echo "$result" | grep -Eq "^leidenfrost: wall density [0-9.e+-]+, wall temperature 23\.6367$" ||
+  fail "unexpected output: $result"
 echo "install: laid out, relocatable, usable with find_package ($result)"

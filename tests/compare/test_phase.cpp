@@ -181,8 +181,10 @@ TEST(ContinuumPhaseFields, TheMovingFloorContinuumIsInTheLabFrame) {
     config::Case centred = column();
     centred.continuum.wall_offset = config::WallOffset::centres;
     const auto shifted = compare::continuum_phase_fields(centred, at[0], fine);
-    for (std::size_t i = 0; i + 10 < fine.nz(); ++i)
-      EXPECT_DOUBLE_EQ(shifted.at(names::number_density).value[i + 10], up.at(names::number_density).value[i]) << i;
+    for (std::size_t i = 0; i + 10 < fine.nz(); ++i) {
+      const double v = up.at(names::number_density).value[i];  // the same cell, up to the shift's round-off
+      EXPECT_NEAR(shifted.at(names::number_density).value[i + 10], v, 1e-13 * std::abs(v)) << i;
+    }
     EXPECT_EQ(shifted.at(names::number_density).value[9], 0.0);
   }
   config::Case thermal = config::load_case("leidenfrost");

@@ -16,7 +16,7 @@ namespace gw::compare {
 namespace {
 
 TEST(ContinuumWalls, WallKeySelectsTheBottomWallRow) {
-  const auto dirichlet = steady_params(config::load_case("leidenfrost"), "rivas2015");
+  const auto dirichlet = steady_params(config::load_case("leidenfrost", {"continuum.wall=dirichlet"}), "rivas2015");
   EXPECT_EQ(dirichlet.bottom, continuum::BottomWall::thermal);
   EXPECT_EQ(dirichlet.T0, 30.0);
   const auto jump = steady_params(config::load_case("leidenfrost", {"continuum.wall=temperature-jump"}), "rivas2015");
