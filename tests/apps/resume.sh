@@ -9,15 +9,7 @@ out=$1 program=$2
 shift 3
 rm -rf "$out"
 mkdir -p "$out"
-fail() { echo "FAIL: $*"; exit 1; }
-run() {  # run EXPECTED_CODE LOG ARGS...
-  local code=$1 log=$2
-  shift 2
-  "$@" >"$log" 2>&1
-  local rc=$?
-  tail -n 5 "$log"
-  [ "$rc" -eq "$code" ] || fail "exit code $rc, expected $code: $*"
-}
+. "$(dirname "$0")/resume_lib.sh"
 case_dir=leidenfrost
 run 0 "$out/whole.log" "$@" --output "$out/whole"
 fields=$out/whole/$case_dir/particles.h5

@@ -1,4 +1,4 @@
-# resume_lib.sh: the helpers of the lfo stop-and-resume scripts (sourced).
+# resume_lib.sh: the helpers of the stop-and-resume scripts (sourced).
 fail() { echo "FAIL: $*"; exit 1; }
 run() {  # run EXPECTED_CODE LOG ARGS...: runs ARGS with its output in LOG, shows its tail, checks the exit code
   local code=$1 log=$2
