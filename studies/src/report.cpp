@@ -134,8 +134,10 @@ void gaps_markdown(std::ostringstream& o, const StudyReport& r) {
       for (const auto& dev : by_size) o << " " << pm(dev.value, dev.error) << " |";
       const double remaining = largest < by_size.size() ? limit.value / by_size[largest].value
                                                         : std::numeric_limits<double>::quiet_NaN();
-      o << fmt::format(" {} | {} | {} | {} |\n", pm(limit.value, limit.error), json_num(floor),
-                       std::isfinite(remaining) ? fmt::format("{:.0f} %", 100 * remaining) : std::string("n/a"),
+      // Not linear in d: the line's value at d = 0 (and what follows from it) in brackets, as no measurement.
+      const auto shown = [linear](const std::string& v) { return linear ? v : "(" + v + ")"; };
+      o << fmt::format(" {} | {} | {} | {} |\n", shown(pm(limit.value, limit.error)), json_num(floor),
+                       std::isfinite(remaining) ? shown(fmt::format("{:.0f} %", 100 * remaining)) : std::string("n/a"),
                        verdict(limit, floor, linear));
     }
   }
