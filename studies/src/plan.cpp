@@ -59,19 +59,20 @@ sc::System common_system(const config::Case& c) {
   return s;
 }
 
-/// A vibrated box of thesis sec. 5.4: smooth particles, walls that do not dissipate.
-sc::System vibrated_system_of(const config::Case& c, sc::Container container) {
-  for (std::size_t a = 0; a < c.system.lateral_boundary.size(); ++a) {
+/// A vibrated box of thesis sec. 5.4: smooth particles, walls that do not dissipate (unless every
+/// member keeps the reference's size, where no scaling law applies).
+sc::System vibrated_system_of(const config::Case& c, sc::Container container, bool reference_size_only) {
+  for (std::size_t a = 0; a < c.system.lateral_boundary.size() && !reference_size_only; ++a) {
     if (c.system.lateral_boundary[a] == "dissipative") {
       refuse(c, "system.lateral_boundary", c.system.lateral_boundary[a],
              "the scaling laws of a vibrated box assume side walls that do not dissipate (thesis sec. 5.4): "
-             "use \"elastic\" or \"periodic\"");
+             "use \"elastic\" or \"periodic\", or study the reference's size only (--d 1)");
     }
   }
-  if (c.collision.wall_restitution_floor != 1.0) {
+  if (c.collision.wall_restitution_floor != 1.0 && !reference_size_only) {
     refuse(c, "collision.wall_restitution_floor", fmt::format("{}", c.collision.wall_restitution_floor),
            "the scaling laws of a vibrated box assume an elastic floor (thesis sec. 5.4: only particle-particle "
-           "collisions dissipate)");
+           "collisions dissipate); or study the reference's size only (--d 1)");
   }
   require_constant_open(c);
   sc::System s = common_system(c);
@@ -85,8 +86,8 @@ sc::System vibrated_system_of(const config::Case& c, sc::Container container) {
 
 }  // namespace
 
-sc::System system_of(const config::Case& c, sc::Container container) {
-  if (c.drive.type == config::DriveType::vibration) return vibrated_system_of(c, container);
+sc::System system_of(const config::Case& c, sc::Container container, bool reference_size_only) {
+  if (c.drive.type == config::DriveType::vibration) return vibrated_system_of(c, container, reference_size_only);
   if (c.drive.type != config::DriveType::thermal) {
     refuse(c, "drive.type", config::to_string(c.drive.type),
            "a scaling study needs a thermal wall or a vibrated floor");
@@ -232,7 +233,9 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
   p.dir = output / name;
   p.reference = reference;
   p.container = options.container;
-  p.reference_system = system_of(reference, options.container);
+  const bool reference_size_only =
+      std::all_of(ds.begin(), ds.end(), [&](double d) { return d == reference.system.diameter; });
+  p.reference_system = system_of(reference, options.container, reference_size_only);
   const bool vibrated = reference.drive.type == config::DriveType::vibration;
   if (!options.strengths.empty() && !vibrated)
     throw InputError(fmt::format("case '{}': a study over S (--S) needs drive.type = \"vibration\"",
@@ -253,7 +256,7 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
   if (strengths.empty()) strengths.push_back(vibrated ? reference.drive.strength : 0.0);
   for (double S : strengths) {
     const config::Case ref_S = options.strengths.empty() ? p.reference : at_strength(p.reference, S);
-    const auto family = sc::equivalent_systems(system_of(ref_S, options.container), ds);
+    const auto family = sc::equivalent_systems(system_of(ref_S, options.container, reference_size_only), ds);
     for (const auto& s : family) {
       for (std::size_t k = 0; k < options.seeds; ++k) {
         Member m;

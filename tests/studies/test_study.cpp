@@ -131,6 +131,22 @@ TEST(StudyMapping, RefusesWhatTheStudyCannotRunNamingTheKey) {
   expect_key(c, "system.lateral_boundary");
   c = config::load_case("column-vibrated", {"collision.wall_restitution_floor=0.9"});
   expect_key(c, "collision.wall_restitution_floor");
+  // At the reference's size only (a study over S) no law applies: the walls are kept as they are.
+  const auto dbc = config::load_case("column-vibrated", {"system.lateral_boundary=[\"dissipative\", \"elastic\"]",
+                                                         "system.wall_restitution=0.9",
+                                                         "collision.wall_restitution_floor=0.9", "collision.wall_tc=true"});
+  EXPECT_NO_THROW(st::system_of(dbc, sc::Container::column, true));
+  st::PlanOptions po;
+  po.strengths = {9.0, 16.0};
+  const auto plan = st::make_plan(dbc, {1.0}, scratch("dbc"), "dbc", po);
+  ASSERT_EQ(plan.members.size(), 2u);
+  for (const auto& m : plan.members) {
+    EXPECT_EQ(m.resolved.system.lateral_boundary, dbc.system.lateral_boundary);
+    EXPECT_EQ(m.resolved.system.wall_restitution, 0.9);
+    EXPECT_EQ(m.resolved.collision.wall_restitution_floor, 0.9);
+    EXPECT_TRUE(m.resolved.collision.wall_tc);
+  }
+  EXPECT_THROW(st::make_plan(dbc, {1.0, 0.5}, scratch("dbc2"), "dbc2", po), InputError) << "other sizes: refused";
   c = config::load_case("column-vibrated",
                         {"collision.normal=\"velocity-dependent\"", "collision.r0=0.9", "collision.v0=1"});
   expect_key(c, "collision.normal");

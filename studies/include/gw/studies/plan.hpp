@@ -26,8 +26,11 @@ namespace gw::studies {
 /// lateral boundaries periodic or elastic, elastic floor (collision.wall_restitution_floor = 1:
 /// the laws assume that only particle-particle collisions dissipate), open top, constant
 /// restitution; `container` says how its base follows d (column: D_e = 1; wide: l_x fixed,
-/// D_e = 2). Throws gw::InputError naming the key for anything else.
-scaling::System system_of(const config::Case& c, scaling::Container container = scaling::Container::column);
+/// D_e = 2). Throws gw::InputError naming the key for anything else. `reference_size_only`: every
+/// member has the reference's diameter (a study over S only), where no scaling law applies, so
+/// dissipative side walls and floor are allowed too (members keep the reference's walls).
+scaling::System system_of(const config::Case& c, scaling::Container container = scaling::Container::column,
+                          bool reference_size_only = false);
 
 /// Particle mass of a member with diameter d: m_ref (d / d_ref)^D (same material density, (5.5)).
 double member_mass(const config::Case& reference, double d);
