@@ -137,7 +137,8 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
   bool any = false;
   for (const auto& on : r.onsets) any = any || on.onset.found;
   s << (any ? "plot 'onset.dat' using 1:2:3 with yerrorbars pt 7 title 'S* (C = A w)'\n"
-            : "set label 1 'no onset found' at graph 0.3, graph 0.5\nplot [0.1:1] NaN notitle\n");
+            // An empty panel: gnuplot refuses a plot without one defined point, so a constant below the y range.
+            : "set label 1 'no onset found' at graph 0.3, graph 0.5\nset yrange [0:1]\nplot [0.1:1] -1 notitle\n");
   s << "unset multiplot\n";
   return compare::run_gnuplot(dir, "convection", "1400,600", s.str());
 }

@@ -1,5 +1,6 @@
 gw_add_gtest(test_scaling LABEL unit SOURCES test_scaling.cpp LIBS gw_studies)
 gw_add_gtest(test_study LABEL unit SOURCES test_study.cpp LIBS gw_studies)
+target_include_directories(test_study PRIVATE ${PROJECT_SOURCE_DIR}/studies/src)  # the plots (plot.hpp)
 gw_add_gtest(test_study_validation LABEL validation SOURCES test_study.cpp LIBS gw_studies)
 target_compile_definitions(test_study_validation PRIVATE GW_STUDY_VALIDATION=1)
 add_dependencies(test_study_validation scaling)

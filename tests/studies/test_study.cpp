@@ -19,6 +19,10 @@
 #include "gw/studies/scaling.hpp"
 #include "gw/studies/vibrated.hpp"
 #include "gw/studies/workers.hpp"
+#if !defined(GW_STUDY_VALIDATION) && !defined(GW_STUDY_LONG)
+#include "gw/compare/plot.hpp"
+#include "plot.hpp"
+#endif
 
 namespace fs = std::filesystem;
 using namespace gw;
@@ -455,6 +459,33 @@ TEST(StudyPlan, DoneMembersAreReusedForAnotherContinuumOnly) {
   st::Member other_seed = m;
   other_seed.resolved.run.seed += 1;
   EXPECT_FALSE(st::member_done(other_seed));
+}
+
+// A study over S whose C* never reaches 1 has no onset: its convection plot still draws (the S*
+// panel says so) instead of failing the study after its report is written.
+TEST(StudyPlots, ConvectionPlotWithoutAnOnset) {
+  st::VibratedReport r;
+  r.name = "no-onset";
+  for (double S : {11.2, 20.0}) {
+    st::VibratedMemberResult m;
+    m.d = 1.0;
+    m.S = S;
+    m.has_C = true;
+    m.C = 0.05 * S / 11.2;
+    m.C_error = 0.01;
+    r.members.push_back(m);
+  }
+  st::OnsetResult none;
+  none.d = 1.0;  // onset.found = false
+  r.onsets.push_back(none);
+  const auto dir = scratch("no-onset");
+  fs::create_directories(dir);
+  try {
+    const auto images = st::write_convection_plot(dir, r);
+    EXPECT_FALSE(images.empty());
+  } catch (const Error& e) {
+    EXPECT_FALSE(compare::plotting_available()) << "gnuplot is there but failed: " << e.what();
+  }
 }
 
 // --seeds K: K consecutive members per system, seeds run.seed + k, one table row per system.
