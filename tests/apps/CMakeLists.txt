@@ -187,6 +187,8 @@ gw_cli_test(cli.scaling.strength_needs_vibration unit 2 "drive.type. = .thermal.
 gw_cli_test(cli.scaling.dissipative_floor unit 2 "collision.wall_restitution_floor' = .0.9" --absent ${OUT}/scaling-floor
   -- $<TARGET_FILE:scaling> --case column-vibrated --set collision.wall_restitution_floor=0.9 --dry-run
      --output ${OUT}/scaling-floor)
+gw_cli_test(cli.scaling.unknown_closure unit 2 "key 'continuum.closures' = \\[\"nosuch\"\\] \\(from --set" --absent
+  ${OUT}/scaling-closure -- $<TARGET_FILE:scaling> --case leidenfrost --closure nosuch --dry-run --output ${OUT}/scaling-closure)
 gw_cli_test(cli.scaling.bad_container unit 2 "--container 'box'" --absent ${OUT}/scaling-container
   -- $<TARGET_FILE:scaling> --case column-vibrated --container box --dry-run --output ${OUT}/scaling-container)
 gw_cli_test(cli.scaling.auto_container_wide unit 0 "3D wide, D_e = 2" --
