@@ -325,6 +325,123 @@ void a_priori_markdown(std::ostringstream& o, const APriori& a) {
   o << "\nkappa-mu split: " << kKappaMuSplit << ".\n\n";
 }
 
+/// "rel L2 (rms sigma)" of a region, "-" when it has no cells.
+std::string cell(const PhaseBinComparison& b, const std::string& field, Region r) {
+  const auto it = b.deviations.find(field);
+  if (it == b.deviations.end()) return "-";
+  const Deviation& d = it->second.at(r);
+  return d.cells == 0 ? "-" : fmt::format("{} ({})", fmt_num(d.relative_l2), fmt_num(d.rms_sigma));
+}
+
+std::string convergence_text(const PhaseClosureComparison& c) {
+  const auto& k = c.continuum;
+  return fmt::format("{} after {} periods ({} of warm-up, blocks of {}): last block change {} (tolerance {:g}); "
+                     "{} cells, rtol {:g}, {}; {} CVODE steps, {:.1f} s; energy budget residual {} of the heat in",
+                     k.converged ? "periodic" : "NOT periodic", k.periods, c.options.warmup_periods,
+                     c.options.block_periods, k.block_change.empty() ? "n/a" : fmt_num(k.block_change.back()),
+                     k.tolerance, c.options.cells, c.options.rtol,
+                     c.options.resolved_floor ? "the floor's displacement resolved" : "the floor at rest",
+                     k.steps, k.wall_seconds, fmt_num(k.budget_residual));
+}
+
+/// The report's "phase_resolved" object.
+nlohmann::json phase_json(const PhaseResolved& p) {
+  nlohmann::json j;
+  j["bins"] = p.bins;
+  j["sample_phases"] = p.sample_phases;
+  j["frame"] = "lab frame, z from the floor's rest level (both sides)";
+  j["closures"] = nlohmann::json::array();
+  for (const auto& c : p.closures) {
+    const auto& k = c.continuum;
+    nlohmann::json jc;
+    jc["closure"] = c.closure;
+    jc["continuum"] = {{"converged", k.converged},
+                       {"periods", k.periods},
+                       {"warmup_periods", c.options.warmup_periods},
+                       {"block_periods", c.options.block_periods},
+                       {"averaged_periods", k.averaged_periods},
+                       {"tolerance", k.tolerance},
+                       {"block_change", numbers(k.block_change)},
+                       {"cells", c.options.cells},
+                       {"rtol", c.options.rtol},
+                       {"resolved_floor", c.options.resolved_floor},
+                       {"steps", k.steps},
+                       {"wall_seconds", k.wall_seconds},
+                       {"budget_residual", json_number(k.budget_residual)}};
+    jc["bins"] = nlohmann::json::array();
+    for (const auto& b : c.bins) {
+      nlohmann::json jb = {{"bin", b.bin}, {"phase_lo", b.lo}, {"phase_hi", b.hi}, {"samples", b.samples}};
+      for (const auto& [field, regs] : b.deviations)
+        for (const auto& [reg, d] : regs)
+          jb["deviations"][field][to_string(reg)] = {{"cells", d.cells},
+                                                     {"relative_l2", json_number(d.relative_l2)},
+                                                     {"max_abs", json_number(d.max_abs)},
+                                                     {"rms_sigma", json_number(d.rms_sigma)},
+                                                     {"max_sigma", json_number(d.max_sigma)}};
+      jb["profiles"] = {{"z", numbers(b.z)},
+                        {"particle_packing", numbers(b.particle_packing)},
+                        {"particle_packing_error", numbers(b.particle_packing_error)},
+                        {"continuum_packing", numbers(b.continuum_packing)},
+                        {"particle_temperature", numbers(b.particle_temperature)},
+                        {"particle_temperature_error", numbers(b.particle_temperature_error)},
+                        {"continuum_temperature", numbers(b.continuum_temperature)}};
+      jc["bins"].push_back(jb);
+    }
+    j["closures"].push_back(jc);
+  }
+  return j;
+}
+
+/// The Markdown section "Phase-resolved comparison".
+std::string phase_markdown(const PhaseResolved& p) {
+  std::ostringstream o;
+  o << "## Phase-resolved comparison\n\n";
+  o << fmt::format("The particle fields averaged in {} bins of the drive phase (bin b: phases [b, b + 1) T / {} "
+                   "from t = 0) against the time-dependent continuum with the moving floor, run from the "
+                   "period-averaged steady state to its periodic state and averaged over the same bins at the "
+                   "particles' own sample phases ({} per period). Both sides in the lab frame, z from the floor's "
+                   "rest level. Each entry: rel L2 (rms sigma); regions from the bin's particle packing.\n\n",
+                   p.bins, p.bins, p.sample_phases.size());
+  for (const auto& c : p.closures) {
+    o << "### Closure `" << c.closure << "`, phase-resolved\n\n";
+    o << "Continuum: " << convergence_text(c) << ".\n\n";
+    o << "| bin | phases (T) | samples |";
+    for (const auto& f : phase_fields()) o << " " << f << " dense | " << f << " dilute |";
+    o << "\n|---|---|---|";
+    for (std::size_t k = 0; k < phase_fields().size(); ++k) o << "---|---|";
+    o << "\n";
+    for (const auto& b : c.bins) {
+      o << fmt::format("| {} | {:.4g}-{:.4g} | {} |", b.bin, b.lo, b.hi, b.samples);
+      for (const auto& f : phase_fields())
+        o << " " << cell(b, f, Region::dense) << " | " << cell(b, f, Region::dilute) << " |";
+      o << "\n";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+/// The terminal lines of the phase-resolved comparison.
+std::string phase_terminal(const PhaseResolved& p) {
+  std::ostringstream o;
+  for (const auto& c : p.closures) {
+    o << fmt::format("phase-resolved, closure {} ({} bins): continuum {}\n", c.closure, p.bins, convergence_text(c));
+    o << fmt::format("  {:<5} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}\n", "bin", "phi dense", "phi dilute",
+                     "T dense", "T dilute", "nT dense", "nT dilute");
+    for (const auto& b : c.bins) {
+      auto rel = [&](const std::string& f, Region r) {
+        const auto it = b.deviations.find(f);
+        return it == b.deviations.end() ? std::string("-") : fmt_region(it->second.at(r), it->second.at(r).relative_l2);
+      };
+      o << fmt::format("  {:<5} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}\n", b.bin,
+                       rel(names::packing_fraction, Region::dense), rel(names::packing_fraction, Region::dilute),
+                       rel(names::temperature, Region::dense), rel(names::temperature, Region::dilute),
+                       rel(names::nT, Region::dense), rel(names::nT, Region::dilute));
+    }
+  }
+  return o.str();
+}
+
 }  // namespace
 
 std::string to_json(const Report& r) {
@@ -370,7 +487,7 @@ std::string to_json(const Report& r) {
                                   {"consistent", e.check.consistent()}});
     j["errors_consistent"] = r.errors_consistent();
   }
-  if (r.phase) j["phase_resolved"] = nlohmann::json::parse(phase_json(*r.phase));
+  if (r.phase) j["phase_resolved"] = phase_json(*r.phase);
   j["checked"] = r.checked;
   if (r.checked) {
     j["result"] = r.check_result();

@@ -137,12 +137,6 @@ const std::vector<std::string>& phase_fields();
 PhaseClosureComparison compare_phases(const std::vector<fields::FieldSet>& particles, PhaseContinuum continuum,
                                       const PhaseContinuumOptions& options, const RegionRule& rule);
 
-/// The report's pieces: the "phase_resolved" JSON object (as text, parsed by the caller), the
-/// Markdown section "Phase-resolved comparison", and the terminal lines.
-std::string phase_json(const PhaseResolved& p);
-std::string phase_markdown(const PhaseResolved& p);
-std::string phase_terminal(const PhaseResolved& p);
-
 /// The largest relative L2 change, over the bins and over n and T (cells where the newer n > 0),
 /// from `before` to `after` (same bins, same grid).
 double phase_change(const std::vector<fields::FieldSet>& before, const std::vector<fields::FieldSet>& after);
