@@ -85,6 +85,23 @@ std::string first_difference(const std::string& checkpoint, const std::string& n
   }
 }
 
+Manifest read_resumable_manifest(const fs::path& dir, const std::string& key, const std::string& label) {
+  Manifest m = read_manifest(dir);
+  if (m.format != kManifestFormat)
+    throw InputError(fmt::format("checkpoint {} has manifest format {}, this program reads format {}; remove it "
+                                 "or run without --resume to start afresh",
+                                 (dir / "manifest.json").string(), m.format, kManifestFormat));
+  if (m.version != version())
+    throw InputError(fmt::format("checkpoint {} was written by version {}, this is version {}; finish it with "
+                                 "that version, or run without --resume to start afresh",
+                                 dir.string(), m.version, version()));
+  if (m.key != key)
+    throw InputError("checkpoint " + dir.string() + " belongs to a different case than '" + label +
+                     "' as resolved now (" + first_difference(m.key, key) +
+                     "); use the same case and settings, or run without --resume to start afresh");
+  return m;
+}
+
 // ---------------------------------------------------------------- run
 
 namespace {
@@ -123,19 +140,7 @@ Run<D>::Run(Options options, const std::function<std::unique_ptr<Engine>()>& mak
 template <int D>
 bool Run<D>::try_resume() {
   const fs::path& dir = opt_.checkpoint_dir;
-  Manifest m = read_manifest(dir);
-  if (m.format != kManifestFormat)
-    throw InputError(fmt::format("checkpoint {} has manifest format {}, this program reads format {}; remove it "
-                                 "or run without --resume to start afresh",
-                                 (dir / "manifest.json").string(), m.format, kManifestFormat));
-  if (m.version != version())
-    throw InputError(fmt::format("checkpoint {} was written by version {}, this is version {}; finish it with "
-                                 "that version, or run without --resume to start afresh",
-                                 dir.string(), m.version, version()));
-  if (m.key != opt_.key)
-    throw InputError("checkpoint " + dir.string() + " belongs to a different case than '" + opt_.label +
-                     "' as resolved now (" + first_difference(m.key, opt_.key) +
-                     "); use the same case and settings, or run without --resume to start afresh");
+  Manifest m = read_resumable_manifest(dir, opt_.key, opt_.label);
   if (m.git_commit != git_commit())
     log::warn("{}: the checkpoint was written by commit {}, this is {}; it continues bit for bit only if the "
               "engine is unchanged",

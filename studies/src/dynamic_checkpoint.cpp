@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include "gw/common/error.hpp"
 #include "gw/common/log.hpp"
 #include "gw/common/version.hpp"
 
@@ -18,19 +17,7 @@ DynamicCheckpoint::DynamicCheckpoint(fs::path dir, std::string label, std::strin
 bool DynamicCheckpoint::resume(bool requested, continuum::DynamicState& state, continuum::DynamicHistory& history) {
   const bool present = fs::exists(dir_ / "manifest.json");
   if (requested && present) {
-    runs::Manifest m = runs::read_manifest(dir_);
-    if (m.format != runs::kManifestFormat)
-      throw InputError(fmt::format("checkpoint {} has manifest format {}, this program reads format {}; "
-                                   "remove it or run without --resume to start afresh",
-                                   (dir_ / "manifest.json").string(), m.format, runs::kManifestFormat));
-    if (m.version != version())
-      throw InputError(fmt::format("checkpoint {} was written by version {}, this is version {}; finish it "
-                                   "with that version, or run without --resume to start afresh",
-                                   dir_.string(), m.version, version()));
-    if (m.key != key_)
-      throw InputError("checkpoint " + dir_.string() + " belongs to a different case than '" + label_ +
-                       "' as resolved now (" + runs::first_difference(m.key, key_) +
-                       "); use the same case and settings, or run without --resume to start afresh");
+    runs::Manifest m = runs::read_resumable_manifest(dir_, key_, label_);
     if (m.git_commit != git_commit())
       log::warn("{}: the checkpoint was written by commit {}, this is {}", label_, m.git_commit, git_commit());
     continuum::load_dynamic_checkpoint(dir_ / m.engine, state, history);

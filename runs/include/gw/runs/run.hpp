@@ -56,6 +56,10 @@ void write_manifest(const std::filesystem::path& dir, const Manifest& m);
 void remove_checkpoint(const std::filesystem::path& dir);
 /// First line where two keys differ ("checkpoint: '...', now: '...'"), for refusal messages.
 std::string first_difference(const std::string& checkpoint, const std::string& now);
+/// The manifest of a checkpoint that a run with `key` (named `label` in messages) may resume:
+/// gw::InputError for another manifest format, program version or key (the first difference
+/// named). Another git commit is only the caller's warning.
+Manifest read_resumable_manifest(const std::filesystem::path& dir, const std::string& key, const std::string& label);
 
 struct Options {
   std::filesystem::path checkpoint_dir;
