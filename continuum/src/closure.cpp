@@ -70,16 +70,14 @@ Deriv HardCoreClosure::compressibility(const Density& rho) const {
 
 double HardCoreClosure::nZ_second_derivative(const Density& rho) const {
   const double f = fraction(rho);
-  const Shape s = shape(f, rho.gap);
-  // h = n Z = n_max f Z(f): h''(n) = (2 Z' + f Z'') / n_max with ' = d/df.
-  return (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_;
+  return nZ_second_derivative(f, shape(f, rho.gap));
 }
 
 Deriv HardCoreClosure::sound_speed_squared(const Density& rho, double T) const {
   const double f = fraction(rho), m = params_.mass;
   const Shape s = shape(f, rho.gap);
-  // h = n Z: h' = Z + f dZ/df, h'' as in nZ_second_derivative.
-  const double hp = s.Z + f * s.dZ_df, hpp = (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_;
+  // h = n Z: h' = Z + f dZ/df.
+  const double hp = s.Z + f * s.dZ_df, hpp = nZ_second_derivative(f, s);
   return Deriv{T * hp / m, T * hpp / m, hp / m};
 }
 

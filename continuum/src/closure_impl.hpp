@@ -49,6 +49,8 @@ class HardCoreClosure : public Closure {
  private:
   /// The root of ln(f Z(f)) = target in x = logit(f), iterated from x0 (density_from_pressure).
   Density invert(double target, double x0) const;
+  /// h = n Z = n_max f Z(f): h''(n) = (2 Z' + f Z'') / n_max with ' = d/df, from the shape at f.
+  double nZ_second_derivative(double f, const Shape& s) const { return (2.0 * s.dZ_df + f * s.d2Z_df2) / n_max_; }
 };
 
 }  // namespace gw::continuum::internal
