@@ -500,11 +500,15 @@ StudyReport analyse(const Plan& plan) {
     rep.T_linear_in_d = linear_in_d(*T0);
   }
   const config::Case limit = limit_case(plan.reference);
-  for (const auto& closure : plan.reference.continuum.closures) {
+  const bool reference_is_limit = limit == plan.reference;  // Dirichlet, no offset: conts serve
+  for (std::size_t k = 0; k < conts.size(); ++k) {
+    const std::string& closure = conts[k].closure;
     std::vector<ContinuumProfiles> own;
-    for (const auto& [b, e] : groups) own.push_back(continuum_profiles(plan.members[b].resolved, closure, *grid, wall, min_phi));
-    rep.gaps.push_back(closure_gap(own, continuum_profiles(limit, closure, *grid, wall, min_phi), d, phi_runs, T_runs,
-                                   phi0, T0));
+    for (const auto& [b, e] : groups)
+      own.push_back(continuum_profiles(plan.members[b].resolved, closure, *grid, wall, min_phi));
+    const ContinuumProfiles at_limit =
+        reference_is_limit ? conts[k] : continuum_profiles(limit, closure, *grid, wall, min_phi);
+    rep.gaps.push_back(closure_gap(own, at_limit, d, phi_runs, T_runs, phi0, T0));
   }
 
   std::vector<std::string> labels;
