@@ -41,39 +41,49 @@ double expected_normal_maximum(std::size_t n) {
 ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing) {
   if (xz.grid.dimension() != 2) throw Error("convection_intensity: needs an x-z map (2D grid)");
   const auto& vz = xz.at(fields::names::velocity_z);
-  const auto& phi = xz.at(fields::names::packing_fraction);
-  const std::size_t nx = xz.grid.nx(), nz = xz.grid.nz();
-  const auto zc = xz.grid.z_centres();
   const auto xc = xz.grid.x_centres();
+  const auto zc = xz.grid.z_centres();
+  return convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
+                                        xz.at(fields::names::packing_fraction).value},
+                              min_packing);
+}
+
+ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing) {
+  const std::size_t nx = m.nx, nz = m.nz, cells = nx * nz;
+  if (nx == 0 || nz == 0 || m.x_centres.size() != nx || m.z_centres.size() != nz || m.vz.size() != cells ||
+      m.packing.size() != cells || (!m.vz_error.empty() && m.vz_error.size() != cells))
+    throw Error(fmt::format("convection_intensity: the map's arrays do not match its {} x {} cells", nx, nz));
+  const auto& vz = m.vz;
+  const auto& phi = m.packing;
   ConvectionIntensity best;
   bool any = false;
-  const double e_n = expected_normal_maximum(nx);
+  const double e_n = m.vz_error.empty() ? 0.0 : expected_normal_maximum(nx);
   for (std::size_t iz = 0; iz < nz; ++iz) {
     bool ok = true;
     std::size_t hi = 0, lo = 0;
     for (std::size_t ix = 0; ix < nx && ok; ++ix) {
       const std::size_t k = iz * nx + ix;
-      ok = std::isfinite(phi.value[k]) && phi.value[k] >= min_packing && std::isfinite(vz.value[k]);
+      ok = std::isfinite(phi[k]) && phi[k] >= min_packing && std::isfinite(vz[k]);
       if (!ok) break;
-      if (vz.value[k] > vz.value[iz * nx + hi]) hi = ix;
-      if (vz.value[k] < vz.value[iz * nx + lo]) lo = ix;
+      if (vz[k] > vz[iz * nx + hi]) hi = ix;
+      if (vz[k] < vz[iz * nx + lo]) lo = ix;
     }
     if (!ok) continue;
     ++best.rows_used;
-    if (!vz.error.empty()) {
+    if (!m.vz_error.empty()) {
       double e2 = 0.0;
-      for (std::size_t ix = 0; ix < nx; ++ix) e2 += vz.error[iz * nx + ix] * vz.error[iz * nx + ix];
+      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
       best.noise = std::max(best.noise, e_n * std::sqrt(e2 / static_cast<double>(nx)));
     }
-    const double c = 0.5 * (vz.value[iz * nx + hi] - vz.value[iz * nx + lo]);
+    const double c = 0.5 * (vz[iz * nx + hi] - vz[iz * nx + lo]);
     if (!any || c > best.C) {
       any = true;
       best.C = c;
-      best.z = zc[iz];
-      best.x_up = xc[hi];
-      best.x_down = xc[lo];
-      const double eh = vz.error.empty() ? 0.0 : vz.error[iz * nx + hi];
-      const double el = vz.error.empty() ? 0.0 : vz.error[iz * nx + lo];
+      best.z = m.z_centres[iz];
+      best.x_up = m.x_centres[hi];
+      best.x_down = m.x_centres[lo];
+      const double eh = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + hi];
+      const double el = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + lo];
       best.error = 0.5 * std::sqrt(eh * eh + el * el);
     }
   }

@@ -806,6 +806,8 @@ std::vector<Table> make_tables() {
         number_key<&C::check, &Check::dense_threshold>("check.dense_threshold", 0.3, packing_below_close_packing),
         number_key<&C::check, &Check::min_packing>(
             "check.min_packing", 0.01, [](const Case& c) { return closed(0, close_packing(c.system.dimension)); }),
+        number_key<&C::check, &Check::convection_window>("check.convection_window", 0.0, non_negative(),
+                                                         with_drive(DriveType::vibration), Written::unless_default),
         check_across([](Reader& r, Case& c) {
           if (c.check.min_packing > c.check.dense_threshold)
             r.fail("check.min_packing", "must not exceed check.dense_threshold");

@@ -604,7 +604,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     r.mass = first.resolved.system.mass;
     r.A_f = first.system.A_f;
     r.w_f = first.system.w_f;
-    std::vector<double> a0, a0_e, a0_whole, w0, w0_e, w0_edge, w0_edge_e, I0, C, C_e, C_noise, Tt;
+    std::vector<double> a0, a0_e, a0_whole, w0, w0_e, w0_edge, w0_edge_e, I0, C, C_e, C_noise, Cw, Cw_e, Tt;
     std::vector<Profile> phi, T;
     double periods = 0;
     r.drifting = 0;
@@ -646,6 +646,11 @@ VibratedReport analyse_vibrated(const Plan& plan) {
         C_e.push_back(ci.error);
         C_noise.push_back(ci.noise);
         r.C_z = ci.z;
+        if (const auto w = j.find("convection_window"); w != j.end() && w->at("C").is_number()) {
+          r.C_window_length = w->at("window").get<double>();
+          Cw.push_back(w->at("C").get<double>());
+          Cw_e.push_back(w->at("C_error").is_number() ? w->at("C_error").get<double>() : 0.0);
+        }
       } else {
         if (z_grid)
           check_common_grid(f.grid, *z_grid, m.label);
@@ -678,6 +683,13 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       r.C_star = r.C / (r.A_f * r.w_f);  // against the shaking velocity: 1 at the thesis' onset
       r.C_star_error = r.C_error / (r.A_f * r.w_f);
       r.C_noise = analysis::mean(C_noise);
+      // Every seed must have its windows, or the seed mean would mix in fewer seeds silently.
+      if (!Cw.empty() && Cw.size() == C.size()) {
+        r.has_C_window = true;
+        std::tie(r.C_window, r.C_window_error) = over_seeds(Cw, Cw_e.front());
+        r.C_window_star = r.C_window / (r.A_f * r.w_f);
+        r.C_window_star_error = r.C_window_error / (r.A_f * r.w_f);
+      }
     }
     if (!Tt.empty()) {
       std::tie(r.total_temperature, r.total_temperature_error) = over_seeds(Tt);
@@ -722,9 +734,12 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       if (r.has_C && r.d == d) pts.push_back({r.S, &r});
     if (pts.size() < 2) continue;
     std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<double> S, Cs, Cse, Cn, Cne;
-    bool noise_known = true;
+    std::vector<double> S, Cs, Cse, Cn, Cne, Cw, Cwe;
+    bool noise_known = true, windows = true;
     for (const auto& [sv, r] : pts) {
+      windows = windows && r->has_C_window;
+      Cw.push_back(r->C_window_star);
+      Cwe.push_back(r->C_window_star_error);
       S.push_back(sv);
       Cs.push_back(r->C_star);
       Cse.push_back(r->C_star_error);
@@ -736,6 +751,8 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     on.d = d;
     on.onset = analysis::critical_strength(S, Cs, Cse, 1.0);
     if (noise_known) on.above_noise = analysis::critical_strength(S, Cn, Cne, kOnsetNoiseMultiple);
+    on.has_window = windows;
+    if (windows) on.window = analysis::critical_strength(S, Cw, Cwe, 1.0);
     // w = sqrt(S g d) / A at this size's amplitude.
     const double A = pts.front().second->A_f, g = plan.reference.system.gravity;
     auto w_of = [&](const analysis::Onset& o, double& w, double& w_error) {
@@ -745,6 +762,7 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     };
     w_of(on.onset, on.w_star, on.w_star_error);
     w_of(on.above_noise, on.w_above_noise, on.w_above_noise_error);
+    w_of(on.window, on.w_window, on.w_window_error);
     rep.onsets.push_back(on);
   }
   write_report(plan.dir, rep, [&] {

@@ -139,6 +139,7 @@ config::Case case_of(const config::Case& ref, const sc::System& s, const std::st
     c.drive.frequency = s.w_f;
     // z_cm at the same fraction of the drive period T ~ d^(1/2) (thesis: 0.05 T).
     c.run.sample_interval = ref.run.sample_interval * std::sqrt(ratio);
+    c.check.convection_window = ref.check.convection_window * std::sqrt(ratio);  // the same periods
   } else {
     c.drive.temperature = m * s.T0;  // k_B T0 = m (k_B T0 / m)
   }

@@ -115,9 +115,11 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
     if (std::find(ds.begin(), ds.end(), m.d) == ds.end()) ds.push_back(m.d);
   std::ostringstream t;
   for (double d : ds) {
-    t << "# d = " << d << ": S C C_error\n";
+    t << "# d = " << d << ": S C C_error C_window C_window_error (NaN: no windows)\n";
     for (const auto& m : r.members)
-      if (m.d == d && m.has_C) t << fmt::format("{:.9g} {:.9g} {:.9g}\n", m.S, m.C, m.C_error);
+      if (m.d == d && m.has_C)
+        t << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", m.S, m.C, m.C_error,
+                         m.has_C_window ? m.C_window : std::nan(""), m.has_C_window ? m.C_window_error : std::nan(""));
     t << "\n\n";
   }
   write_text_atomically(work / "convection.dat", t.str());
@@ -130,9 +132,15 @@ std::vector<fs::path> write_convection_plot(const fs::path& dir, const VibratedR
   s << "set multiplot layout 1,2 title '" << r.name << " (thesis Fig. 5.5)'\nset xlabel 'S'\n"
     << "set offsets graph 0.05, graph 0.05, graph 0.1, graph 0.1\n"
     << "set title '<C> / sqrt(g d_ref)'\nset key top left\nplot ";
-  for (std::size_t k = 0; k < ds.size(); ++k)
+  const bool windows = std::any_of(r.members.begin(), r.members.end(), [](const auto& m) { return m.has_C_window; });
+  for (std::size_t k = 0; k < ds.size(); ++k) {
     s << fmt::format("{}'convection.dat' index {} using 1:2:3 with yerrorlines pt 7 title 'd = {:.4g}'", k ? ", " : "",
                      k, ds[k]);
+    if (windows)
+      s << fmt::format(", 'convection.dat' index {} using 1:4:5 with yerrorlines dt 2 pt 6 title 'd = {:.4g}, "
+                       "windows'",
+                       k, ds[k]);
+  }
   s << "\nset title 'S*'\nset xlabel 'd / d_ref'\nset logscale x 2\n";
   bool any = false;
   for (const auto& on : r.onsets) any = any || on.onset.found;

@@ -287,7 +287,11 @@ std::string to_json(const VibratedReport& r) {
       {"C_noise", "the C of the cells' errors alone, a map without rolls: the largest over the rows of e_n times the "
                   "row's rms cell error, e_n the expected maximum of n standard normals"},
       {"above_noise", "the same crossing for C / C_noise and the threshold kOnsetNoiseMultiple (C above that many "
-                      "noise floors): an onset that a long average, whose C stays below A w, still has"}};
+                      "noise floors): an onset that a long average, whose C stays below A w, still has"},
+      {"C_window", "with check.convection_window: C of the x-z v_z map of each window of that length (every sample, "
+                   "particles binned by centre), averaged over the windows; error: block standard error over the "
+                   "windows' series. A window of a few periods keeps the cells' velocity noise in C"},
+      {"window", "the crossing of C_window* = C_window / (A_f w_f) = 1, as S_star"}};
   j["min_packing"] = r.min_packing;
   j["seeds"] = r.seeds;
   j["errors"] = error_source(r.seeds, "block standard errors of one run per system");
@@ -327,6 +331,13 @@ std::string to_json(const VibratedReport& r) {
       e["C_star"] = jnum(m.C_star);
       e["C_star_error"] = jnum(m.C_star_error);
       e["C_noise"] = jnum(m.C_noise);
+      if (m.has_C_window) {
+        e["C_window_length"] = m.C_window_length;
+        e["C_window"] = jnum(m.C_window);
+        e["C_window_error"] = jnum(m.C_window_error);
+        e["C_window_star"] = jnum(m.C_window_star);
+        e["C_window_star_error"] = jnum(m.C_window_star_error);
+      }
     } else {
       e["total_temperature_per_mass"] = jnum(m.total_temperature);
       e["total_temperature_per_mass_error"] = jnum(m.total_temperature_error);
@@ -335,7 +346,17 @@ std::string to_json(const VibratedReport& r) {
   }
   j["fits"] = {{"a0", wfit_json(r.a0_fit)}, {"w0", wfit_json(r.w0_fit)}};
   j["onsets"] = nlohmann::json::array();
-  for (const auto& o : r.onsets)
+  auto crossing = [](const analysis::Onset& on, double w, double w_error, const char* threshold_name,
+                     double threshold) {
+    return nlohmann::json{{"found", on.found},
+                          {"S", jnum(on.S_star)},
+                          {"S_error", jnum(on.error)},
+                          {"S_bracket", {jnum(on.S_lo), jnum(on.S_hi)}},
+                          {"w", jnum(w)},
+                          {"w_error", jnum(w_error)},
+                          {threshold_name, threshold}};
+  };
+  for (const auto& o : r.onsets) {
     j["onsets"].push_back({{"d", o.d},
                            {"found", o.onset.found},
                            {"S_star", jnum(o.onset.S_star)},
@@ -346,14 +367,11 @@ std::string to_json(const VibratedReport& r) {
                            {"w_star", jnum(o.w_star)},
                            {"w_star_error", jnum(o.w_star_error)},
                            {"threshold_C_star", jnum(o.onset.threshold)},
-                           {"above_noise",
-                            {{"found", o.above_noise.found},
-                             {"S", jnum(o.above_noise.S_star)},
-                             {"S_error", jnum(o.above_noise.error)},
-                             {"S_bracket", {jnum(o.above_noise.S_lo), jnum(o.above_noise.S_hi)}},
-                             {"w", jnum(o.w_above_noise)},
-                             {"w_error", jnum(o.w_above_noise_error)},
-                             {"threshold_C_over_noise", kOnsetNoiseMultiple}}}});
+                           {"above_noise", crossing(o.above_noise, o.w_above_noise, o.w_above_noise_error,
+                                                    "threshold_C_over_noise", kOnsetNoiseMultiple)}});
+    if (o.has_window)
+      j["onsets"].back()["window"] = crossing(o.window, o.w_window, o.w_window_error, "threshold_C_star", 1.0);
+  }
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) j["plots"].push_back(p.filename().string());
   j["provenance"] = provenance_json(r.provenance);
@@ -391,7 +409,11 @@ std::string to_markdown(const VibratedReport& r) {
                      of_seeds("edge", m.seeds - m.w0_seeds - m.w0_unmeasured) +
                          (m.w0_unmeasured > 0 && m.w0_unmeasured < m.seeds ? of_seeds("not measured", m.w0_unmeasured) : ""),
                      json_num(m.I0),
-                     m.has_C ? pm(m.C, m.C_error) + fmt::format(" (C* {:.3g})", m.C_star) : std::string("-"),
+                     m.has_C ? pm(m.C, m.C_error) + fmt::format(" (C* {:.3g})", m.C_star) +
+                                   (m.has_C_window ? fmt::format("; window {:.3g}: {} (C* {:.3g})", m.C_window_length,
+                                                                 pm(m.C_window, m.C_window_error), m.C_window_star)
+                                                   : std::string())
+                             : std::string("-"),
                      m.has_C ? std::string("-") : pm(m.total_temperature, m.total_temperature_error), m.events, m.cpu_seconds,
                      m.events_per_cpu_second, m.periods_per_cpu_second);
   }
@@ -424,6 +446,17 @@ std::string to_markdown(const VibratedReport& r) {
       o << fmt::format("| {:.6g} | {} | {} |\n", on.d,
                        cells(on.onset, on.w_star, on.w_star_error, "C* stays below 1 (no onset on this grid)"),
                        cells(on.above_noise, on.w_above_noise, on.w_above_noise_error, "not on this grid"));
+    const auto windowed = std::find_if(r.members.begin(), r.members.end(), [](const auto& m) { return m.has_C_window; });
+    if (std::any_of(r.onsets.begin(), r.onsets.end(), [](const auto& on) { return on.has_window; })) {
+      o << fmt::format("\nWith C averaged over windows of {:.3g} time units (check.convection_window; a short window "
+                       "keeps the cells' velocity noise in C): S where the windows' C* crosses 1.\n\n"
+                       "| d | S (C_window* = 1) | bracket | w |\n|---|---|---|---|\n",
+                       windowed->C_window_length);
+      for (const auto& on : r.onsets)
+        if (on.has_window)
+          o << fmt::format("| {:.6g} | {} |\n", on.d,
+                           cells(on.window, on.w_window, on.w_window_error, "C_window* does not cross 1 on this grid"));
+    }
   }
   for (const auto& p : r.plots)
     if (p.extension() == ".png") o << "\n![" << p.stem().string() << "](" << p.filename().string() << ")\n";

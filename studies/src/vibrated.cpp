@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@
 #include "gw/compare/units.hpp"
 #include "gw/particles/simulation.hpp"
 #include "gw/runs/run.hpp"
+#include "convection_window.hpp"
 
 namespace gw::studies {
 namespace fs = std::filesystem;
@@ -86,15 +88,25 @@ class VibratedRun {
     if (run_.stage() == "averaging") {
       const auto file = run_.saved_part("cg");
       if (!file) throw InputError("checkpoint " + (out / "checkpoint").string() + " has no coarse-grainer");
+      std::unique_ptr<ConvectionWindows<D>> windows;
+      if (const auto wo = window_options()) {
+        const auto wfile = run_.saved_part("cw");
+        if (!wfile)
+          throw InputError("checkpoint " + (out / "checkpoint").string() + " has no convection windows");
+        windows = std::make_unique<ConvectionWindows<D>>(ConvectionWindows<D>::load_state(*wfile, *wo));
+      }
       attach(std::make_unique<coarsegrain::CoarseGrainer<D>>(
-          coarsegrain::CoarseGrainer<D>::load_state(*file, member_cg_options(c_, o_.fields))));
+                 coarsegrain::CoarseGrainer<D>::load_state(*file, member_cg_options(c_, o_.fields))),
+             std::move(windows));
     }
   }
 
   void run() {
     if (run_.stage() == "equilibration") {
       run_.advance(times_.equilibration, "equilibration");
-      attach(std::make_unique<coarsegrain::CoarseGrainer<D>>(member_cg_options(c_, o_.fields)));
+      const auto wo = window_options();
+      attach(std::make_unique<coarsegrain::CoarseGrainer<D>>(member_cg_options(c_, o_.fields)),
+             wo ? std::make_unique<ConvectionWindows<D>>(*wo) : nullptr);
       run_.set_stage("averaging");
     }
     run_.advance(times_.end, "averaging");
@@ -110,6 +122,7 @@ class VibratedRun {
   runs::Run<D> run_;
   std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg_;
   EveryKthSample<D> every_;
+  std::unique_ptr<ConvectionWindows<D>> windows_;  // check.convection_window > 0, x-z members only
 
   static runs::Options run_options(const config::Case& c, const fs::path& out, const VibratedRunOptions& o) {
     runs::Options r = compare::run_options(c, out / "checkpoint", true, o.stop_at);
@@ -118,12 +131,32 @@ class VibratedRun {
     return r;
   }
 
-  void attach(std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg) {
+  /// The windows see every sample (C of a window of a few periods needs them all) on the
+  /// coarse-grainer's cells.
+  std::optional<typename ConvectionWindows<D>::Options> window_options() const {
+    if (o_.fields != MemberFields::xz || !(c_.check.convection_window > 0)) return std::nullopt;
+    const auto cg = member_cg_options(c_, o_.fields);
+    typename ConvectionWindows<D>::Options w;
+    w.samples_per_window =
+        std::max<std::int64_t>(1, std::llround(c_.check.convection_window / c_.run.sample_interval));
+    w.bin = cg.bin;
+    w.z_min = cg.z_min;
+    w.z_max = cg.z_max;
+    w.min_packing = c_.check.min_packing;
+    return w;
+  }
+
+  void attach(std::unique_ptr<coarsegrain::CoarseGrainer<D>> cg, std::unique_ptr<ConvectionWindows<D>> windows) {
     cg_ = std::move(cg);
     every_.target = cg_.get();
     every_.dt = run_.engine().params().sample_interval;
     run_.engine().add_observer(&every_);
     run_.add_part({"cg", [g = cg_.get()](const fs::path& p) { g->save_state(p); }});
+    windows_ = std::move(windows);
+    if (windows_) {
+      run_.engine().add_observer(windows_.get());
+      run_.add_part({"cw", [w = windows_.get()](const fs::path& p) { w->save_state(p); }});
+    }
   }
 
   void finish() {
@@ -183,6 +216,16 @@ class VibratedRun {
     j["wall_seconds"] = run_.wall_seconds();
     j["events_per_cpu_second"] = cpu > 0 ? static_cast<double>(run_.engine().stats().events) / cpu : 0.0;
     j["fields"] = to_string(o_.fields);
+    if (windows_) {
+      const WindowedC w = windows_->result();
+      const double V = u_.to_case(1.0, units::velocity);
+      j["convection_window"] = {{"window", c_.check.convection_window},
+                                {"samples_per_window", window_options()->samples_per_window},
+                                {"windows", w.windows},
+                                {"skipped", w.skipped},
+                                {"C", std::isfinite(w.C) ? nlohmann::json(w.C * V) : nlohmann::json()},
+                                {"C_error", std::isfinite(w.error) ? nlohmann::json(w.error * V) : nlohmann::json()}};
+    }
     write_text_atomically(out_ / "member.json", j.dump(2) + "\n");
     run_.finish();
   }
@@ -204,6 +247,16 @@ void run_vibrated_member(const config::Case& c, const fs::path& output_dir, cons
                                  "{}) are fewer than 16 per block for the {} LFO error blocks",
                                  c.info.name, c.run.duration, std::floor(samples), c.run.sample_interval,
                                  options.lfo_blocks));
+  if (const double w = c.check.convection_window; w > 0) {
+    if (options.fields != MemberFields::xz)
+      throw InputError(fmt::format("case '{}': key 'check.convection_window' = {}: windows of C need x-z maps "
+                                   "(a wide box), not z profiles",
+                                   c.info.name, w));
+    if (w < c.run.sample_interval || 2.0 * w > c.run.duration)
+      throw InputError(fmt::format("case '{}': key 'check.convection_window' = {}: must lie between "
+                                   "run.sample_interval = {} and half of run.duration = {}",
+                                   c.info.name, w, c.run.sample_interval, c.run.duration));
+  }
   fs::create_directories(output_dir);
   const OutputLock lock(output_dir);
   install_interrupt_handler();

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "gw/analysis/statistics.hpp"
 #include "gw/common/error.hpp"
 #include "gw/config/case.hpp"
@@ -679,6 +681,46 @@ TEST(StudyVibratedValidation, InterruptedMemberResumesBitForBit) {
   };
   for (const char* key : {"a0", "a0_error", "w0", "w0_error", "events"})
     EXPECT_EQ(field(member(whole), key), field(member(split), key)) << key;
+}
+
+// The same for an x-z member with windows of C (a 20 x 5 narrow box, N = 1200, 10 + 20 time
+// units): the windows' open sums and closed C come back from the checkpoint, so their <C> and
+// count are the uninterrupted run's; window lengths the run cannot hold are refused by key.
+TEST(StudyVibratedValidation, InterruptedWideMemberResumesItsWindowsBitForBit) {
+  const auto c = config::load_case("convection-narrow", {"system.lateral_size=[20, 5]", "run.equilibration=10",
+                                                         "run.duration=20", "check.convection_window=0.5"});
+  const auto whole = scratch("vibxz-whole"), split = scratch("vibxz-split");
+  st::VibratedRunOptions o;
+  o.fields = st::MemberFields::xz;
+  st::run_vibrated_member(c, whole, o);
+  for (double stop : {5.0, 20.2}) {  // in the transient, and inside a window while averaging
+    st::VibratedRunOptions s = o;
+    s.stop_at = stop;
+    EXPECT_THROW(st::run_vibrated_member(c, split, s), Error);
+  }
+  st::run_vibrated_member(c, split, o);
+  auto windows = [](const fs::path& d) {
+    std::ifstream in(d / "member.json");
+    return nlohmann::json::parse(in).at("convection_window");
+  };
+  const auto a = windows(whole), b = windows(split);
+  EXPECT_EQ(a, b);
+  // 53 samples of T / 20 (T = 2 pi / 33.4) per window: 0.499 time units, 40 in the 20 averaged.
+  EXPECT_EQ(a.at("samples_per_window").get<int>(), 53);
+  EXPECT_EQ(a.at("windows").get<int>() + a.at("skipped").get<int>(), 40);
+  EXPECT_GT(a.at("C").get<double>(), 0.0);
+  EXPECT_GT(a.at("C_error").get<double>(), 0.0);
+  for (const char* bad : {"check.convection_window=0.001", "check.convection_window=15"}) {
+    const auto b2 = config::load_case("convection-narrow", {"run.duration=20", bad});
+    try {
+      st::run_vibrated_member(b2, scratch("vibxz-bad"), o);
+      FAIL() << bad << ": expected a refusal";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'check.convection_window'"), std::string::npos) << e.what();
+    }
+  }
+  const auto column = config::load_case("column-vibrated", {"check.convection_window=0.5"});
+  EXPECT_THROW(st::run_vibrated_member(column, scratch("vib-window-z"), st::VibratedRunOptions{}), InputError);
 }
 
 #endif

@@ -4,6 +4,7 @@
 // (docs/analysis.md).
 #include <cstddef>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "gw/fields/field_set.hpp"
@@ -27,6 +28,16 @@ struct ConvectionIntensity {
 /// Throws gw::Error if the set is not an x-z map, lacks velocity_z or packing_fraction, or no row
 /// qualifies.
 ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing);
+
+/// An x-z map as plain arrays, cell (ix, iz) at iz * nx + ix: what the FieldSet form reads, and
+/// what an observer that bins particles itself hands over. vz_error may be empty (no noise floor).
+struct XZMapView {
+  std::size_t nx = 0, nz = 0;
+  std::span<const double> x_centres, z_centres;  // nx and nz entries
+  std::span<const double> vz, vz_error, packing;
+};
+/// As above; throws gw::Error if the arrays' sizes do not match nx and nz, or no row qualifies.
+ConvectionIntensity convection_intensity(const XZMapView& map, double min_packing);
 
 /// E[max of n independent standard normals] (0 for n = 1; 1/sqrt(pi) for n = 2), by quadrature.
 double expected_normal_maximum(std::size_t n);

@@ -175,6 +175,7 @@ struct Check {
   double wall_layer = 1.0;       // z below this is excluded from deviations
   double dense_threshold = 0.3;  // packing fraction separating dense from dilute
   double min_packing = 0.01;     // cells more dilute than this (the empty top) are not compared
+  double convection_window = 0.0;  // vibrated x-z study members: C also over windows this long (0: not)
   CheckBasis basis = CheckBasis::measured_gap;  // how the [check.<field>] tolerances were set
   std::map<std::string, Tolerance> fields;  // keys from check_fields()
   bool operator==(const Check&) const = default;

@@ -113,6 +113,9 @@ struct VibratedMemberResult {
   double C = 0.0, C_error = 0.0, C_z = 0.0;
   double C_star = 0.0, C_star_error = 0.0;  // C / (A_f w_f): the convection against the shaking velocity
   double C_noise = 0.0;  // the C of the cells' errors alone (analysis::ConvectionIntensity::noise), seed mean
+  bool has_C_window = false;  // check.convection_window > 0: <C> over windows of that length
+  double C_window_length = 0.0;  // [sqrt(d_ref/g)]
+  double C_window = 0.0, C_window_error = 0.0, C_window_star = 0.0, C_window_star_error = 0.0;
   double total_temperature = 0.0, total_temperature_error = 0.0;  // z members: k_B T_t / m (Fig. 5.3b)
   std::uint64_t events = 0;         // summed over the seeds, as the CPU seconds
   double cpu_seconds = 0.0, events_per_cpu_second = 0.0;
@@ -123,9 +126,10 @@ struct VibratedMemberResult {
 /// is where C rises above this many times its noise floor.
 inline constexpr double kOnsetNoiseMultiple = 5.0;
 
-/// The onset of convection of one size: S* where C* = C / (A w) crosses 1 (thesis ch. 4), and S
-/// where C / C_noise crosses kOnsetNoiseMultiple, each with its grid bracket and the drive
-/// frequency w = sqrt(S g d) / A there (the thesis' w_c).
+/// The onset of convection of one size: S* where C* = C / (A w) crosses 1 (thesis ch. 4), S
+/// where C / C_noise crosses kOnsetNoiseMultiple, and (with check.convection_window) S where the
+/// windows' C* crosses 1, each with its grid bracket and the drive frequency w = sqrt(S g d) / A
+/// there (the thesis' w_c).
 struct OnsetResult {
   double d = 0.0;
   analysis::Onset onset;
@@ -133,6 +137,9 @@ struct OnsetResult {
   analysis::Onset above_noise;
   double w_above_noise = std::numeric_limits<double>::quiet_NaN();
   double w_above_noise_error = std::numeric_limits<double>::quiet_NaN();
+  bool has_window = false;
+  analysis::Onset window;
+  double w_window = std::numeric_limits<double>::quiet_NaN(), w_window_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct VibratedReport {
