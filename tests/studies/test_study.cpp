@@ -490,6 +490,51 @@ TEST(StudyPlots, ConvectionPlotWithoutAnOnset) {
   }
 }
 
+// With windows of C the report carries C_window per member and the windows' own onset, in the
+// JSON and the markdown, and the plot draws them beside C.
+TEST(StudyReport, WindowsOfCAndTheirOnset) {
+  st::VibratedReport r;
+  r.name = "windows";
+  for (double S : {9.0, 11.2, 14.0}) {
+    st::VibratedMemberResult m;
+    m.d = 1.0;
+    m.S = S;
+    m.A_f = 0.1;
+    m.w_f = std::sqrt(S) / 0.1;
+    m.has_C = true;
+    m.C = 0.05;
+    m.C_error = 0.01;
+    m.has_C_window = true;
+    m.C_window_length = 0.5;
+    m.C_window_star = 0.8 + 0.1 * (S - 9.0);  // crosses 1 at S = 11
+    m.C_window_star_error = 0.01;
+    m.C_window = m.C_window_star * m.A_f * m.w_f;
+    m.C_window_error = 0.01 * m.A_f * m.w_f;
+    r.members.push_back(m);
+  }
+  st::OnsetResult on;
+  on.d = 1.0;
+  on.has_window = true;
+  on.window = analysis::critical_strength({9.0, 11.2, 14.0}, {0.8, 1.02, 1.3}, {0.01, 0.01, 0.01}, 1.0);
+  on.w_window = std::sqrt(on.window.S_star) / 0.1;
+  r.onsets.push_back(on);
+  const auto j = nlohmann::json::parse(st::to_json(r));
+  EXPECT_DOUBLE_EQ(j["members"][1]["C_window_star"].get<double>(), 1.02);
+  EXPECT_TRUE(j["onsets"][0]["window"]["found"].get<bool>());
+  EXPECT_NEAR(j["onsets"][0]["window"]["S"].get<double>(), 9.0 + 2.2 * 0.2 / 0.22, 1e-12);
+  EXPECT_FALSE(j["onsets"][0]["above_noise"]["found"].get<bool>());
+  const auto md = st::to_markdown(r);
+  EXPECT_NE(md.find("window 0.5:"), std::string::npos) << md;
+  EXPECT_NE(md.find("S (C_window* = 1)"), std::string::npos) << md;
+  const auto dir = scratch("windows");
+  fs::create_directories(dir);
+  try {
+    EXPECT_FALSE(st::write_convection_plot(dir, r).empty());
+  } catch (const Error& e) {
+    EXPECT_FALSE(compare::plotting_available()) << "gnuplot is there but failed: " << e.what();
+  }
+}
+
 // --seeds K: K consecutive members per system, seeds run.seed + k, one table row per system.
 TEST(StudyPlan, SeedsMakeConsecutiveMembersOfOneGroup) {
   const auto ref = config::load_case("column-quasielastic", {"run.seed=7"});
