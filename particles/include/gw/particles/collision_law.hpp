@@ -115,6 +115,8 @@ struct WaltonTangential {
   double beta0 = -1.0;
   double mu_s = 0.0;
   double mu_d = 0.0;
+  /// Whether the tangential part takes energy: not for beta0 = -1 (perfectly smooth) or mu_s = 0.
+  bool dissipates() const { return beta0 > -1.0 && mu_s > 0.0; }
 };
 
 namespace detail {
@@ -179,7 +181,7 @@ void collide_rough(PairContact<D>& c, double tc, double v_min, RestitutionOf r_o
   double vn = 0;
   for (int a = 0; a < D; ++a) vn += (vi[a] - vj[a]) * c.n[a];
   // A collision is dissipative unless e_n = 1 and the tangential part is switched off.
-  const bool dissipative = tan.beta0 > -1.0 && tan.mu_s > 0.0;
+  const bool dissipative = tan.dissipates();
   double r = 1.0;
   bool tangential = false;
   if (tc > 0 && (c.since_i < tc || c.since_j < tc)) {
@@ -322,7 +324,7 @@ class RoughWall final : public WallLaw<D> {
     Vec<D>& v = *c.v;
     const double speed = std::fabs(v[c.axis]);
     // A law is dissipative unless e_w = 1 and the tangential part is switched off (as for pairs).
-    c.elastic_by_tc = c.recent && (e_ < 1.0 || (tan_.beta0 > -1.0 && tan_.mu_s > 0.0));
+    c.elastic_by_tc = c.recent && (e_ < 1.0 || tan_.dissipates());
     const bool tangential = !c.recent && !(v_min_ > 0 && speed < v_min_);
     const double e = (e_ < 1.0 && tangential) ? e_ : 1.0;
     Vec<D> N{};
