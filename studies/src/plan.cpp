@@ -245,6 +245,10 @@ Plan make_plan(const config::Case& reference, const std::vector<double>& ds, con
     throw InputError(fmt::format("case '{}': key 'coarsegrain.z_max' must be set (> 0) for a vibrated study "
                                  "(the common grid; there is no continuum height rule for a vibrated bed)",
                                  reference.info.name));
+  if (reference.check.convection_window > 0 && options.container != sc::Container::wide)
+    throw InputError(fmt::format("case '{}': key 'check.convection_window' = {}: windows of C need the x-z maps "
+                                 "of a wide container (--container wide or --S)",
+                                 reference.info.name, reference.check.convection_window));
   p.strengths = options.strengths;
   if (options.seeds < 1) throw InputError("--seeds 0: a study needs at least one run per system");
   if (reference.run.seed > std::numeric_limits<std::uint64_t>::max() - (options.seeds - 1))

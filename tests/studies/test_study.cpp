@@ -247,6 +247,10 @@ TEST(StudyVibratedPlan, FamiliesOverStrengthAndResolvedCases) {
   EXPECT_THROW(st::make_plan(config::load_case("column-vibrated", {"coarsegrain.z_max=0"}), {1.0},
                              scratch("vplan3"), "x"),
                InputError);
+  // Windows of C need x-z maps: refused for a column study before anything runs.
+  EXPECT_THROW(st::make_plan(config::load_case("column-vibrated", {"check.convection_window=0.5"}), {1.0},
+                             scratch("vplan4"), "x"),
+               InputError);
   EXPECT_THROW(st::parse_strength_list("9,,3"), InputError);
   EXPECT_THROW(st::parse_strength_list("9,-1"), InputError);
   EXPECT_THROW(st::parse_strength_list("9,9"), InputError);
