@@ -43,9 +43,12 @@ ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_
   const auto& vz = xz.at(fields::names::velocity_z);
   const auto xc = xz.grid.x_centres();
   const auto zc = xz.grid.z_centres();
-  return convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
-                                        xz.at(fields::names::packing_fraction).value},
-                              min_packing);
+  const auto ci = convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
+                                                  xz.at(fields::names::packing_fraction).value},
+                                        min_packing);
+  if (ci.rows_used == 0)
+    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
+  return ci;
 }
 
 ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing) {
@@ -56,7 +59,6 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
   const auto& vz = m.vz;
   const auto& phi = m.packing;
   ConvectionIntensity best;
-  bool any = false;
   const double e_n = m.vz_error.empty() ? 0.0 : expected_normal_maximum(nx);
   for (std::size_t iz = 0; iz < nz; ++iz) {
     bool ok = true;
@@ -76,8 +78,7 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
       best.noise = std::max(best.noise, e_n * std::sqrt(e2 / static_cast<double>(nx)));
     }
     const double c = 0.5 * (vz[iz * nx + hi] - vz[iz * nx + lo]);
-    if (!any || c > best.C) {
-      any = true;
+    if (best.rows_used == 1 || c > best.C) {
       best.C = c;
       best.z = m.z_centres[iz];
       best.x_up = m.x_centres[hi];
@@ -87,8 +88,6 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
       best.error = 0.5 * std::sqrt(eh * eh + el * el);
     }
   }
-  if (!any)
-    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
   return best;
 }
 

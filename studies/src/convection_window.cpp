@@ -78,14 +78,9 @@ void ConvectionWindows<D>::close_window() {
   }
   for (std::size_t i = 0; i < nx_; ++i) xc[i] = x0_ + (static_cast<double>(i) + 0.5) * dx_;
   for (std::size_t i = 0; i < nz_; ++i) zc[i] = o_.z_min + (static_cast<double>(i) + 0.5) * o_.bin;
-  bool any_row = false;
-  for (std::size_t iz = 0; iz < nz_ && !any_row; ++iz) {
-    bool full = true;
-    for (std::size_t ix = 0; ix < nx_ && full; ++ix) full = phi[iz * nx_ + ix] >= o_.min_packing && count_[iz * nx_ + ix] > 0;
-    any_row = full;
-  }
-  if (any_row)
-    C_.push_back(analysis::convection_intensity(analysis::XZMapView{nx_, nz_, xc, zc, vz, {}, phi}, o_.min_packing).C);
+  const auto ci = analysis::convection_intensity(analysis::XZMapView{nx_, nz_, xc, zc, vz, {}, phi}, o_.min_packing);
+  if (ci.rows_used > 0)
+    C_.push_back(ci.C);
   else
     ++skipped_;
   std::fill(count_.begin(), count_.end(), 0.0);

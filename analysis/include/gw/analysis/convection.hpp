@@ -36,7 +36,8 @@ struct XZMapView {
   std::span<const double> x_centres, z_centres;  // nx and nz entries
   std::span<const double> vz, vz_error, packing;
 };
-/// As above; throws gw::Error if the arrays' sizes do not match nx and nz, or no row qualifies.
+/// As above, except that a map without a qualifying row gives rows_used = 0 (and C = 0) instead of
+/// an error; throws gw::Error if the arrays' sizes do not match nx and nz.
 ConvectionIntensity convection_intensity(const XZMapView& map, double min_packing);
 
 /// E[max of n independent standard normals] (0 for n = 1; 1/sqrt(pi) for n = 2), by quadrature.
