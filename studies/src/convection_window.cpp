@@ -47,9 +47,9 @@ void ConvectionWindows<D>::set_grid(const particles::BoxView<D>& box) {
   for (int a = 1; a < D - 1; ++a) depth *= box.hi[static_cast<std::size_t>(a)] - box.lo[static_cast<std::size_t>(a)];
   dx_ = lx / static_cast<double>(nx_);
   cell_volume_ = dx_ * o_.bin * depth;
-  count_.assign(nx_ * nz_, 0.0);
+  mass_.assign(nx_ * nz_, 0.0);
   volume_.assign(nx_ * nz_, 0.0);
-  vz_.assign(nx_ * nz_, 0.0);
+  pz_.assign(nx_ * nz_, 0.0);
 }
 
 template <int D>
@@ -60,9 +60,9 @@ void ConvectionWindows<D>::on_sample(const particles::Snapshot<D>& s) {
     if (fz < 0 || fz >= static_cast<double>(nz_)) continue;  // above the grid (or below the lab-frame floor)
     const auto ix = static_cast<std::size_t>(std::clamp(fx, 0.0, static_cast<double>(nx_ - 1)));
     const std::size_t k = static_cast<std::size_t>(fz) * nx_ + ix;
-    count_[k] += 1.0;
+    mass_[k] += s.mass[i];
     volume_[k] += particle_volume<D>(s.diameter[i]);
-    vz_[k] += s.velocity[i][D - 1];
+    pz_[k] += s.mass[i] * s.velocity[i][D - 1];
   }
   if (++in_window_ == o_.samples_per_window) close_window();
 }
@@ -73,7 +73,7 @@ void ConvectionWindows<D>::close_window() {
   std::vector<double> vz(n), phi(n), xc(nx_), zc(nz_);
   const double per = 1.0 / (static_cast<double>(in_window_) * cell_volume_);
   for (std::size_t k = 0; k < n; ++k) {
-    vz[k] = count_[k] > 0 ? vz_[k] / count_[k] : std::nan("");
+    vz[k] = mass_[k] > 0 ? pz_[k] / mass_[k] : std::nan("");
     phi[k] = volume_[k] * per;
   }
   for (std::size_t i = 0; i < nx_; ++i) xc[i] = x0_ + (static_cast<double>(i) + 0.5) * dx_;
@@ -83,9 +83,9 @@ void ConvectionWindows<D>::close_window() {
     C_.push_back(ci.C);
   else
     ++skipped_;
-  std::fill(count_.begin(), count_.end(), 0.0);
+  std::fill(mass_.begin(), mass_.end(), 0.0);
   std::fill(volume_.begin(), volume_.end(), 0.0);
-  std::fill(vz_.begin(), vz_.end(), 0.0);
+  std::fill(pz_.begin(), pz_.end(), 0.0);
   in_window_ = 0;
 }
 
@@ -120,9 +120,9 @@ void ConvectionWindows<D>::save_state(const std::filesystem::path& path) const {
   j["dx"] = dx_;
   j["cell_volume"] = cell_volume_;
   j["in_window"] = in_window_;
-  j["count"] = count_;
+  j["mass"] = mass_;
   j["volume"] = volume_;
-  j["vz"] = vz_;
+  j["pz"] = pz_;
   j["C"] = C_;
   j["skipped"] = skipped_;
   write_text_atomically(path, j.dump() + "\n");
@@ -151,13 +151,13 @@ ConvectionWindows<D> ConvectionWindows<D>::load_state(const std::filesystem::pat
     w.dx_ = j.at("dx").get<double>();
     w.cell_volume_ = j.at("cell_volume").get<double>();
     w.in_window_ = j.at("in_window").get<std::int64_t>();
-    w.count_ = j.at("count").get<std::vector<double>>();
+    w.mass_ = j.at("mass").get<std::vector<double>>();
     w.volume_ = j.at("volume").get<std::vector<double>>();
-    w.vz_ = j.at("vz").get<std::vector<double>>();
+    w.pz_ = j.at("pz").get<std::vector<double>>();
     w.C_ = j.at("C").get<std::vector<double>>();
     w.skipped_ = j.at("skipped").get<std::int64_t>();
     const std::size_t n = w.nx_ * w.nz_;
-    if (w.count_.size() != n || w.volume_.size() != n || w.vz_.size() != n) throw bad("sums do not match the grid");
+    if (w.mass_.size() != n || w.volume_.size() != n || w.pz_.size() != n) throw bad("sums do not match the grid");
     return w;
   } catch (const nlohmann::json::exception& e) {
     throw bad(e.what());

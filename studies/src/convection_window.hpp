@@ -21,11 +21,11 @@ struct WindowedC {
 };
 
 /// Bins every sample's particles by centre into x-z cells (bin x bin, the whole depth in y, x over
-/// the box, z from z_min to z_max in the lab frame) and sums their count, volume and v_z; at the
-/// end of each window of `samples_per_window` samples takes C of the window's map (v_z the mean of
-/// its particles', packing fraction their volume over the window's cell volume) over the rows whose
-/// every cell has packing >= min_packing, and starts the next window. The grid is fixed by the
-/// first sample's box.
+/// the box, z from z_min to z_max in the lab frame) and sums their mass, volume and momentum p_z; at
+/// the end of each window of `samples_per_window` samples takes C of the window's map (v_z = p_z /
+/// mass, as the coarse-grainer's; packing fraction their volume over the window's cell volume) over
+/// the rows whose every cell has packing >= min_packing, and starts the next window. The grid is
+/// fixed by the first sample's box.
 template <int D>
 class ConvectionWindows final : public particles::Observer<D> {
  public:
@@ -53,7 +53,7 @@ class ConvectionWindows final : public particles::Observer<D> {
   std::size_t nx_ = 0, nz_ = 0;  // 0 until the first sample fixes the grid
   double x0_ = 0.0, dx_ = 1.0, cell_volume_ = 0.0;
   std::int64_t in_window_ = 0;   // samples summed into the open window
-  std::vector<double> count_, volume_, vz_;
+  std::vector<double> mass_, volume_, pz_;
   std::vector<double> C_;        // one per closed window with a qualifying row
   std::int64_t skipped_ = 0;
 
