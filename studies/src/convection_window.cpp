@@ -28,6 +28,12 @@ double particle_volume(double diameter) {
 
 }  // namespace
 
+nlohmann::json series_json(const std::vector<double>& C, double scale) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double c : C) a.push_back(std::isfinite(c) ? nlohmann::json(c * scale) : nlohmann::json());
+  return a;
+}
+
 template <int D>
 ConvectionWindows<D>::ConvectionWindows(const Options& o) : o_(o) {
   if (o.samples_per_window < 1)
@@ -79,10 +85,7 @@ void ConvectionWindows<D>::close_window() {
   for (std::size_t i = 0; i < nx_; ++i) xc[i] = x0_ + (static_cast<double>(i) + 0.5) * dx_;
   for (std::size_t i = 0; i < nz_; ++i) zc[i] = o_.z_min + (static_cast<double>(i) + 0.5) * o_.bin;
   const auto ci = analysis::convection_intensity(analysis::XZMapView{nx_, nz_, xc, zc, vz, {}, phi}, o_.min_packing);
-  if (ci.rows_used > 0)
-    C_.push_back(ci.C);
-  else
-    ++skipped_;
+  C_.push_back(ci.rows_used > 0 ? ci.C : std::nan(""));
   std::fill(mass_.begin(), mass_.end(), 0.0);
   std::fill(volume_.begin(), volume_.end(), 0.0);
   std::fill(pz_.begin(), pz_.end(), 0.0);
@@ -92,13 +95,16 @@ void ConvectionWindows<D>::close_window() {
 template <int D>
 WindowedC ConvectionWindows<D>::result() const {
   WindowedC r;
-  r.windows = static_cast<std::int64_t>(C_.size());
-  r.skipped = skipped_;
-  if (C_.empty()) {
+  std::vector<double> measured;
+  for (double c : C_)
+    if (std::isfinite(c)) measured.push_back(c);
+  r.windows = static_cast<std::int64_t>(measured.size());
+  r.skipped = static_cast<std::int64_t>(C_.size() - measured.size());
+  if (measured.empty()) {
     r.C = r.error = std::nan("");
     return r;
   }
-  const auto e = analysis::block_average(C_);
+  const auto e = analysis::block_average(measured);
   r.C = e.mean;
   r.error = e.error;
   return r;
@@ -123,8 +129,7 @@ void ConvectionWindows<D>::save_state(const std::filesystem::path& path) const {
   j["mass"] = mass_;
   j["volume"] = volume_;
   j["pz"] = pz_;
-  j["C"] = C_;
-  j["skipped"] = skipped_;
+  j["C"] = series_json(C_, 1.0);
   write_text_atomically(path, j.dump() + "\n");
 }
 
@@ -154,8 +159,7 @@ ConvectionWindows<D> ConvectionWindows<D>::load_state(const std::filesystem::pat
     w.mass_ = j.at("mass").get<std::vector<double>>();
     w.volume_ = j.at("volume").get<std::vector<double>>();
     w.pz_ = j.at("pz").get<std::vector<double>>();
-    w.C_ = j.at("C").get<std::vector<double>>();
-    w.skipped_ = j.at("skipped").get<std::int64_t>();
+    for (const auto& c : j.at("C")) w.C_.push_back(c.is_null() ? std::nan("") : c.get<double>());
     const std::size_t n = w.nx_ * w.nz_;
     if (w.mass_.size() != n || w.volume_.size() != n || w.pz_.size() != n) throw bad("sums do not match the grid");
     return w;

@@ -8,9 +8,14 @@
 #include <filesystem>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "gw/particles/observer.hpp"
 
 namespace gw::studies {
+
+/// A series of C as JSON, each value times `scale`, null for NaN.
+nlohmann::json series_json(const std::vector<double>& C, double scale);
 
 /// <C> over windows and its block error (gw::analysis::block_average over the windows' series),
 /// in particle units.
@@ -41,6 +46,9 @@ class ConvectionWindows final : public particles::Observer<D> {
 
   /// The windows so far (a window still open is not counted).
   WindowedC result() const;
+  /// C of every closed window in order (NaN: no qualifying row); window k spans samples
+  /// [k K, (k + 1) K) after the first.
+  const std::vector<double>& series() const { return C_; }
 
   /// Writes everything needed to continue (grid, the open window's sums, the closed windows' C)
   /// atomically to `path`; load_state continues exactly where it stopped.
@@ -54,8 +62,7 @@ class ConvectionWindows final : public particles::Observer<D> {
   double x0_ = 0.0, dx_ = 1.0, cell_volume_ = 0.0;
   std::int64_t in_window_ = 0;   // samples summed into the open window
   std::vector<double> mass_, volume_, pz_;
-  std::vector<double> C_;        // one per closed window with a qualifying row
-  std::int64_t skipped_ = 0;
+  std::vector<double> C_;        // one per closed window; NaN without a qualifying row
 
   void set_grid(const particles::BoxView<D>& box);
   void close_window();

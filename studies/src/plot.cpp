@@ -98,8 +98,16 @@ std::vector<fs::path> write_lfo_scaling_plot(const fs::path& dir, const Vibrated
   if (r.a0_fit)
     s << fmt::format(", {:.9g}*x**({:.9g}) with lines title 'fit d^({:.3f} +- {:.3f})'", r.a0_fit->prefactor,
                      r.a0_fit->exponent, r.a0_fit->exponent, r.a0_fit->scaled_error);
-  s << "\nunset logscale y\nset title 'w_0 / sqrt(g/d_ref)'\nplot 'lfo_scaling.dat' using 1:4:5 with yerrorbars pt 7 "
-       "title 'w_0'";
+  s << "\nunset logscale y\nset title 'w_0 / sqrt(g/d_ref)'\n";
+  const bool any_w0 =
+      std::any_of(r.members.begin(), r.members.end(), [&](const auto& m) { return m.S == S0 && m.w0_resolved; });
+  if (!any_w0) {
+    // An empty panel: gnuplot refuses a plot without one defined point, so a constant below the y range.
+    s << "set label 1 'w_0 not resolved at any d' at graph 0.25, graph 0.5\nset yrange [0:1]\nplot [0.1:1] -1 notitle\n"
+         "unset multiplot\n";
+    return compare::run_gnuplot(dir, "lfo", "1400,600", s.str());
+  }
+  s << "plot 'lfo_scaling.dat' using 1:4:5 with yerrorbars pt 7 title 'w_0'";
   if (r.w0_fit)
     s << fmt::format(", {:.9g}*x**({:.9g}) with lines title 'fit d^({:.3f} +- {:.3f})'", r.w0_fit->prefactor,
                      r.w0_fit->exponent, r.w0_fit->exponent, r.w0_fit->scaled_error);

@@ -224,7 +224,15 @@ class VibratedRun {
                                 {"windows", w.windows},
                                 {"skipped", w.skipped},
                                 {"C", std::isfinite(w.C) ? nlohmann::json(w.C * V) : nlohmann::json()},
-                                {"C_error", std::isfinite(w.error) ? nlohmann::json(w.error * V) : nlohmann::json()}};
+                                {"C_error", std::isfinite(w.error) ? nlohmann::json(w.error * V) : nlohmann::json()},
+                                {"series", "convection_windows.json"}};
+      // The windows' C in order: whether rolls come and go (transient convection near the onset).
+      const double length = static_cast<double>(window_options()->samples_per_window) * c_.run.sample_interval;
+      const nlohmann::json series = {{"window", length},
+                                     {"t0", c_.run.equilibration},
+                                     {"units", "C in sqrt(g d_ref); window k spans t0 + [k, k + 1) window"},
+                                     {"C", series_json(windows_->series(), V)}};
+      write_text_atomically(out_ / "convection_windows.json", series.dump() + "\n");
     }
     write_text_atomically(out_ / "member.json", j.dump(2) + "\n");
     run_.finish();

@@ -1,7 +1,8 @@
 gw_add_gtest(test_scaling LABEL unit SOURCES test_scaling.cpp LIBS gw_studies)
 gw_add_gtest(test_study LABEL unit SOURCES test_study.cpp LIBS gw_studies nlohmann_json::nlohmann_json)
 target_include_directories(test_study PRIVATE ${PROJECT_SOURCE_DIR}/studies/src)  # the plots (plot.hpp)
-gw_add_gtest(test_convection_window LABEL unit SOURCES test_convection_window.cpp LIBS gw_studies gw_particles)
+gw_add_gtest(test_convection_window LABEL unit SOURCES test_convection_window.cpp LIBS gw_studies gw_particles
+  nlohmann_json::nlohmann_json)
 target_include_directories(test_convection_window PRIVATE ${PROJECT_SOURCE_DIR}/studies/src)
 gw_add_gtest(test_study_validation LABEL validation SOURCES test_study.cpp LIBS gw_studies nlohmann_json::nlohmann_json)
 target_compile_definitions(test_study_validation PRIVATE GW_STUDY_VALIDATION=1)

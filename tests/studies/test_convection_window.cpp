@@ -88,6 +88,9 @@ TEST(ConvectionWindows, AnOpenWindowIsNotCountedAndEmptyRowsGiveNoC) {
   EXPECT_EQ(dilute.result().windows, 0);
   EXPECT_EQ(dilute.result().skipped, 4);
   EXPECT_TRUE(std::isnan(dilute.result().C));
+  ASSERT_EQ(dilute.series().size(), 4u);  // every window in order, NaN without a C
+  EXPECT_TRUE(std::isnan(dilute.series()[3]));
+  EXPECT_EQ(studies::series_json({1.0, std::nan("")}, 2.0).dump(), "[2.0,null]");
 }
 
 TEST(ConvectionWindows, SavedStateContinuesExactly) {
@@ -102,6 +105,7 @@ TEST(ConvectionWindows, SavedStateContinuesExactly) {
   for (int k = 5; k < 12; ++k) rest.on_sample(r.at(k));
   EXPECT_EQ(rest.result().windows, whole.result().windows);
   EXPECT_EQ(rest.result().C, whole.result().C);
+  EXPECT_EQ(rest.series(), whole.series());
   EXPECT_THROW(Windows::load_state(file, options(2)), Error);  // other options
   EXPECT_THROW(studies::ConvectionWindows<2>::load_state(file, studies::ConvectionWindows<2>::Options{}), Error);
   fs::remove(file);

@@ -494,6 +494,27 @@ TEST(StudyPlots, ConvectionPlotWithoutAnOnset) {
   }
 }
 
+// A study whose first strength resolves no w0 (every peak on the edge) still draws its LFO plot:
+// the w0 panel says so instead of failing the study after its report is written.
+TEST(StudyPlots, LfoPlotWithoutAResolvedW0) {
+  st::VibratedReport r;
+  r.name = "no-w0";
+  st::VibratedMemberResult m;
+  m.d = 1.0;
+  m.S = 36.5;
+  m.a0 = 0.25;
+  m.a0_error = 0.02;
+  m.w0_resolved = false;
+  r.members.push_back(m);
+  const auto dir = scratch("no-w0");
+  fs::create_directories(dir);
+  try {
+    EXPECT_FALSE(st::write_lfo_scaling_plot(dir, r).empty());
+  } catch (const Error& e) {
+    EXPECT_FALSE(compare::plotting_available()) << "gnuplot is there but failed: " << e.what();
+  }
+}
+
 // With windows of C the report carries C_window per member and the windows' own onset, in the
 // JSON and the markdown, and the plot draws them beside C.
 TEST(StudyReport, WindowsOfCAndTheirOnset) {
@@ -759,6 +780,10 @@ TEST(StudyVibratedValidation, InterruptedWideMemberResumesItsWindowsBitForBit) {
   EXPECT_EQ(a.at("windows").get<int>() + a.at("skipped").get<int>(), 40);
   EXPECT_GT(a.at("C").get<double>(), 0.0);
   EXPECT_GT(a.at("C_error").get<double>(), 0.0);
+  std::ifstream series_file(whole / "convection_windows.json");
+  const auto series = nlohmann::json::parse(series_file);
+  EXPECT_EQ(series.at("C").size(), 40u);
+  EXPECT_NEAR(series.at("window").get<double>(), 53 * c.run.sample_interval, 1e-15);
   for (const char* bad : {"check.convection_window=0.001", "check.convection_window=15"}) {
     const auto b2 = config::load_case("convection-narrow", {"run.duration=20", bad});
     try {

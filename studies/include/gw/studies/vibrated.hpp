@@ -32,7 +32,8 @@ struct VibratedRunOptions {
 /// holds a state of the same resolved case: the engine samples every run.sample_interval at drive
 /// phase 0 (the study sets 0.05 T), the coarse-grainer runs after run.equilibration. Writes
 /// fields.h5 (+ .xmf; case units), lfo.h5 (spectrum and analysed z_cm, particle units) and
-/// member.json (a0, w0 with errors in case units, events, CPU seconds), then removes the
+/// member.json (a0, w0 with errors in case units, events, CPU seconds; with check.convection_window
+/// also <C> over the windows, and every window's C in convection_windows.json), then removes the
 /// checkpoint. Ctrl-C / stop_at: checkpoint saved, gw::Error thrown. Every file is atomic.
 void run_vibrated_member(const config::Case& c, const std::filesystem::path& output_dir,
                          const VibratedRunOptions& options);
