@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <gsl/gsl_cdf.h>
@@ -89,6 +90,87 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
     }
   }
   return best;
+}
+
+namespace {
+
+/// E[max over `modes` independent standard normals of |b|], by quadrature: P(max |b| <= x) =
+/// (2 Phi(x) - 1)^modes, so E = int_0^inf 1 - (2 Phi(x) - 1)^modes dx (negligible beyond 14).
+double expected_abs_normal_maximum(std::size_t modes) {
+  struct Params {
+    double m;
+  } prm{static_cast<double>(modes)};
+  gsl_function f;
+  f.function = [](double x, void* p) {
+    return 1.0 - std::pow(2.0 * gsl_cdf_ugaussian_P(x) - 1.0, static_cast<Params*>(p)->m);
+  };
+  f.params = &prm;
+  gsl_integration_workspace* w = gsl_integration_workspace_alloc(256);
+  double result = 0.0, abserr = 0.0;
+  gsl_error_handler_t* old = gsl_set_error_handler_off();
+  const int status = gsl_integration_qags(&f, 0.0, 14.0, 1e-14, 1e-12, 256, w, &result, &abserr);
+  gsl_set_error_handler(old);
+  gsl_integration_workspace_free(w);
+  if (status != GSL_SUCCESS)
+    throw Error(fmt::format("expected_abs_normal_maximum({}): {}", modes, gsl_strerror(status)));
+  return result;
+}
+
+}  // namespace
+
+RollAmplitude roll_amplitude(const XZMapView& m, double min_packing, double x0, double lx, std::size_t modes) {
+  const std::size_t nx = m.nx, nz = m.nz, cells = nx * nz;
+  if (modes == 0) throw Error("roll_amplitude: needs at least one mode");
+  if (!(lx > 0)) throw Error(fmt::format("roll_amplitude: box length {} (needs > 0)", lx));
+  if (nx == 0 || nz == 0 || m.x_centres.size() != nx || m.z_centres.size() != nz || m.vz.size() != cells ||
+      m.packing.size() != cells || (!m.vz_error.empty() && m.vz_error.size() != cells))
+    throw Error(fmt::format("roll_amplitude: the map's arrays do not match its {} x {} cells", nx, nz));
+  const double n = static_cast<double>(nx);
+  const double e_modes = m.vz_error.empty() ? 0.0 : expected_abs_normal_maximum(modes);
+  RollAmplitude best;
+  for (std::size_t iz = 0; iz < nz; ++iz) {
+    bool ok = true;
+    for (std::size_t ix = 0; ix < nx && ok; ++ix) {
+      const std::size_t k = iz * nx + ix;
+      ok = std::isfinite(m.packing[k]) && m.packing[k] >= min_packing && std::isfinite(m.vz[k]);
+    }
+    if (!ok) continue;
+    ++best.rows_used;
+    double e2 = 0.0;
+    if (!m.vz_error.empty())
+      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
+    for (std::size_t mode = 1; mode <= modes; ++mode) {
+      double b = 0.0, var = 0.0;
+      for (std::size_t ix = 0; ix < nx; ++ix) {
+        const double c = std::cos(std::numbers::pi * static_cast<double>(mode) * (m.x_centres[ix] - x0) / lx);
+        b += m.vz[iz * nx + ix] * c;
+        if (!m.vz_error.empty()) var += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix] * c * c;
+      }
+      b *= 2.0 / n;
+      if (std::abs(b) > best.amplitude || (best.rows_used == 1 && mode == 1)) {
+        best.amplitude = std::abs(b);
+        best.error = 2.0 / n * std::sqrt(var);
+        best.z = m.z_centres[iz];
+        best.mode = mode;
+      }
+    }
+    best.noise = std::max(best.noise, e_modes * std::sqrt(2.0 * e2) / n);  // sigma_row sqrt(2 / n) per mode
+  }
+  return best;
+}
+
+RollAmplitude roll_amplitude(const fields::FieldSet& xz, double min_packing, std::size_t modes) {
+  if (xz.grid.dimension() != 2) throw Error("roll_amplitude: needs an x-z map (2D grid)");
+  const auto& vz = xz.at(fields::names::velocity_z);
+  const auto xc = xz.grid.x_centres();
+  const auto zc = xz.grid.z_centres();
+  const auto& xe = xz.grid.x_edges;
+  const auto r = roll_amplitude(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
+                                          xz.at(fields::names::packing_fraction).value},
+                                min_packing, xe.front(), xe.back() - xe.front(), modes);
+  if (r.rows_used == 0)
+    throw Error(fmt::format("roll_amplitude: no row has packing fraction >= {} in every cell", min_packing));
+  return r;
 }
 
 Onset critical_strength(const std::vector<double>& S, const std::vector<double>& y, const std::vector<double>& ye,

@@ -604,7 +604,8 @@ VibratedReport analyse_vibrated(const Plan& plan) {
     r.mass = first.resolved.system.mass;
     r.A_f = first.system.A_f;
     r.w_f = first.system.w_f;
-    std::vector<double> a0, a0_e, a0_whole, w0, w0_e, w0_edge, w0_edge_e, I0, C, C_e, C_noise, Cw, Cw_e, Tt;
+    std::vector<double> a0, a0_e, a0_whole, w0, w0_e, w0_edge, w0_edge_e, I0, C, C_e, C_noise, Cw, Cw_e, B, B_e,
+        B_noise, Tt;
     std::vector<Profile> phi, T;
     double periods = 0;
     r.drifting = 0;
@@ -646,6 +647,12 @@ VibratedReport analyse_vibrated(const Plan& plan) {
         C_e.push_back(ci.error);
         C_noise.push_back(ci.noise);
         r.C_z = ci.z;
+        const auto ra = analysis::roll_amplitude(f, rep.min_packing, kRollModes);
+        B.push_back(ra.amplitude);
+        B_e.push_back(ra.error);
+        B_noise.push_back(ra.noise);
+        r.roll_z = ra.z;
+        r.roll_mode = ra.mode;
         if (const auto w = j.find("convection_window"); w != j.end() && w->at("C").is_number()) {
           r.C_window_length = w->at("window").get<double>();
           Cw.push_back(w->at("C").get<double>());
@@ -683,6 +690,8 @@ VibratedReport analyse_vibrated(const Plan& plan) {
       r.C_star = r.C / (r.A_f * r.w_f);  // against the shaking velocity: 1 at the thesis' onset
       r.C_star_error = r.C_error / (r.A_f * r.w_f);
       r.C_noise = analysis::mean(C_noise);
+      std::tie(r.roll, r.roll_error) = over_seeds(B, B_e.front());
+      r.roll_noise = analysis::mean(B_noise);
       // Every seed must have its windows, or the seed mean would mix in fewer seeds silently.
       if (!Cw.empty() && Cw.size() == C.size()) {
         r.has_C_window = true;

@@ -288,6 +288,10 @@ std::string to_json(const VibratedReport& r) {
                   "row's rms cell error, e_n the expected maximum of n standard normals"},
       {"above_noise", "the same crossing for C / C_noise and the threshold kOnsetNoiseMultiple (C above that many "
                       "noise floors): an onset that a long average, whose C stays below A w, still has"},
+      {"roll", "the rolls' amplitude: the largest |b_m| over the rows used for C and the wall modes m = 1 .. 4, b_m = "
+               "(2/n) sum_x v_z cos(pi m x / l_x); error: its standard error; roll_noise: the expected largest |b_m| "
+               "of a row from the cells' errors alone. It sums whole rows, so its noise is far below C's; a long "
+               "average also resolves small steady flows without rolls (the walls'), so compare it with A w"},
       {"C_window", "with check.convection_window: C of the x-z v_z map of each window of that length (every sample, "
                    "particles binned by centre), averaged over the windows; error: block standard error over the "
                    "windows' series. A window of a few periods keeps the cells' velocity noise in C"},
@@ -331,6 +335,11 @@ std::string to_json(const VibratedReport& r) {
       e["C_star"] = jnum(m.C_star);
       e["C_star_error"] = jnum(m.C_star_error);
       e["C_noise"] = jnum(m.C_noise);
+      e["roll"] = jnum(m.roll);
+      e["roll_error"] = jnum(m.roll_error);
+      e["roll_noise"] = jnum(m.roll_noise);
+      e["roll_row_z"] = m.roll_z;
+      e["roll_mode"] = m.roll_mode;
       if (m.has_C_window) {
         e["C_window_length"] = m.C_window_length;
         e["C_window"] = jnum(m.C_window);
@@ -409,7 +418,10 @@ std::string to_markdown(const VibratedReport& r) {
                      of_seeds("edge", m.seeds - m.w0_seeds - m.w0_unmeasured) +
                          (m.w0_unmeasured > 0 && m.w0_unmeasured < m.seeds ? of_seeds("not measured", m.w0_unmeasured) : ""),
                      json_num(m.I0),
-                     m.has_C ? pm(m.C, m.C_error) + fmt::format(" (C* {:.3g})", m.C_star) +
+                     m.has_C ? pm(m.C, m.C_error) + fmt::format(" (C* {:.3g}); rolls ", m.C_star) +
+                                   pm(m.roll, m.roll_error) +
+                                   fmt::format(" (m = {}, {:.3g} noise floors)", m.roll_mode,
+                                               m.roll_noise > 0 ? m.roll / m.roll_noise : 0.0) +
                                    (m.has_C_window ? fmt::format("; window {:.3g}: {} (C* {:.3g})", m.C_window_length,
                                                                  pm(m.C_window, m.C_window_error), m.C_window_star)
                                                    : std::string())

@@ -128,3 +128,39 @@ TEST(CriticalStrength, OnsetOfASyntheticCurve) {
   EXPECT_THROW(ga::critical_strength({1, 1}, {0, 1}, {0, 0}, 0.5), Error);
   EXPECT_THROW(ga::critical_strength(S, C, Ce, std::nan("")), Error);
 }
+
+// The rolls' amplitude of a map with a known roll: b_2 of v_z = u cos(2 pi x / l_x) (a pair, up at
+// the walls) is u exactly, the other modes vanish, and noise alone gives |b| of its predicted size.
+TEST(RollAmplitude, KnownRollAndNoiseOnly) {
+  const std::size_t nx = 50, nz = 3;
+  std::vector<double> xc(nx), zc{0.5, 1.5, 2.5}, vz(nx * nz), phi(nx * nz, 0.5), err(nx * nz, 0.0);
+  for (std::size_t i = 0; i < nx; ++i) xc[i] = static_cast<double>(i) + 0.5;
+  const double u = 0.7;
+  for (std::size_t iz = 0; iz < nz; ++iz)
+    for (std::size_t i = 0; i < nx; ++i)
+      vz[iz * nx + i] = (iz == 1 ? u : 0.3 * u) * std::cos(2 * M_PI * xc[i] / 50.0);
+  for (std::size_t i = 0; i < nx; ++i) phi[2 * nx + i] = 0.01;  // the top row is too dilute
+  const auto r = ga::roll_amplitude(ga::XZMapView{nx, nz, xc, zc, vz, err, phi}, 0.05, 0.0, 50.0, 4);
+  EXPECT_EQ(r.rows_used, 2u);
+  EXPECT_EQ(r.mode, 2u);
+  EXPECT_NEAR(r.amplitude, u, 1e-12);
+  EXPECT_EQ(r.z, 1.5);
+  EXPECT_EQ(r.noise, 0.0);  // no errors given
+  // Noise only, cell errors sigma: the mean of the largest |b_m| over 4 modes of one row is the
+  // noise floor (2e4 maps; the floor's own standard error is ~0.6 / sqrt(2e4) of it).
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double sigma = 0.2;
+  std::vector<double> one_z{0.5}, v1(nx), e1(nx, sigma), p1(nx, 0.5);
+  double sum = 0.0, floor = 0.0;
+  const int maps = 20000;
+  for (int k = 0; k < maps; ++k) {
+    for (auto& v : v1) v = sigma * g(rng);
+    const auto n = ga::roll_amplitude(ga::XZMapView{nx, 1, xc, one_z, v1, e1, p1}, 0.05, 0.0, 50.0, 4);
+    sum += n.amplitude;
+    floor = n.noise;
+  }
+  EXPECT_NEAR(sum / maps, floor, 0.03 * floor);
+  EXPECT_THROW(ga::roll_amplitude(ga::XZMapView{nx, 1, xc, one_z, v1, e1, p1}, 0.05, 0.0, 50.0, 0), Error);
+  EXPECT_THROW(ga::roll_amplitude(ga::XZMapView{nx, 1, xc, one_z, v1, e1, p1}, 0.05, 0.0, 0.0, 4), Error);
+}

@@ -548,6 +548,7 @@ TEST(StudyReport, WindowsOfCAndTheirOnset) {
   EXPECT_TRUE(j["onsets"][0]["window"]["found"].get<bool>());
   EXPECT_NEAR(j["onsets"][0]["window"]["S"].get<double>(), 9.0 + 2.2 * 0.2 / 0.22, 1e-12);
   EXPECT_FALSE(j["onsets"][0]["above_noise"]["found"].get<bool>());
+  EXPECT_TRUE(j["members"][0].contains("roll_noise"));
   const auto md = st::to_markdown(r);
   EXPECT_NE(md.find("window 0.5:"), std::string::npos) << md;
   EXPECT_NE(md.find("S (C_window* = 1)"), std::string::npos) << md;

@@ -40,6 +40,27 @@ struct XZMapView {
 /// an error; throws gw::Error if the arrays' sizes do not match nx and nz.
 ConvectionIntensity convection_intensity(const XZMapView& map, double min_packing);
 
+/// The rolls' amplitude: the largest |b_m| over the qualifying rows (as for C) and the wall modes
+/// m = 1 .. modes, with b_m = (2 / n) sum_x v_z(x, z) cos(pi m (x - x_0) / l_x) the cosine
+/// coefficients of a row (m = 1: one roll, up at one wall and down at the other; m = 2: a pair,
+/// wavelength l_x; the modes of a box with walls at x_0 and x_0 + l_x, thesis ch. 4: k_c l_x
+/// integer or half-integer). Unlike C, which takes two cells, b_m sums the whole row, so its noise
+/// falls like n^-1/2: without rolls b_m is normal with standard deviation sigma_row sqrt(2 / n)
+/// (sigma_row the rms cell error), and `noise` is the largest over the rows used of the expected
+/// maximum of |b_m| over the modes from that alone (0 without errors). `error` is the standard
+/// error of the chosen b_m. rows_used = 0 when no row qualifies.
+struct RollAmplitude {
+  double amplitude = 0.0, error = 0.0, noise = 0.0;
+  double z = 0.0;         // centre of the row that gives it
+  std::size_t mode = 0;   // m
+  std::size_t rows_used = 0;
+};
+/// Throws gw::Error for modes = 0, a box length l_x <= 0, or arrays that do not match nx and nz.
+RollAmplitude roll_amplitude(const XZMapView& map, double min_packing, double x0, double lx, std::size_t modes);
+/// The same for a coarse-grained x-z map (the grid's x range is the box); throws gw::Error as
+/// convection_intensity does, also when no row qualifies.
+RollAmplitude roll_amplitude(const fields::FieldSet& xz, double min_packing, std::size_t modes);
+
 /// E[max of n independent standard normals] (0 for n = 1; 1/sqrt(pi) for n = 2), by quadrature.
 double expected_normal_maximum(std::size_t n);
 

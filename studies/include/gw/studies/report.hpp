@@ -113,6 +113,10 @@ struct VibratedMemberResult {
   double C = 0.0, C_error = 0.0, C_z = 0.0;
   double C_star = 0.0, C_star_error = 0.0;  // C / (A_f w_f): the convection against the shaking velocity
   double C_noise = 0.0;  // the C of the cells' errors alone (analysis::ConvectionIntensity::noise), seed mean
+  /// The rolls' amplitude (analysis::roll_amplitude, the wall modes 1 .. kRollModes) with its
+  /// error and noise floor, seed means [sqrt(g d_ref)]; mode and row z of the last seed.
+  double roll = 0.0, roll_error = 0.0, roll_noise = 0.0, roll_z = 0.0;
+  std::size_t roll_mode = 0;
   bool has_C_window = false;  // check.convection_window > 0: <C> over windows of that length
   double C_window_length = 0.0;  // [sqrt(d_ref/g)]
   double C_window = 0.0, C_window_error = 0.0, C_window_star = 0.0, C_window_star_error = 0.0;
@@ -125,6 +129,8 @@ struct VibratedMemberResult {
 /// A long average leaves in C only rolls that persist, which need not reach A w: the second onset
 /// is where C rises above this many times its noise floor.
 inline constexpr double kOnsetNoiseMultiple = 5.0;
+/// Wall modes in the rolls' amplitude: up to two roll pairs across the box.
+inline constexpr std::size_t kRollModes = 4;
 
 /// The onset of convection of one size: S* where C* = C / (A w) crosses 1 (thesis ch. 4), S
 /// where C / C_noise crosses kOnsetNoiseMultiple, and (with check.convection_window) S where the
