@@ -39,60 +39,24 @@ double expected_normal_maximum(std::size_t n) {
   return result;
 }
 
-ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing) {
-  if (xz.grid.dimension() != 2) throw Error("convection_intensity: needs an x-z map (2D grid)");
-  const auto& vz = xz.at(fields::names::velocity_z);
-  const auto xc = xz.grid.x_centres();
-  const auto zc = xz.grid.z_centres();
-  const auto ci = convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
-                                                  xz.at(fields::names::packing_fraction).value},
-                                        min_packing);
-  if (ci.rows_used == 0)
-    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
-  return ci;
-}
-
-ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing) {
-  const std::size_t nx = m.nx, nz = m.nz, cells = nx * nz;
-  if (nx == 0 || nz == 0 || m.x_centres.size() != nx || m.z_centres.size() != nz || m.vz.size() != cells ||
-      m.packing.size() != cells || (!m.vz_error.empty() && m.vz_error.size() != cells))
-    throw Error(fmt::format("convection_intensity: the map's arrays do not match its {} x {} cells", nx, nz));
-  const auto& vz = m.vz;
-  const auto& phi = m.packing;
-  ConvectionIntensity best;
-  const double e_n = m.vz_error.empty() ? 0.0 : expected_normal_maximum(nx);
-  for (std::size_t iz = 0; iz < nz; ++iz) {
-    bool ok = true;
-    std::size_t hi = 0, lo = 0;
-    for (std::size_t ix = 0; ix < nx && ok; ++ix) {
-      const std::size_t k = iz * nx + ix;
-      ok = std::isfinite(phi[k]) && phi[k] >= min_packing && std::isfinite(vz[k]);
-      if (!ok) break;
-      if (vz[k] > vz[iz * nx + hi]) hi = ix;
-      if (vz[k] < vz[iz * nx + lo]) lo = ix;
-    }
-    if (!ok) continue;
-    ++best.rows_used;
-    if (!m.vz_error.empty()) {
-      double e2 = 0.0;
-      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
-      best.noise = std::max(best.noise, e_n * std::sqrt(e2 / static_cast<double>(nx)));
-    }
-    const double c = 0.5 * (vz[iz * nx + hi] - vz[iz * nx + lo]);
-    if (best.rows_used == 1 || c > best.C) {
-      best.C = c;
-      best.z = m.z_centres[iz];
-      best.x_up = m.x_centres[hi];
-      best.x_down = m.x_centres[lo];
-      const double eh = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + hi];
-      const double el = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + lo];
-      best.error = 0.5 * std::sqrt(eh * eh + el * el);
-    }
-  }
-  return best;
-}
-
 namespace {
+
+/// Throws gw::Error naming `what` if the map's arrays do not match its nx x nz cells.
+void check_map(const XZMapView& m, const char* what) {
+  const std::size_t cells = m.nx * m.nz;
+  if (m.nx == 0 || m.nz == 0 || m.x_centres.size() != m.nx || m.z_centres.size() != m.nz || m.vz.size() != cells ||
+      m.packing.size() != cells || (!m.vz_error.empty() && m.vz_error.size() != cells))
+    throw Error(fmt::format("{}: the map's arrays do not match its {} x {} cells", what, m.nx, m.nz));
+}
+
+/// A row enters C and the rolls' amplitude when every cell has packing >= min_packing and a v_z.
+bool row_qualifies(const XZMapView& m, std::size_t iz, double min_packing) {
+  for (std::size_t ix = 0; ix < m.nx; ++ix) {
+    const std::size_t k = iz * m.nx + ix;
+    if (!(std::isfinite(m.packing[k]) && m.packing[k] >= min_packing && std::isfinite(m.vz[k]))) return false;
+  }
+  return true;
+}
 
 /// E[max over `modes` independent standard normals of |b|], by quadrature: P(max |b| <= x) =
 /// (2 Phi(x) - 1)^modes, so E = int_0^inf 1 - (2 Phi(x) - 1)^modes dx (negligible beyond 14).
@@ -116,25 +80,67 @@ double expected_abs_normal_maximum(std::size_t modes) {
   return result;
 }
 
+
 }  // namespace
 
+ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing) {
+  if (xz.grid.dimension() != 2) throw Error("convection_intensity: needs an x-z map (2D grid)");
+  const auto& vz = xz.at(fields::names::velocity_z);
+  const auto xc = xz.grid.x_centres();
+  const auto zc = xz.grid.z_centres();
+  const auto ci = convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
+                                                  xz.at(fields::names::packing_fraction).value},
+                                        min_packing);
+  if (ci.rows_used == 0)
+    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
+  return ci;
+}
+
+ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing) {
+  check_map(m, "convection_intensity");
+  const std::size_t nx = m.nx, nz = m.nz;
+  const auto& vz = m.vz;
+  ConvectionIntensity best;
+  const double e_n = m.vz_error.empty() ? 0.0 : expected_normal_maximum(nx);
+  for (std::size_t iz = 0; iz < nz; ++iz) {
+    if (!row_qualifies(m, iz, min_packing)) continue;
+    std::size_t hi = 0, lo = 0;
+    for (std::size_t ix = 0; ix < nx; ++ix) {
+      const std::size_t k = iz * nx + ix;
+      if (vz[k] > vz[iz * nx + hi]) hi = ix;
+      if (vz[k] < vz[iz * nx + lo]) lo = ix;
+    }
+    ++best.rows_used;
+    if (!m.vz_error.empty()) {
+      double e2 = 0.0;
+      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
+      best.noise = std::max(best.noise, e_n * std::sqrt(e2 / static_cast<double>(nx)));
+    }
+    const double c = 0.5 * (vz[iz * nx + hi] - vz[iz * nx + lo]);
+    if (best.rows_used == 1 || c > best.C) {
+      best.C = c;
+      best.z = m.z_centres[iz];
+      best.x_up = m.x_centres[hi];
+      best.x_down = m.x_centres[lo];
+      const double eh = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + hi];
+      const double el = m.vz_error.empty() ? 0.0 : m.vz_error[iz * nx + lo];
+      best.error = 0.5 * std::sqrt(eh * eh + el * el);
+    }
+  }
+  return best;
+}
+
+
 RollAmplitude roll_amplitude(const XZMapView& m, double min_packing, double x0, double lx, std::size_t modes) {
-  const std::size_t nx = m.nx, nz = m.nz, cells = nx * nz;
   if (modes == 0) throw Error("roll_amplitude: needs at least one mode");
   if (!(lx > 0)) throw Error(fmt::format("roll_amplitude: box length {} (needs > 0)", lx));
-  if (nx == 0 || nz == 0 || m.x_centres.size() != nx || m.z_centres.size() != nz || m.vz.size() != cells ||
-      m.packing.size() != cells || (!m.vz_error.empty() && m.vz_error.size() != cells))
-    throw Error(fmt::format("roll_amplitude: the map's arrays do not match its {} x {} cells", nx, nz));
+  check_map(m, "roll_amplitude");
+  const std::size_t nx = m.nx, nz = m.nz;
   const double n = static_cast<double>(nx);
   const double e_modes = m.vz_error.empty() ? 0.0 : expected_abs_normal_maximum(modes);
   RollAmplitude best;
   for (std::size_t iz = 0; iz < nz; ++iz) {
-    bool ok = true;
-    for (std::size_t ix = 0; ix < nx && ok; ++ix) {
-      const std::size_t k = iz * nx + ix;
-      ok = std::isfinite(m.packing[k]) && m.packing[k] >= min_packing && std::isfinite(m.vz[k]);
-    }
-    if (!ok) continue;
+    if (!row_qualifies(m, iz, min_packing)) continue;
     ++best.rows_used;
     double e2 = 0.0;
     if (!m.vz_error.empty())
