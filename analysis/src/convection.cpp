@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gsl/gsl_cdf.h>
@@ -15,31 +17,22 @@
 
 namespace gw::analysis {
 
-double expected_normal_maximum(std::size_t n) {
-  if (n == 0) throw Error("expected_normal_maximum: needs n >= 1");
-  if (n == 1) return 0.0;
-  // E = int x n phi(x) Phi(x)^(n-1) dx; the integrand is below 1e-30 outside |x| < 14 for any n
-  // up to 1e12, so a finite range is exact to double precision.
-  struct Params {
-    double n;
-  } prm{static_cast<double>(n)};
-  gsl_function f;
-  f.function = [](double x, void* p) {
-    const double m = static_cast<Params*>(p)->n;
-    return x * m * gsl_ran_ugaussian_pdf(x) * std::pow(gsl_cdf_ugaussian_P(x), m - 1.0);
-  };
-  f.params = &prm;
+namespace {
+
+/// int_lo^hi f(x; m) dx by GSL QAGS to 1e-12 relative; throws gw::Error naming `what` on failure.
+double integrate(double (*f)(double x, void* m), double m, double lo, double hi, const std::string& what) {
+  gsl_function g;
+  g.function = f;
+  g.params = &m;
   gsl_integration_workspace* w = gsl_integration_workspace_alloc(256);
   double result = 0.0, abserr = 0.0;
   gsl_error_handler_t* old = gsl_set_error_handler_off();
-  const int status = gsl_integration_qags(&f, -14.0, 14.0, 1e-14, 1e-12, 256, w, &result, &abserr);
+  const int status = gsl_integration_qags(&g, lo, hi, 1e-14, 1e-12, 256, w, &result, &abserr);
   gsl_set_error_handler(old);
   gsl_integration_workspace_free(w);
-  if (status != GSL_SUCCESS) throw Error(fmt::format("expected_normal_maximum({}): {}", n, gsl_strerror(status)));
+  if (status != GSL_SUCCESS) throw Error(fmt::format("{}: {}", what, gsl_strerror(status)));
   return result;
 }
-
-namespace {
 
 /// Throws gw::Error naming `what` if the map's arrays do not match its nx x nz cells.
 void check_map(const XZMapView& m, const char* what) {
@@ -61,38 +54,56 @@ bool row_qualifies(const XZMapView& m, std::size_t iz, double min_packing) {
 /// E[max over `modes` independent standard normals of |b|], by quadrature: P(max |b| <= x) =
 /// (2 Phi(x) - 1)^modes, so E = int_0^inf 1 - (2 Phi(x) - 1)^modes dx (negligible beyond 14).
 double expected_abs_normal_maximum(std::size_t modes) {
-  struct Params {
-    double m;
-  } prm{static_cast<double>(modes)};
-  gsl_function f;
-  f.function = [](double x, void* p) {
-    return 1.0 - std::pow(2.0 * gsl_cdf_ugaussian_P(x) - 1.0, static_cast<Params*>(p)->m);
+  const auto f = [](double x, void* m) {
+    return 1.0 - std::pow(2.0 * gsl_cdf_ugaussian_P(x) - 1.0, *static_cast<double*>(m));
   };
-  f.params = &prm;
-  gsl_integration_workspace* w = gsl_integration_workspace_alloc(256);
-  double result = 0.0, abserr = 0.0;
-  gsl_error_handler_t* old = gsl_set_error_handler_off();
-  const int status = gsl_integration_qags(&f, 0.0, 14.0, 1e-14, 1e-12, 256, w, &result, &abserr);
-  gsl_set_error_handler(old);
-  gsl_integration_workspace_free(w);
-  if (status != GSL_SUCCESS)
-    throw Error(fmt::format("expected_abs_normal_maximum({}): {}", modes, gsl_strerror(status)));
-  return result;
+  return integrate(f, static_cast<double>(modes), 0.0, 14.0, fmt::format("expected_abs_normal_maximum({})", modes));
 }
 
+/// The sum of the squared cell errors of row iz (0 without errors).
+double row_error2(const XZMapView& m, std::size_t iz) {
+  if (m.vz_error.empty()) return 0.0;
+  double e2 = 0.0;
+  for (std::size_t ix = 0; ix < m.nx; ++ix) e2 += m.vz_error[iz * m.nx + ix] * m.vz_error[iz * m.nx + ix];
+  return e2;
+}
+
+/// A coarse-grained x-z map as a view, with the centres it points into.
+struct FieldSetMap {
+  std::vector<double> x_centres, z_centres;
+  XZMapView view;
+  FieldSetMap(const fields::FieldSet& xz, const char* what) {
+    if (xz.grid.dimension() != 2) throw Error(fmt::format("{}: needs an x-z map (2D grid)", what));
+    const auto& vz = xz.at(fields::names::velocity_z);
+    x_centres = xz.grid.x_centres();
+    z_centres = xz.grid.z_centres();
+    view = {xz.grid.nx(), xz.grid.nz(), x_centres, z_centres, vz.value, vz.error,
+            xz.at(fields::names::packing_fraction).value};
+  }
+};
+
+[[noreturn]] void no_row(const char* what, double min_packing) {
+  throw Error(fmt::format("{}: no row has packing fraction >= {} in every cell", what, min_packing));
+}
 
 }  // namespace
 
+double expected_normal_maximum(std::size_t n) {
+  if (n == 0) throw Error("expected_normal_maximum: needs n >= 1");
+  if (n == 1) return 0.0;
+  // E = int x n phi(x) Phi(x)^(n-1) dx; the integrand is below 1e-30 outside |x| < 14 for any n
+  // up to 1e12, so a finite range is exact to double precision.
+  const auto f = [](double x, void* p) {
+    const double m = *static_cast<double*>(p);
+    return x * m * gsl_ran_ugaussian_pdf(x) * std::pow(gsl_cdf_ugaussian_P(x), m - 1.0);
+  };
+  return integrate(f, static_cast<double>(n), -14.0, 14.0, fmt::format("expected_normal_maximum({})", n));
+}
+
 ConvectionIntensity convection_intensity(const fields::FieldSet& xz, double min_packing) {
-  if (xz.grid.dimension() != 2) throw Error("convection_intensity: needs an x-z map (2D grid)");
-  const auto& vz = xz.at(fields::names::velocity_z);
-  const auto xc = xz.grid.x_centres();
-  const auto zc = xz.grid.z_centres();
-  const auto ci = convection_intensity(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
-                                                  xz.at(fields::names::packing_fraction).value},
-                                        min_packing);
-  if (ci.rows_used == 0)
-    throw Error(fmt::format("convection_intensity: no row has packing fraction >= {} in every cell", min_packing));
+  const FieldSetMap map(xz, "convection_intensity");
+  const auto ci = convection_intensity(map.view, min_packing);
+  if (ci.rows_used == 0) no_row("convection_intensity", min_packing);
   return ci;
 }
 
@@ -111,11 +122,7 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
       if (vz[k] < vz[iz * nx + lo]) lo = ix;
     }
     ++best.rows_used;
-    if (!m.vz_error.empty()) {
-      double e2 = 0.0;
-      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
-      best.noise = std::max(best.noise, e_n * std::sqrt(e2 / static_cast<double>(nx)));
-    }
+    best.noise = std::max(best.noise, e_n * std::sqrt(row_error2(m, iz) / static_cast<double>(nx)));
     const double c = 0.5 * (vz[iz * nx + hi] - vz[iz * nx + lo]);
     if (best.rows_used == 1 || c > best.C) {
       best.C = c;
@@ -130,7 +137,6 @@ ConvectionIntensity convection_intensity(const XZMapView& m, double min_packing)
   return best;
 }
 
-
 RollAmplitude roll_amplitude(const XZMapView& m, double min_packing, double x0, double lx, std::size_t modes) {
   if (modes == 0) throw Error("roll_amplitude: needs at least one mode");
   if (!(lx > 0)) throw Error(fmt::format("roll_amplitude: box length {} (needs > 0)", lx));
@@ -142,9 +148,6 @@ RollAmplitude roll_amplitude(const XZMapView& m, double min_packing, double x0, 
   for (std::size_t iz = 0; iz < nz; ++iz) {
     if (!row_qualifies(m, iz, min_packing)) continue;
     ++best.rows_used;
-    double e2 = 0.0;
-    if (!m.vz_error.empty())
-      for (std::size_t ix = 0; ix < nx; ++ix) e2 += m.vz_error[iz * nx + ix] * m.vz_error[iz * nx + ix];
     for (std::size_t mode = 1; mode <= modes; ++mode) {
       double b = 0.0, var = 0.0;
       for (std::size_t ix = 0; ix < nx; ++ix) {
@@ -160,22 +163,17 @@ RollAmplitude roll_amplitude(const XZMapView& m, double min_packing, double x0, 
         best.mode = mode;
       }
     }
-    best.noise = std::max(best.noise, e_modes * std::sqrt(2.0 * e2) / n);  // sigma_row sqrt(2 / n) per mode
+    // sigma_row sqrt(2 / n) per mode
+    best.noise = std::max(best.noise, e_modes * std::sqrt(2.0 * row_error2(m, iz)) / n);
   }
   return best;
 }
 
 RollAmplitude roll_amplitude(const fields::FieldSet& xz, double min_packing, std::size_t modes) {
-  if (xz.grid.dimension() != 2) throw Error("roll_amplitude: needs an x-z map (2D grid)");
-  const auto& vz = xz.at(fields::names::velocity_z);
-  const auto xc = xz.grid.x_centres();
-  const auto zc = xz.grid.z_centres();
+  const FieldSetMap map(xz, "roll_amplitude");
   const auto& xe = xz.grid.x_edges;
-  const auto r = roll_amplitude(XZMapView{xz.grid.nx(), xz.grid.nz(), xc, zc, vz.value, vz.error,
-                                          xz.at(fields::names::packing_fraction).value},
-                                min_packing, xe.front(), xe.back() - xe.front(), modes);
-  if (r.rows_used == 0)
-    throw Error(fmt::format("roll_amplitude: no row has packing fraction >= {} in every cell", min_packing));
+  const auto r = roll_amplitude(map.view, min_packing, xe.front(), xe.back() - xe.front(), modes);
+  if (r.rows_used == 0) no_row("roll_amplitude", min_packing);
   return r;
 }
 

@@ -46,6 +46,7 @@ class ConvectionWindows final : public particles::Observer<D> {
 
   /// The windows so far (a window still open is not counted).
   WindowedC result() const;
+  const Options& options() const { return o_; }
   /// C of every closed window in order (NaN: no qualifying row); window k spans samples
   /// [k K, (k + 1) K) after the first.
   const std::vector<double>& series() const { return C_; }

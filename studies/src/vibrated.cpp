@@ -219,16 +219,16 @@ class VibratedRun {
     if (windows_) {
       const WindowedC w = windows_->result();
       const double V = u_.to_case(1.0, units::velocity);
+      const std::int64_t K = windows_->options().samples_per_window;
       j["convection_window"] = {{"window", c_.check.convection_window},
-                                {"samples_per_window", window_options()->samples_per_window},
+                                {"samples_per_window", K},
                                 {"windows", w.windows},
                                 {"skipped", w.skipped},
                                 {"C", std::isfinite(w.C) ? nlohmann::json(w.C * V) : nlohmann::json()},
                                 {"C_error", std::isfinite(w.error) ? nlohmann::json(w.error * V) : nlohmann::json()},
                                 {"series", "convection_windows.json"}};
       // The windows' C in order: whether rolls come and go (transient convection near the onset).
-      const double length = static_cast<double>(window_options()->samples_per_window) * c_.run.sample_interval;
-      const nlohmann::json series = {{"window", length},
+      const nlohmann::json series = {{"window", static_cast<double>(K) * c_.run.sample_interval},
                                      {"t0", c_.run.equilibration},
                                      {"units", "C in sqrt(g d_ref); window k spans t0 + [k, k + 1) window"},
                                      {"C", series_json(windows_->series(), V)}};
